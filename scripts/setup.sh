@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Set up everything lanegame needs, idempotently: a project-local Python virtual
+# environment (.venv) holding the pinned SUMO packages from PyPI. Safe to run again;
+# it does nothing when the environment already matches scripts/requirements.txt.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="$root/.venv"
+req="$root/scripts/requirements.txt"
+python="${LANEGAME_PYTHON:-python3}"
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "setup: cargo not found; install Rust (https://rustup.rs) and run this again" >&2
+  exit 1
+fi
+if ! command -v "$python" >/dev/null 2>&1; then
+  echo "setup: '$python' not found; install Python 3 (3.9 or newer) or set LANEGAME_PYTHON" >&2
+  exit 1
+fi
+
+stamp="$venv/.lanegame-requirements"
+if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
+  exit 0
+fi
+
+if [ ! -x "$venv/bin/python" ]; then
+  echo "setup: creating $venv with $("$python" -c 'import sys; print(sys.executable, sys.version.split()[0])')"
+  "$python" -m venv "$venv"
+fi
+# The embedded interpreter needs a shared libpython next to the one the venv runs.
+if ! "$venv/bin/python" -c 'import sysconfig,sys; sys.exit(0 if sysconfig.get_config_var("Py_ENABLE_SHARED") else 1)'; then
+  echo "setup: $("$venv/bin/python" -c 'import sys;print(sys.executable)') was built without a shared libpython;" \
+       "pyo3 cannot embed it. Point LANEGAME_PYTHON at a Python built with --enable-shared and remove .venv" >&2
+  exit 1
+fi
+echo "setup: installing pinned SUMO into $venv (this downloads about 250 MB once)"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
+cp "$req" "$stamp"
+echo "setup: done ($("$venv/bin/python" -c 'import libsumo; print(libsumo.getVersion()[1])'))"

@@ -1,0 +1,42 @@
+//! Command-line interface: clap definitions and dispatch to the subcommands.
+
+use clap::{Parser, Subcommand};
+
+mod doctor;
+mod simulate;
+
+/// Adaptive robust level-k lane changing in SUMO.
+#[derive(Debug, Parser)]
+#[command(name = "lanegame", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Report the Python interpreter, libpython, libsumo and SUMO_HOME in use.
+    Doctor(doctor::DoctorArgs),
+    /// Run a SUMO configuration with no controller and print what happened.
+    Simulate(simulate::SimulateArgs),
+}
+
+/// Parse the command line, run it, and return the process exit code.
+///
+/// Errors are printed on one line (`error: ...`), never as a panic or backtrace.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Doctor(args) => doctor::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            1
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The library's error type: one enum with structured variants, and its `Result` alias.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong inside the library, each naming what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A configuration or scenario value is missing, malformed or out of range.
+    #[error("{path}: field `{field}`: {reason}")]
+    Config {
+        /// The file (or `<defaults>`, `<arguments>`) the value came from.
+        path: String,
+        /// The dotted field name, e.g. `vehicle.v_max_mps`.
+        field: String,
+        /// What was wrong and what was expected.
+        reason: String,
+    },
+    /// A value handed to the library at run time is not usable (NaN, negative, unknown id).
+    #[error("invalid {what}: {reason}")]
+    Invalid {
+        /// What the value is (e.g. `vehicle state of car 3`, `radius`).
+        what: String,
+        /// What was wrong and what was expected.
+        reason: String,
+    },
+    /// A libsumo call raised an exception.
+    #[error("libsumo {call}: {message}")]
+    Sumo {
+        /// The libsumo call, e.g. `vehicle.moveToXY("ego", ...)`.
+        call: String,
+        /// SUMO's own message.
+        message: String,
+    },
+    /// The embedded Python interpreter or libsumo could not be set up.
+    #[error("{0}")]
+    Python(String),
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// A configuration error for `field` in `path`.
+    pub fn config(path: impl Into<String>, field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Config { path: path.into(), field: field.into(), reason: reason.into() }
+    }
+
+    /// An invalid run-time value.
+    pub fn invalid(what: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Invalid { what: what.into(), reason: reason.into() }
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}

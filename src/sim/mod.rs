@@ -1,0 +1,3 @@
+//! Simulators the controller runs against.
+
+pub mod sumo;
