@@ -15,6 +15,14 @@ pub enum Error {
         /// What was wrong and what was expected.
         reason: String,
     },
+    /// A file could not be parsed (syntax, unknown field, wrong type).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// What the parser said, on one line.
+        message: String,
+    },
     /// A value handed to the library at run time is not usable (NaN, negative, unknown id).
     #[error("invalid {what}: {reason}")]
     Invalid {

@@ -3,10 +3,10 @@
 //! The crate is layered so that the architecture is visible from the tree:
 //!
 //! - a pure decision core with no I/O and no hidden randomness:
-//!   [`model`] (vehicle state, bicycle model, action set), [`geometry`]
-//!   (oriented rectangles, separating-axis tests, road frame),
-//!   [`game`] (reward, level-k policies, belief update) and [`planner`]
-//!   (nominal / adaptive / robust max-min decision);
+//!   [`config`] (validated parameters), [`model`] (vehicle state, bicycle model,
+//!   action set), [`geometry`] (oriented rectangles, separating-axis tests, road),
+//!   [`game`] (reward, decision tree, level-k policies, belief update) and
+//!   [`planner`] (nominal / adaptive / robust max-min decision);
 //! - [`sim`]: the simulators the controller runs against, the kinematic
 //!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears);
 //! - the command line on top ([`cli`]).
@@ -14,7 +14,12 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod config;
 pub mod error;
+pub mod game;
+pub mod geometry;
+pub mod model;
+pub mod planner;
 pub mod sim;
 
 pub use error::{Error, Result};

@@ -1,0 +1,351 @@
+//! The decision core's parameters: one serde configuration with validated defaults.
+//!
+//! Every number of DESIGN sections 2 to 7 is here, not buried in code. Speeds are
+//! given in km/h in the file (as in the paper) and converted once. A configuration
+//! is validated when it is loaded, so nothing downstream re-checks it.
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::Vec2;
+use crate::model::{ActionSet, ActionSetConfig, SpeedLimits, VehicleDims};
+use crate::{Error, Result};
+
+/// Longest prediction horizon the planner accepts (`9^4` sequences per policy).
+pub const MAX_HORIZON: usize = 4;
+
+/// All parameters of the decision core.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct CoreConfig {
+    /// Decision period, horizon and discount.
+    pub timing: TimingConfig,
+    /// The modelled car and its speed limits.
+    pub vehicle: VehicleConfig,
+    /// Magnitudes of the nine actions.
+    pub actions: ActionSetConfig,
+    /// Reward weights, zones and references.
+    pub reward: RewardConfig,
+    /// Driver-level estimation.
+    pub belief: BeliefConfig,
+    /// Disturbance sets of the robust decision.
+    pub disturbance: DisturbanceConfig,
+}
+
+/// Decision period, horizon and discount (DESIGN section 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimingConfig {
+    /// Time between decisions, also the prediction step (s).
+    pub decision_period_s: f64,
+    /// Number of prediction steps `N` (1 to 4).
+    pub horizon: usize,
+    /// Discount factor `lambda` in [0, 1].
+    pub discount: f64,
+}
+
+impl Default for TimingConfig {
+    fn default() -> Self {
+        Self { decision_period_s: 0.5, horizon: 2, discount: 0.8 }
+    }
+}
+
+/// The modelled car (DESIGN section 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VehicleConfig {
+    /// Body length (m).
+    pub length_m: f64,
+    /// Body width (m).
+    pub width_m: f64,
+    /// Centre of mass to rear axle (m).
+    pub l_r_m: f64,
+    /// Centre of mass to front axle (m).
+    pub l_f_m: f64,
+    /// Lowest model speed (km/h).
+    pub v_min_kmh: f64,
+    /// Highest model speed (km/h).
+    pub v_max_kmh: f64,
+}
+
+impl Default for VehicleConfig {
+    fn default() -> Self {
+        Self { length_m: 5.0, width_m: 2.0, l_r_m: 2.5, l_f_m: 2.5, v_min_kmh: 50.0, v_max_kmh: 90.0 }
+    }
+}
+
+/// Reward weights (`alpha`), zones and references (DESIGN section 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// `alpha1`: per pair of overlapping collision zones.
+    pub w_collision: f64,
+    /// `alpha2`: collision zone off the paved road.
+    pub w_off_road: f64,
+    /// `alpha3`: per pair of overlapping safe zones.
+    pub w_safe_zone: f64,
+    /// `alpha4`, longitudinal: per metre short of the objective point.
+    pub w_progress: f64,
+    /// `alpha4`, lateral: per metre from the target lane centre.
+    pub w_target_lateral: f64,
+    /// `alpha5`: per metre from the centre of the current lane.
+    pub w_lane_centre: f64,
+    /// `alpha6`: per m/s from the reference speed.
+    pub w_speed: f64,
+    /// Factor on `w_speed` while the centre is not in the target lane.
+    pub speed_factor_off_target: f64,
+    /// Reference speed `v_ref`, the legislated speed (km/h).
+    pub v_ref_kmh: f64,
+    /// Distance of the objective point ahead of the vehicle at decision time (m).
+    pub lookahead_m: f64,
+    /// Collision zone length as a multiple of the body length.
+    pub collision_scale_length: f64,
+    /// Collision zone width as a multiple of the body width.
+    pub collision_scale_width: f64,
+    /// Safe zone margin ahead of and behind the collision zone (m).
+    pub safe_margin_long_m: f64,
+    /// Safe zone margin on each side of the collision zone (m).
+    pub safe_margin_side_m: f64,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self {
+            w_collision: 1e6,
+            w_off_road: 1e6,
+            w_safe_zone: 1e4,
+            w_progress: 100.0,
+            w_target_lateral: 3000.0,
+            w_lane_centre: 10.0,
+            w_speed: 100.0,
+            speed_factor_off_target: 0.01,
+            v_ref_kmh: 70.0,
+            lookahead_m: 200.0,
+            collision_scale_length: 1.1,
+            collision_scale_width: 1.25,
+            safe_margin_long_m: 2.0,
+            safe_margin_side_m: 0.5,
+        }
+    }
+}
+
+/// How the distance between an observed and a predicted action is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionDistance {
+    /// Each term divided by its range in the action set (the default).
+    #[default]
+    Normalised,
+    /// The paper's `|a - a_k| + |delta - delta_k|`, where acceleration swamps steering.
+    Raw,
+}
+
+/// Driver-level estimation (DESIGN section 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BeliefConfig {
+    /// `Delta_P`: added to the winning level before renormalising.
+    pub delta_p: f64,
+    /// Distance between actions.
+    pub distance: ActionDistance,
+}
+
+impl Default for BeliefConfig {
+    fn default() -> Self {
+        Self { delta_p: 0.5, distance: ActionDistance::Normalised }
+    }
+}
+
+/// Disturbance boxes per prediction step, as half-extents in the road frame (DESIGN section 7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisturbanceConfig {
+    /// `W_m`, model mismatch, along the road (m).
+    pub model_x_m: f64,
+    /// `W_m`, model mismatch, across the road (m).
+    pub model_y_m: f64,
+    /// `W_d`, unknown driver level, along the road (m).
+    pub driver_x_m: f64,
+    /// `W_d`, unknown driver level, across the road (m).
+    pub driver_y_m: f64,
+}
+
+impl Default for DisturbanceConfig {
+    fn default() -> Self {
+        // W_d = (l_car / 1.5, w_car / 3) for the 5 m x 2 m car.
+        Self { model_x_m: 0.1, model_y_m: 0.05, driver_x_m: 5.0 / 1.5, driver_y_m: 2.0 / 3.0 }
+    }
+}
+
+impl DisturbanceConfig {
+    /// `W_m` half-extents.
+    #[must_use]
+    pub fn model(&self) -> Vec2 {
+        Vec2::new(self.model_x_m, self.model_y_m)
+    }
+
+    /// `W_d` half-extents.
+    #[must_use]
+    pub fn driver(&self) -> Vec2 {
+        Vec2::new(self.driver_x_m, self.driver_y_m)
+    }
+}
+
+/// Checks a value against a predicate and names the field when it fails.
+struct Checker<'a> {
+    path: &'a str,
+}
+
+impl Checker<'_> {
+    fn check(&self, field: &str, value: f64, ok: bool, expected: &str) -> Result<()> {
+        if value.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(Error::config(self.path, field, format!("{value} is out of range, expected {expected}")))
+        }
+    }
+
+    fn positive(&self, field: &str, value: f64) -> Result<()> {
+        self.check(field, value, value > 0.0, "a finite number > 0")
+    }
+
+    fn non_negative(&self, field: &str, value: f64) -> Result<()> {
+        self.check(field, value, value >= 0.0, "a finite number >= 0")
+    }
+}
+
+impl CoreConfig {
+    /// Parse and validate a configuration from TOML text; `path` names it in errors.
+    pub fn from_toml(text: &str, path: &str) -> Result<Self> {
+        let config: Self = parse_toml(text, path)?;
+        config.validate(path)?;
+        Ok(config)
+    }
+
+    /// Check every field; `path` names the source in the error.
+    pub fn validate(&self, path: &str) -> Result<()> {
+        let c = Checker { path };
+        let t = &self.timing;
+        c.positive("timing.decision_period_s", t.decision_period_s)?;
+        if !(1..=MAX_HORIZON).contains(&t.horizon) {
+            return Err(Error::config(path, "timing.horizon", format!("{} is out of range, expected 1 to {MAX_HORIZON}", t.horizon)));
+        }
+        c.check("timing.discount", t.discount, (0.0..=1.0).contains(&t.discount), "a number in [0, 1]")?;
+
+        let v = &self.vehicle;
+        for (f, x) in [("vehicle.length_m", v.length_m), ("vehicle.width_m", v.width_m), ("vehicle.l_r_m", v.l_r_m), ("vehicle.l_f_m", v.l_f_m)] {
+            c.positive(f, x)?;
+        }
+        c.non_negative("vehicle.v_min_kmh", v.v_min_kmh)?;
+        c.check("vehicle.v_max_kmh", v.v_max_kmh, v.v_max_kmh > v.v_min_kmh, &format!("a finite number > vehicle.v_min_kmh ({})", v.v_min_kmh))?;
+
+        let a = &self.actions;
+        for (f, x) in [("actions.accel_nom", a.accel_nom), ("actions.accel_max", a.accel_max), ("actions.decel_nom", a.decel_nom), ("actions.decel_max", a.decel_max), ("actions.steer_nom", a.steer_nom)] {
+            c.non_negative(f, x)?;
+        }
+        c.check("actions.steer_max", a.steer_max, a.steer_max > 0.0 && a.steer_max < std::f64::consts::FRAC_PI_2, "an angle in (0, pi/2) rad")?;
+
+        let r = &self.reward;
+        for (f, x) in [
+            ("reward.w_collision", r.w_collision),
+            ("reward.w_off_road", r.w_off_road),
+            ("reward.w_safe_zone", r.w_safe_zone),
+            ("reward.w_progress", r.w_progress),
+            ("reward.w_target_lateral", r.w_target_lateral),
+            ("reward.w_lane_centre", r.w_lane_centre),
+            ("reward.w_speed", r.w_speed),
+            ("reward.speed_factor_off_target", r.speed_factor_off_target),
+            ("reward.safe_margin_long_m", r.safe_margin_long_m),
+            ("reward.safe_margin_side_m", r.safe_margin_side_m),
+        ] {
+            c.non_negative(f, x)?;
+        }
+        c.positive("reward.lookahead_m", r.lookahead_m)?;
+        c.non_negative("reward.v_ref_kmh", r.v_ref_kmh)?;
+        c.positive("reward.collision_scale_length", r.collision_scale_length)?;
+        c.positive("reward.collision_scale_width", r.collision_scale_width)?;
+
+        c.positive("belief.delta_p", self.belief.delta_p)?;
+
+        let d = &self.disturbance;
+        for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
+            c.non_negative(f, x)?;
+        }
+        Ok(())
+    }
+
+    /// The configuration as TOML text (for `--print-config`).
+    #[must_use]
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a configuration of plain numbers always serialises")
+    }
+
+    /// The modelled car's dimensions.
+    #[must_use]
+    pub fn dims(&self) -> VehicleDims {
+        let v = &self.vehicle;
+        VehicleDims { length: v.length_m, width: v.width_m, l_r: v.l_r_m, l_f: v.l_f_m }
+    }
+
+    /// Speed limits in m/s.
+    #[must_use]
+    pub fn limits(&self) -> SpeedLimits {
+        SpeedLimits { v_min: self.vehicle.v_min_kmh / 3.6, v_max: self.vehicle.v_max_kmh / 3.6 }
+    }
+
+    /// The action set.
+    #[must_use]
+    pub fn action_set(&self) -> ActionSet {
+        ActionSet::new(&self.actions)
+    }
+}
+
+/// Parse TOML into `T`, turning any error into one line that names the file and line.
+pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let at = e.span().map(|s| format!("line {}: ", text[..s.start.min(text.len())].matches('\n').count() + 1)).unwrap_or_default();
+        Error::Parse { path: path.to_string(), message: format!("{at}{}", e.message().replace('\n', " ")) }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_round_trip_through_toml() {
+        let c = CoreConfig::default();
+        c.validate("<defaults>").unwrap();
+        let back = CoreConfig::from_toml(&c.to_toml(), "<printed>").unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn partial_files_fill_in_defaults() {
+        let c = CoreConfig::from_toml("[timing]\nhorizon = 3\n", "x.toml").unwrap();
+        assert_eq!(c.timing.horizon, 3);
+        assert_eq!(c.timing.discount, 0.8);
+    }
+
+    fn err(text: &str) -> String {
+        CoreConfig::from_toml(text, "bad.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_values_are_rejected_with_the_field_and_range() {
+        assert_eq!(err("[vehicle]\nv_min_kmh = 95.0\n"), "bad.toml: field `vehicle.v_max_kmh`: 90 is out of range, expected a finite number > vehicle.v_min_kmh (95)");
+        assert!(err("[timing]\ndiscount = 1.5\n").contains("`timing.discount`: 1.5 is out of range, expected a number in [0, 1]"));
+        assert!(err("[timing]\nhorizon = 0\n").contains("`timing.horizon`: 0 is out of range, expected 1 to 4"));
+        assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
+        assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
+        assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
+    }
+
+    #[test]
+    fn unknown_fields_and_syntax_errors_name_the_line() {
+        let e = err("[timing]\n\nhorizn = 2\n");
+        assert!(e.starts_with("bad.toml: line 3: unknown field `horizn`"), "{e}");
+        assert!(!e.contains('\n'));
+        assert!(err("[timing\n").starts_with("bad.toml: line 1:"));
+    }
+}

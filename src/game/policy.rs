@@ -1,0 +1,282 @@
+//! Level-0 and level-1 policies (paper section IV-B, DESIGN section 5).
+//!
+//! A level-0 driver optimises its own reward treating every other vehicle as frozen
+//! at its current pose; a level-1 driver optimises it assuming every other vehicle
+//! follows its own level-0 optimal sequence. Both are the exhaustive argmax over the
+//! `9^N` sequences (first sequence in action order on ties). The only pruning is of
+//! obstacles that no sequence can reach, which changes no value.
+
+use rayon::prelude::*;
+
+use super::reward::{Objective, ObstacleZone, Reward, ZoneShape};
+use super::search::{visit, Model, Sequence, Trajectory};
+use crate::geometry::{Aabb, Vec2};
+use crate::model::{VehicleDims, VehicleState};
+
+/// A vehicle taking part in the game: its state, size, zones and objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Agent {
+    /// Current state in the road frame.
+    pub state: VehicleState,
+    /// Size and axles.
+    pub dims: VehicleDims,
+    /// Collision and safe zones.
+    pub zones: ZoneShape,
+    /// What it aims for.
+    pub objective: Objective,
+}
+
+/// An optimal sequence with its value and the states it leads to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The optimal sequence.
+    pub sequence: Sequence,
+    /// Its discounted cumulative reward.
+    pub value: f64,
+    /// The states after each step.
+    pub trajectory: Trajectory,
+}
+
+/// An obstacle over the horizon: its zones at each prediction step.
+pub type Track = Vec<ObstacleZone>;
+
+/// The track of a vehicle frozen at its current state.
+#[must_use]
+pub fn frozen_track(agent: &Agent, horizon: usize) -> Track {
+    vec![ObstacleZone::new(&agent.zones, &agent.state, Vec2::zeros(), 1.0); horizon]
+}
+
+/// The track of a vehicle following a predicted trajectory, grown at step `j` by
+/// `(j + 1) * box_per_step` (the disturbance accumulates along the horizon) and
+/// weighted by `weight`.
+#[must_use]
+pub fn predicted_track(zones: &ZoneShape, trajectory: &Trajectory, box_per_step: Vec2, weight: f64) -> Track {
+    trajectory
+        .iter()
+        .enumerate()
+        .map(|(j, s)| ObstacleZone::new(zones, s, box_per_step * (j + 1) as f64, weight))
+        .collect()
+}
+
+/// The obstacles an agent can reach: tracks whose grown safe zone meets the agent's
+/// reach box (grown by its own safe-zone radius) at some step. Dropping the others
+/// changes no sequence's value: their indicators are zero for every sequence.
+#[must_use]
+pub fn reachable_tracks<'t>(model: &Model, agent: &Agent, tracks: impl IntoIterator<Item = &'t Track>) -> Vec<&'t Track> {
+    let r = agent.zones.s_radius();
+    let reach: Vec<Aabb> = model.reach(&agent.state, &agent.dims).iter().map(|b| b.grown(Vec2::new(r, r))).collect();
+    tracks.into_iter().filter(|t| t.iter().zip(&reach).any(|(o, b)| b.intersects(&o.reach))).collect()
+}
+
+/// Gathers, per step, the zones of the given tracks into one contiguous list.
+pub(crate) fn zones_by_step(tracks: &[&Track], horizon: usize) -> Vec<Vec<ObstacleZone>> {
+    (0..horizon).map(|j| tracks.iter().map(|t| t[j]).collect()).collect()
+}
+
+/// The agent's best sequence against the given obstacle tracks (no disturbance, or
+/// the tracks' own; the value is the worst case over them).
+#[must_use]
+pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Track]) -> Plan {
+    let near = reachable_tracks(model, agent, tracks);
+    let by_step = zones_by_step(&near, model.horizon);
+    let mut best: Option<(Sequence, f64)> = None;
+    visit(
+        model,
+        &agent.dims,
+        &agent.state,
+        &mut |j, s| {
+            let c = agent.zones.c_at(s);
+            let own = reward.own_terms(s, &c, &agent.objective);
+            let sz = agent.zones.s_of(&c);
+            own.off_road + own.soft + reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]).worst
+        },
+        &mut |seq, v| {
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((*seq, v));
+            }
+        },
+    );
+    let (sequence, value) = best.expect("the action set is never empty");
+    let trajectory = model.rollout(&agent.state, &agent.dims, &sequence);
+    Plan { sequence, value, trajectory }
+}
+
+/// Level-0 plan of `agents[i]`: every other agent frozen.
+#[must_use]
+pub fn level0(model: &Model, reward: &Reward, agents: &[Agent], i: usize) -> Plan {
+    let tracks: Vec<Track> = others(agents, i).map(|(_, a)| frozen_track(a, model.horizon)).collect();
+    best_response(model, reward, &agents[i], &tracks)
+}
+
+/// Level-1 plan of `agents[i]`: every other agent follows its level-0 plan.
+#[must_use]
+pub fn level1(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Plan], i: usize) -> Plan {
+    let tracks: Vec<Track> = others(agents, i)
+        .map(|(k, a)| predicted_track(&a.zones, &level0[k].trajectory, Vec2::zeros(), 1.0))
+        .collect();
+    best_response(model, reward, &agents[i], &tracks)
+}
+
+fn others(agents: &[Agent], i: usize) -> impl Iterator<Item = (usize, &Agent)> {
+    agents.iter().enumerate().filter(move |(k, _)| *k != i)
+}
+
+/// Both levels' predictions of one agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelPredictions {
+    /// What it does as a level-0 driver.
+    pub level0: Plan,
+    /// What it does as a level-1 driver.
+    pub level1: Plan,
+}
+
+/// Work (node evaluations times obstacles) above which the policies run in parallel.
+const PARALLEL_WORK: usize = 40_000;
+
+/// Run `f(i)` for every index, in parallel when the work is large; results in index order.
+fn map_indices<T: Send>(n: usize, work: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    if work >= PARALLEL_WORK && n > 1 {
+        (0..n).into_par_iter().map(f).collect()
+    } else {
+        (0..n).map(f).collect()
+    }
+}
+
+/// Work estimate of one policy per agent for `n` agents.
+fn work(model: &Model, n: usize) -> usize {
+    n * n * model.sequence_count()
+}
+
+/// Level-0 plans of every agent (computed once, shared by every level-1 plan).
+#[must_use]
+pub fn level0_all(model: &Model, reward: &Reward, agents: &[Agent]) -> Vec<Plan> {
+    map_indices(agents.len(), work(model, agents.len()), |i| level0(model, reward, agents, i))
+}
+
+/// Level-1 plans of the agents at `indices`, given everyone's level-0 plans.
+#[must_use]
+pub fn level1_of(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Plan], indices: &[usize]) -> Vec<Plan> {
+    map_indices(indices.len(), work(model, agents.len()), |k| level1(model, reward, agents, level0, indices[k]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::CoreConfig;
+    use crate::geometry::{intersects_obb_obb, Road};
+    use crate::model::ActionKind;
+    use proptest::prelude::*;
+
+    pub(crate) fn agent(cfg: &CoreConfig, road: &Road, x: f64, lane: u32, v: f64, target: u32) -> Agent {
+        let dims = cfg.dims();
+        let state = VehicleState::new(x, road.lane_centre(lane), 0.0, v);
+        let objective = Objective { target_lane: target, x_ref: x + cfg.reward.lookahead_m, v_ref: cfg.reward.v_ref_kmh / 3.6 };
+        Agent { state, dims, zones: ZoneShape::new(&dims, &cfg.reward), objective }
+    }
+
+    /// The plain definition: simulate every sequence, evaluate every feature, no pruning.
+    fn brute_force(model: &Model, reward: &Reward, a: &Agent, tracks: &[Track]) -> (Vec<ActionKind>, f64) {
+        let n = model.sequence_count();
+        let mut best: Option<(Vec<ActionKind>, f64)> = None;
+        for code in 0..n {
+            let kinds: Vec<ActionKind> = (0..model.horizon).rev().map(|j| ActionKind::ALL[(code / 9usize.pow(j as u32)) % 9]).collect();
+            let traj = model.rollout(&a.state, &a.dims, &Sequence::from_kinds(&kinds));
+            let mut value = 0.0;
+            for (j, s) in traj.iter().enumerate() {
+                let c = a.zones.c_at(s);
+                let sz = a.zones.s_of(&c);
+                let own = reward.own_terms(s, &c, &a.objective);
+                let mut r = own.off_road + own.soft;
+                for t in tracks {
+                    let o = &t[j];
+                    let c_hit = crate::geometry::intersects_obb_grown(&c, &o.c, &o.grow);
+                    let s_hit = crate::geometry::intersects_obb_grown(&sz, &o.s, &o.grow);
+                    r -= o.weight * (f64::from(u8::from(c_hit)) * reward.cfg.w_collision + f64::from(u8::from(s_hit)) * reward.cfg.w_safe_zone);
+                }
+                value += model.discount.powi(j as i32) * r;
+            }
+            if best.as_ref().is_none_or(|(_, b)| value > *b) {
+                best = Some((kinds, value));
+            }
+        }
+        best.unwrap()
+    }
+
+    #[test]
+    fn a_lone_car_keeps_its_lane() {
+        let cfg = CoreConfig::default();
+        let road = Road::paper();
+        let model = Model::new(&cfg);
+        let reward = Reward { cfg: &cfg.reward, road: &road };
+        let me = agent(&cfg, &road, 0.0, 1, 70.0 / 3.6, 1);
+        let plan = level0(&model, &reward, &[me], 0);
+        // At the reference speed in the lane centre: keeping speed costs nothing, but
+        // progress pays for speeding up a little (100 per metre vs 100 per m/s).
+        assert!(matches!(plan.sequence.first(), ActionKind::Maintain | ActionKind::Accelerate | ActionKind::MaxAccelerate), "{:?}", plan.sequence.kinds());
+        assert!(plan.trajectory.iter().all(|s| (s.y - 6.0).abs() < 1e-9));
+    }
+
+    /// The staged cut-in: vehicle A in lane I is merging into lane II just ahead of
+    /// vehicle B. A level-0 B (A frozen in lane I) keeps its speed; a level-1 B
+    /// (expecting A's level-0 merge) holds back.
+    #[test]
+    fn level1_follower_yields_to_a_merging_car_where_level0_does_not() {
+        let cfg = CoreConfig::default();
+        let road = Road::paper();
+        let model = Model::new(&cfg);
+        let reward = Reward { cfg: &cfg.reward, road: &road };
+        let v = 70.0 / 3.6;
+        // A: lane I (y = 2) drifting left already, heading into lane II, target lane II.
+        let mut merger = agent(&cfg, &road, 14.0, 0, v, 1);
+        merger.state.y = 3.6;
+        merger.state.psi = 0.06;
+        let follower = agent(&cfg, &road, 0.0, 1, v + 2.0, 1);
+        let agents = [merger, follower];
+        let l0 = level0_all(&model, &reward, &agents);
+        // The merger's level-0 plan crosses into lane II.
+        assert!(l0[0].trajectory.last().unwrap().y > 4.0, "{:?}", l0[0].trajectory);
+        let b0 = &l0[1];
+        let b1 = level1(&model, &reward, &agents, &l0, 1);
+        let brakes = |p: &Plan| matches!(p.sequence.first(), ActionKind::Decelerate | ActionKind::MaxDecelerate);
+        assert!(!brakes(b0), "level-0 follower: {:?}", b0.sequence.kinds());
+        assert!(brakes(&b1), "level-1 follower: {:?}", b1.sequence.kinds());
+        assert!(b1.trajectory.last().unwrap().v < b0.trajectory.last().unwrap().v - 2.0);
+        // And the level-1 follower's plan stays clear of the merger's level-0 plan.
+        for (f, m) in b1.trajectory.iter().zip(&l0[0].trajectory) {
+            assert!(!intersects_obb_obb(&follower.zones.c_at(f), &merger.zones.c_at(m)));
+        }
+    }
+
+    prop_compose! {
+        fn scene()(n in 1usize..4, xs in prop::collection::vec((-30.0..30.0f64, 0u32..3, 14.0..25.0f64, -0.05..0.05f64), 4),
+                   lane in 0u32..3, target in 0u32..3, horizon in 1usize..4) -> (Vec<(f64, u32, f64, f64)>, u32, u32, usize, usize) {
+            (xs, lane, target, horizon, n)
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// The pruned tree search equals the plain exhaustive definition, and its
+        /// value is never below that of any single sequence.
+        #[test]
+        fn search_equals_exhaustive_definition((others, lane, target, horizon, n) in scene(), gx in 0.0..2.0f64, gy in 0.0..1.0f64) {
+            let mut cfg = CoreConfig::default();
+            cfg.timing.horizon = horizon;
+            let road = Road::paper();
+            let model = Model::new(&cfg);
+            let reward = Reward { cfg: &cfg.reward, road: &road };
+            let me = agent(&cfg, &road, 0.0, lane, 20.0, target);
+            let tracks: Vec<Track> = others.iter().take(n).map(|&(x, l, v, psi)| {
+                let mut o = agent(&cfg, &road, x, l, v, l);
+                o.state.psi = psi;
+                let plan = level0(&model, &reward, &[o], 0);
+                predicted_track(&o.zones, &plan.trajectory, Vec2::new(gx, gy), 0.7)
+            }).collect();
+            let plan = best_response(&model, &reward, &me, &tracks);
+            let (kinds, value) = brute_force(&model, &reward, &me, &tracks);
+            prop_assert!((plan.value - value).abs() <= 1e-9 * value.abs().max(1.0), "{} vs {}", plan.value, value);
+            prop_assert_eq!(plan.sequence.kinds(), kinds);
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! The stage reward `R = alpha . phi` (paper eq. 4-7, DESIGN section 4).
+//!
+//! Features are split by what they depend on: the agent's own terms (off-road,
+//! objective, lane centre, speed) and the interaction terms (collision and safe
+//! zone overlaps), summed over obstacles with one indicator per pair and weighted by
+//! the obstacle's probability, so that the expectation over each neighbour's level is exact.
+
+use crate::config::RewardConfig;
+use crate::geometry::{intersects_obb_grown, Aabb, Obb, Road, Vec2};
+use crate::model::{VehicleDims, VehicleState};
+
+/// The collision zone `c` and safe zone `s` of a vehicle, as half-extents.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZoneShape {
+    /// Half-extents of the collision zone (m).
+    pub c_half: Vec2,
+    /// Half-extents of the safe zone (m); contains the collision zone.
+    pub s_half: Vec2,
+}
+
+impl ZoneShape {
+    /// The zones of a vehicle with the configured scales and margins.
+    #[must_use]
+    pub fn new(dims: &VehicleDims, cfg: &RewardConfig) -> Self {
+        let c_half = Vec2::new(0.5 * dims.length * cfg.collision_scale_length, 0.5 * dims.width * cfg.collision_scale_width);
+        let s_half = c_half + Vec2::new(cfg.safe_margin_long_m, cfg.safe_margin_side_m);
+        Self { c_half, s_half }
+    }
+
+    /// The collision zone at a state.
+    #[must_use]
+    pub fn c_at(&self, s: &VehicleState) -> Obb {
+        Obb::new(Vec2::new(s.x, s.y), s.psi, self.c_half.x, self.c_half.y)
+    }
+
+    /// The safe zone at a state, sharing the collision zone's centre and axis.
+    #[must_use]
+    pub fn s_of(&self, c: &Obb) -> Obb {
+        Obb { half: self.s_half, ..*c }
+    }
+
+    /// Radius of a disc around the centre containing the safe zone (m).
+    #[must_use]
+    pub fn s_radius(&self) -> f64 {
+        self.s_half.norm()
+    }
+}
+
+/// What a vehicle aims for over one decision: the objective point and reference speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Objective {
+    /// The lane it wants to be in (the target lane for the ego, its own lane for a human).
+    pub target_lane: u32,
+    /// Objective point along the road: position at decision time plus the look-ahead (m).
+    pub x_ref: f64,
+    /// Reference speed (m/s).
+    pub v_ref: f64,
+}
+
+/// Another vehicle's zones at one prediction step, as an agent sees them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleZone {
+    /// Collision zone.
+    pub c: Obb,
+    /// Safe zone.
+    pub s: Obb,
+    /// Half-extents of the accumulated disturbance box at this step (zero: none).
+    pub grow: Vec2,
+    /// Axis-aligned box around the safe zone grown by the disturbance (broad phase).
+    pub reach: Aabb,
+    /// Weight of the pair's indicators: the probability of the level this zone predicts.
+    pub weight: f64,
+}
+
+impl ObstacleZone {
+    /// The zones of a vehicle of shape `shape` at `state`, grown by `grow`, weighted by `weight`.
+    #[must_use]
+    pub fn new(shape: &ZoneShape, state: &VehicleState, grow: Vec2, weight: f64) -> Self {
+        let c = shape.c_at(state);
+        let s = shape.s_of(&c);
+        Self { c, s, grow, reach: s.aabb().grown(grow), weight }
+    }
+}
+
+/// The interaction terms at one step: worst case over the disturbance, and nominal.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Interaction {
+    /// Weighted sum with every obstacle grown by its disturbance box (<= 0).
+    pub worst: f64,
+    /// Weighted sum with no disturbance (<= 0, >= `worst`).
+    pub nominal: f64,
+}
+
+/// The agent's own terms at one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OwnTerms {
+    /// The off-road penalty (`alpha2 phi2`, <= 0): a safety term.
+    pub off_road: f64,
+    /// Objective, lane-centre and speed terms (<= 0).
+    pub soft: f64,
+}
+
+/// The reward of one configuration on one road.
+#[derive(Debug, Clone, Copy)]
+pub struct Reward<'a> {
+    /// Weights and zone parameters.
+    pub cfg: &'a RewardConfig,
+    /// The road.
+    pub road: &'a Road,
+}
+
+impl Reward<'_> {
+    /// The agent's own weighted features at `state` (phi2, phi4, phi5, phi6).
+    #[must_use]
+    pub fn own_terms(&self, state: &VehicleState, c: &Obb, objective: &Objective) -> OwnTerms {
+        let cfg = self.cfg;
+        let off_road = if self.road.is_off_road(c) { -cfg.w_off_road } else { 0.0 };
+        let lane = self.road.lane_of(state.y);
+        let y_ref = self.road.lane_centre(objective.target_lane);
+        let speed_weight = if lane == objective.target_lane { cfg.w_speed } else { cfg.w_speed * cfg.speed_factor_off_target };
+        let soft = -cfg.w_progress * (state.x - objective.x_ref).abs()
+            - cfg.w_target_lateral * (state.y - y_ref).abs()
+            - cfg.w_lane_centre * (state.y - self.road.lane_centre(lane)).abs()
+            - speed_weight * (state.v - objective.v_ref).abs();
+        OwnTerms { off_road, soft }
+    }
+
+    /// The weighted collision and safe-zone indicators of the agent's zones `c`, `s`
+    /// (with `s_box` around `s`) against every obstacle, worst case and nominal.
+    ///
+    /// Each pair's indicator takes its own worst case (the Minkowski-sum test); as the
+    /// safe zone contains the collision zone, a pair whose safe zones miss is skipped.
+    #[must_use]
+    pub fn interaction(&self, c: &Obb, s: &Obb, s_box: &Aabb, obstacles: &[ObstacleZone]) -> Interaction {
+        let (wc, ws) = (self.cfg.w_collision, self.cfg.w_safe_zone);
+        let mut out = Interaction::default();
+        for o in obstacles {
+            if !s_box.intersects(&o.reach) || !intersects_obb_grown(s, &o.s, &o.grow) {
+                continue;
+            }
+            let grown = o.grow.x != 0.0 || o.grow.y != 0.0;
+            let c_worst = intersects_obb_grown(c, &o.c, &o.grow);
+            out.worst -= o.weight * (ws + if c_worst { wc } else { 0.0 });
+            if !grown {
+                out.nominal -= o.weight * (ws + if c_worst { wc } else { 0.0 });
+            } else if intersects_obb_grown(s, &o.s, &Vec2::zeros()) {
+                let c_nom = c_worst && intersects_obb_grown(c, &o.c, &Vec2::zeros());
+                out.nominal -= o.weight * (ws + if c_nom { wc } else { 0.0 });
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup() -> (RewardConfig, Road, ZoneShape) {
+        let cfg = RewardConfig::default();
+        let shape = ZoneShape::new(&VehicleDims::paper(), &cfg);
+        (cfg, Road::paper(), shape)
+    }
+
+    #[test]
+    fn zones_follow_the_configured_scales_and_margins() {
+        let (_, _, z) = setup();
+        assert_eq!((z.c_half.x, z.c_half.y), (2.75, 1.25));
+        assert_eq!((z.s_half.x, z.s_half.y), (4.75, 1.75));
+    }
+
+    #[test]
+    fn own_terms_weigh_each_feature() {
+        let (cfg, road, z) = setup();
+        let r = Reward { cfg: &cfg, road: &road };
+        let obj = Objective { target_lane: 2, x_ref: 205.0, v_ref: 70.0 / 3.6 };
+        // Ego in lane II centre, 200 m short of the objective, at the reference speed:
+        // progress 100*200, lateral 3000*4, lane centre 0, speed 0.
+        let s = VehicleState::new(5.0, 6.0, 0.0, 70.0 / 3.6);
+        let t = r.own_terms(&s, &z.c_at(&s), &obj);
+        assert_eq!(t.off_road, 0.0);
+        assert!((t.soft + 20_000.0 + 12_000.0).abs() < 1e-9, "{t:?}");
+        // 1 m/s too fast outside the target lane weighs 0.01 * 100; inside, 100.
+        let fast = VehicleState { v: s.v + 1.0, ..s };
+        assert!((r.own_terms(&fast, &z.c_at(&fast), &obj).soft - t.soft + 1.0).abs() < 1e-9);
+        let in_target = VehicleState { y: 10.0, v: s.v + 1.0, ..s };
+        assert!((r.own_terms(&in_target, &z.c_at(&in_target), &obj).soft + 20_000.0 + 100.0).abs() < 1e-9);
+        // Off the left edge.
+        let off = VehicleState { y: 11.0, ..s };
+        assert_eq!(r.own_terms(&off, &z.c_at(&off), &obj).off_road, -1e6);
+    }
+
+    #[test]
+    fn interaction_sums_pairs_and_grows_worst_case_only() {
+        let (cfg, road, z) = setup();
+        let r = Reward { cfg: &cfg, road: &road };
+        let ego = VehicleState::new(0.0, 6.0, 0.0, 20.0);
+        let c = z.c_at(&ego);
+        let s = z.s_of(&c);
+        let sb = s.aabb();
+        // A car beside in the next lane: zones clear by 0.5 m (safe) nominally.
+        let beside = VehicleState::new(0.0, 10.0, 0.0, 20.0);
+        let clear = ObstacleZone::new(&z, &beside, Vec2::zeros(), 1.0);
+        assert_eq!(r.interaction(&c, &s, &sb, &[clear]), Interaction { worst: 0.0, nominal: 0.0 });
+        // Grown by 0.6 m laterally: safe zones overlap in the worst case only.
+        let grown = ObstacleZone::new(&z, &beside, Vec2::new(0.0, 0.6), 0.25);
+        assert_eq!(r.interaction(&c, &s, &sb, &[grown]), Interaction { worst: -0.25 * 1e4, nominal: 0.0 });
+        // Right on top, two pairs: each pair counts once, both zones overlap.
+        let on_top = ObstacleZone::new(&z, &ego, Vec2::zeros(), 1.0);
+        let i = r.interaction(&c, &s, &sb, &[on_top, on_top]);
+        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), nominal: -2.0 * (1e6 + 1e4) });
+    }
+}

@@ -1,0 +1,11 @@
+//! Geometry of the decision core: oriented rectangles, separating-axis overlap tests
+//! (plain and grown by an axis-aligned disturbance box), and the straight multi-lane road.
+
+mod obb;
+mod road;
+
+pub use obb::{intersects_obb_obb, intersects_obb_grown, Aabb, Obb};
+pub use road::Road;
+
+/// A 2-D vector (m).
+pub type Vec2 = nalgebra::Vector2<f64>;

@@ -1,0 +1,268 @@
+//! The ego's decision (paper eq. 11-14, DESIGN section 7): expected reward over each
+//! neighbour's level-0 and level-1 predictions weighted by the belief, worst case over
+//! a disturbance box per neighbour whose size depends on the strategy, max-min over
+//! the decision tree, first action applied.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{CoreConfig, DisturbanceConfig};
+use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, Track};
+use crate::game::search::{visit, Accumulate, Model, Sequence};
+use crate::game::{Belief, Reward};
+use crate::geometry::{Road, Vec2};
+use crate::model::ActionKind;
+
+/// How large the disturbance sets are (DESIGN section 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum Strategy {
+    /// No disturbance: `{0}`.
+    Nominal,
+    /// `W_m (+) P0_i W_d`: the driver-level part shrinks as the belief in level-0 falls.
+    Adaptive,
+    /// `W_m (+) W_d` for everyone.
+    Robust,
+}
+
+impl Strategy {
+    /// The three, in order of growing disturbance sets.
+    pub const ALL: [Strategy; 3] = [Strategy::Nominal, Strategy::Adaptive, Strategy::Robust];
+
+    /// Half-extents of the per-step disturbance box of a neighbour with belief `belief`.
+    #[must_use]
+    pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief) -> Vec2 {
+        match self {
+            Strategy::Nominal => Vec2::zeros(),
+            Strategy::Adaptive => d.model() + d.driver() * belief.p0,
+            Strategy::Robust => d.model() + d.driver(),
+        }
+    }
+
+    /// The strategy's name as used on the command line and in records.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::Nominal => "nominal",
+            Strategy::Adaptive => "adaptive",
+            Strategy::Robust => "robust",
+        }
+    }
+}
+
+/// A neighbour as the ego sees it: who, where, and how likely level-0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbour {
+    /// Vehicle id.
+    pub id: String,
+    /// Its state, size and modelled objective.
+    pub agent: Agent,
+    /// The ego's belief over its level.
+    pub belief: Belief,
+}
+
+/// What the ego predicted for one neighbour and how uncertain it took it to be.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forecast {
+    /// Vehicle id.
+    pub id: String,
+    /// Its predicted level-0 plan.
+    pub level0: Plan,
+    /// Its predicted level-1 plan.
+    pub level1: Plan,
+    /// Belief used.
+    pub belief: Belief,
+    /// Half-extents of the disturbance box per step (`(j + 1)` times this at step `j`).
+    pub box_per_step: Vec2,
+}
+
+/// The values of a sequence, or the best sequence starting with one action.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Values {
+    /// Worst case over the disturbance of the belief-weighted expected reward.
+    pub worst: f64,
+    /// Expected reward with no disturbance.
+    pub nominal: f64,
+    /// The safety part of `worst` (collision, off-road and safe-zone terms, <= 0).
+    pub safety_worst: f64,
+}
+
+impl Accumulate for Values {
+    fn zero() -> Self {
+        Values::default()
+    }
+    fn add_scaled(self, s: Self, k: f64) -> Self {
+        Values { worst: self.worst + k * s.worst, nominal: self.nominal + k * s.nominal, safety_worst: self.safety_worst + k * s.safety_worst }
+    }
+}
+
+/// How sequences are ranked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ranking {
+    /// Some sequence is safe in the worst case: maximise the worst-case value.
+    MaxMin,
+    /// Every sequence is unsafe in the worst case: among those with the smallest
+    /// worst-case safety penalty, take the best nominal value (DESIGN section 7).
+    LeastUnsafe,
+}
+
+impl Ranking {
+    fn key(self, v: &Values) -> (f64, f64) {
+        match self {
+            Ranking::MaxMin => (v.worst, v.nominal),
+            Ranking::LeastUnsafe => (v.safety_worst, v.nominal),
+        }
+    }
+
+    /// True when `a` ranks strictly above `b`.
+    fn better(self, a: &Values, b: &Values) -> bool {
+        self.key(a) > self.key(b)
+    }
+}
+
+/// The ego's decision and what explains it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// The action to apply now.
+    pub action: ActionKind,
+    /// The chosen sequence.
+    pub sequence: Sequence,
+    /// Its values.
+    pub values: Values,
+    /// How sequences were ranked.
+    pub ranking: Ranking,
+    /// The best sequence's values for each first action, in [`ActionKind::ALL`] order.
+    pub first_actions: [Values; 9],
+    /// The ego's own predicted trajectory under the chosen sequence.
+    pub trajectory: Vec<crate::model::VehicleState>,
+    /// What was predicted for every neighbour.
+    pub forecasts: Vec<Forecast>,
+}
+
+/// The ego's planner: model, reward and disturbance parameters.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    /// The prediction model.
+    pub model: Model,
+    /// The full configuration.
+    pub config: CoreConfig,
+}
+
+impl Planner {
+    /// A planner for a validated configuration.
+    #[must_use]
+    pub fn new(config: CoreConfig) -> Self {
+        Self { model: Model::new(&config), config }
+    }
+
+    /// The reward on a road.
+    #[must_use]
+    pub fn reward<'a>(&'a self, road: &'a Road) -> Reward<'a> {
+        Reward { cfg: &self.config.reward, road }
+    }
+
+    /// Both levels' plans for every neighbour: level-0 of everyone (ego included,
+    /// since a level-1 neighbour expects the ego's level-0 plan), then level-1 of each
+    /// neighbour against those.
+    #[must_use]
+    pub fn predict(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Vec<(Plan, Plan)> {
+        let reward = self.reward(road);
+        let agents: Vec<Agent> = std::iter::once(*ego).chain(neighbours.iter().map(|n| n.agent)).collect();
+        let level0 = level0_all(&self.model, &reward, &agents);
+        let indices: Vec<usize> = (1..agents.len()).collect();
+        let level1 = level1_of(&self.model, &reward, &agents, &level0, &indices);
+        level0.into_iter().skip(1).zip(level1).collect()
+    }
+
+    /// The ego's decision under `strategy`.
+    #[must_use]
+    pub fn decide(&self, strategy: Strategy, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Decision {
+        let predictions = self.predict(road, ego, neighbours);
+        let forecasts: Vec<Forecast> = neighbours
+            .iter()
+            .zip(predictions)
+            .map(|(n, (level0, level1))| Forecast {
+                id: n.id.clone(),
+                level0,
+                level1,
+                belief: n.belief,
+                box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief),
+            })
+            .collect();
+        self.decide_against(road, ego, neighbours, forecasts)
+    }
+
+    /// The ego's max-min decision against given forecasts.
+    #[must_use]
+    pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
+        let model = &self.model;
+        let leaves = self.evaluate(road, ego, neighbours, &forecasts);
+        let ranking = if leaves.iter().any(|(_, v)| v.safety_worst == 0.0) { Ranking::MaxMin } else { Ranking::LeastUnsafe };
+        let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
+        for (seq, v) in &leaves {
+            let slot = &mut best_per_first[seq.first().index()];
+            if slot.as_ref().is_none_or(|(_, b)| ranking.better(v, b)) {
+                *slot = Some((*seq, *v));
+            }
+        }
+        let mut best: Option<(Sequence, Values)> = None;
+        for (seq, v) in best_per_first.iter().flatten() {
+            if best.as_ref().is_none_or(|(_, b)| ranking.better(v, b)) {
+                best = Some((*seq, *v));
+            }
+        }
+        let (sequence, values) = best.expect("the action set is never empty");
+        Decision {
+            action: sequence.first(),
+            sequence,
+            values,
+            ranking,
+            first_actions: best_per_first.map(|b| b.map(|(_, v)| v).unwrap_or_default()),
+            trajectory: model.rollout(&ego.state, &ego.dims, &sequence),
+            forecasts,
+        }
+    }
+
+    /// The values of every ego sequence against the forecasts, in action order.
+    #[must_use]
+    pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> Vec<(Sequence, Values)> {
+        let reward = self.reward(road);
+        let model = &self.model;
+        let tracks: Vec<Track> = forecasts
+            .iter()
+            .zip(neighbours)
+            .flat_map(|(f, n)| {
+                [
+                    predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step, f.belief.p0),
+                    predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step, f.belief.p1()),
+                ]
+            })
+            .filter(|t| t[0].weight > 0.0)
+            .collect();
+        let near = reachable_tracks(model, ego, &tracks);
+        let by_step = zones_by_step(&near, model.horizon);
+
+        let mut leaves: Vec<(Sequence, Values)> = Vec::with_capacity(model.sequence_count());
+        visit(
+            model,
+            &ego.dims,
+            &ego.state,
+            &mut |j, s| {
+                let c = ego.zones.c_at(s);
+                let sz = ego.zones.s_of(&c);
+                let own = reward.own_terms(s, &c, &ego.objective);
+                let inter = reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]);
+                Values {
+                    worst: own.soft + own.off_road + inter.worst,
+                    nominal: own.soft + own.off_road + inter.nominal,
+                    safety_worst: own.off_road + inter.worst,
+                }
+            },
+            &mut |seq, v| leaves.push((*seq, v)),
+        );
+        leaves
+    }
+}
+
+#[cfg(test)]
+mod tests;

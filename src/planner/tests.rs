@@ -1,0 +1,124 @@
+//! Tests of the ego's max-min decision.
+
+use proptest::prelude::{prop, prop_assert, prop_assert_eq, proptest, ProptestConfig};
+
+use super::*;
+use crate::game::{Objective, ZoneShape};
+use crate::model::VehicleState;
+
+fn agent(cfg: &CoreConfig, road: &Road, x: f64, y: f64, v: f64, target: u32) -> Agent {
+    let dims = cfg.dims();
+    let objective = Objective { target_lane: target, x_ref: x + cfg.reward.lookahead_m, v_ref: cfg.reward.v_ref_kmh / 3.6 };
+    let _ = road;
+    Agent { state: VehicleState::new(x, y, 0.0, v), dims, zones: ZoneShape::new(&dims, &cfg.reward), objective }
+}
+
+fn neighbour(cfg: &CoreConfig, road: &Road, id: &str, x: f64, lane: u32, v: f64, p0: f64) -> Neighbour {
+    Neighbour { id: id.into(), agent: agent(cfg, road, x, road.lane_centre(lane), v, lane), belief: Belief { p0 } }
+}
+
+/// The paper's start: ego in lane II at x = 5, car 3 25 m ahead in lane II, car 1
+/// 20 m ahead in lane I, car 4 beside in lane III; all at 70 km/h.
+fn paper_scene(cfg: &CoreConfig, road: &Road, p0: f64) -> (Agent, Vec<Neighbour>) {
+    let v = 70.0 / 3.6;
+    let ego = agent(cfg, road, 5.0, road.lane_centre(1), v, 2);
+    let others = vec![
+        neighbour(cfg, road, "1", 25.0, 0, v, p0),
+        neighbour(cfg, road, "3", 30.0, 1, v, p0),
+        neighbour(cfg, road, "4", 5.0, 2, v, p0),
+    ];
+    (ego, others)
+}
+
+#[test]
+fn disturbance_boxes_nest_by_strategy() {
+    let d = DisturbanceConfig::default();
+    for p0 in [0.0, 0.3, 1.0] {
+        let b = Belief { p0 };
+        let (n, a, r) = (Strategy::Nominal.box_per_step(&d, &b), Strategy::Adaptive.box_per_step(&d, &b), Strategy::Robust.box_per_step(&d, &b));
+        assert_eq!(n, Vec2::zeros());
+        assert!(a.x >= n.x && a.y >= n.y && r.x >= a.x && r.y >= a.y);
+    }
+    // Adaptive at P0 = 1 is robust; at P0 = 0 only the model mismatch remains.
+    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 1.0 }), Strategy::Robust.box_per_step(&d, &Belief { p0: 1.0 }));
+    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 0.0 }), d.model());
+}
+
+#[test]
+fn nominal_ego_starts_the_lane_change_at_once_in_the_paper_scene() {
+    let cfg = CoreConfig::default();
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let (ego, others) = paper_scene(&cfg, &road, 1.0);
+    let d = planner.decide(Strategy::Nominal, &road, &ego, &others);
+    // The paper: "the AV chooses to steer left as soon as the simulation begins".
+    assert!(matches!(d.action, ActionKind::SlightLeft | ActionKind::LeftAccelerate), "{:?}", d.sequence.kinds());
+    assert_eq!(d.forecasts.len(), 3);
+    assert_eq!(d.values.worst, d.values.nominal);
+    // The decision's values are those of its first action's best sequence.
+    assert_eq!(d.first_actions[d.action.index()], d.values);
+}
+
+#[test]
+fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_least_unsafe_wins() {
+    let cfg = CoreConfig::default();
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let v = 20.0;
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), v, 1);
+    // A car 3 m ahead at the same speed, robust boxes: every sequence is unsafe.
+    let others = vec![neighbour(&cfg, &road, "a", 3.0, 1, v, 1.0)];
+    let d = planner.decide(Strategy::Robust, &road, &ego, &others);
+    assert_eq!(d.ranking, Ranking::LeastUnsafe);
+    assert!(d.values.safety_worst < 0.0);
+    // Among the least unsafe, the best nominal value: no first action does better.
+    for v in &d.first_actions {
+        assert!(v.safety_worst < d.values.safety_worst || (v.safety_worst == d.values.safety_worst && v.nominal <= d.values.nominal));
+    }
+}
+
+#[test]
+fn decisions_are_deterministic() {
+    let cfg = CoreConfig::default();
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let (ego, others) = paper_scene(&cfg, &road, 0.6);
+    let a = planner.decide(Strategy::Adaptive, &road, &ego, &others);
+    let b = planner.decide(Strategy::Adaptive, &road, &ego, &others);
+    assert_eq!(a, b);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Growing the disturbance sets (nominal, adaptive, robust) never raises the
+    /// worst-case value of any sequence, and the nominal value does not depend on them.
+    #[test]
+    fn robust_is_never_less_conservative_than_adaptive_nor_adaptive_than_nominal(
+        cars in prop::collection::vec((-25.0..35.0f64, 0u32..3, 15.0..24.0f64, 0.0..1.0f64), 1..5),
+        ego_lane in 0u32..3,
+    ) {
+        let cfg = CoreConfig::default();
+        let road = Road::paper();
+        let planner = Planner::new(cfg.clone());
+        let ego = agent(&cfg, &road, 0.0, road.lane_centre(ego_lane), 19.4, 2);
+        let others: Vec<Neighbour> = cars.iter().enumerate()
+            .map(|(i, &(x, l, v, p0))| neighbour(&cfg, &road, &i.to_string(), x, l, v, p0)).collect();
+        let predictions = planner.predict(&road, &ego, &others);
+        let values = |s: Strategy| {
+            let forecasts: Vec<Forecast> = others.iter().zip(&predictions).map(|(n, (l0, l1))| Forecast {
+                id: n.id.clone(), level0: l0.clone(), level1: l1.clone(), belief: n.belief,
+                box_per_step: s.box_per_step(&cfg.disturbance, &n.belief),
+            }).collect();
+            planner.evaluate(&road, &ego, &others, &forecasts)
+        };
+        let (n, a, r) = (values(Strategy::Nominal), values(Strategy::Adaptive), values(Strategy::Robust));
+        for ((vn, va), vr) in n.iter().zip(&a).zip(&r) {
+            prop_assert_eq!(vn.0, va.0);
+            prop_assert!(vr.1.worst <= va.1.worst && va.1.worst <= vn.1.worst);
+            prop_assert!(vr.1.safety_worst <= va.1.safety_worst && va.1.safety_worst <= vn.1.safety_worst);
+            prop_assert_eq!(vn.1.nominal, vr.1.nominal);
+            prop_assert_eq!(vn.1.worst, vn.1.nominal);
+        }
+    }
+}
