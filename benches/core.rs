@@ -1,1 +1,110 @@
-fn main() {}
+//! Benchmarks of the decision core: one overlap test, one level-0 policy, one full
+//! ego decision at several neighbour counts and horizons, and one whole control step
+//! of the paper's four-vehicle scenario (every vehicle decides).
+//!
+//! Run with `cargo bench --bench core`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::hint::black_box;
+
+use lanegame::config::CoreConfig;
+use lanegame::game::policy::{level0, Agent};
+use lanegame::game::{Belief, Level, Model, Objective, Reward, ZoneShape};
+use lanegame::geometry::{intersects_obb_grown, intersects_obb_obb, Obb, Road, Vec2};
+use lanegame::model::{Action, VehicleState};
+use lanegame::planner::{Neighbour, Planner, Strategy};
+use lanegame::sim::levelk::{EgoAsSeen, LevelKDriver, LevelKDrivers};
+
+fn config(horizon: usize) -> CoreConfig {
+    let mut c = CoreConfig::default();
+    c.timing.horizon = horizon;
+    c
+}
+
+fn agent(cfg: &CoreConfig, road: &Road, x: f64, lane: u32, v: f64, target: u32) -> Agent {
+    let dims = cfg.dims();
+    Agent {
+        state: VehicleState::new(x, road.lane_centre(lane), 0.0, v),
+        dims,
+        zones: ZoneShape::new(&dims, &cfg.reward),
+        objective: Objective { target_lane: target, x_ref: x + cfg.reward.lookahead_m, v_ref: cfg.reward.v_ref_kmh / 3.6 },
+    }
+}
+
+/// `n` neighbours spread over the three lanes, 8 to 60 m from the ego, ahead and behind.
+fn traffic(cfg: &CoreConfig, road: &Road, n: usize) -> Vec<Neighbour> {
+    (0..n)
+        .map(|i| {
+            let lane = (i % 3) as u32;
+            let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let x = 5.0 + side * (8.0 + 13.0 * (i / 2) as f64 * 0.9);
+            let v = 17.0 + (i % 5) as f64;
+            Neighbour { id: format!("n{i}"), agent: agent(cfg, road, x, lane, v, lane), belief: Belief { p0: 0.6 } }
+        })
+        .collect()
+}
+
+fn overlap(c: &mut Criterion) {
+    let a = Obb::new(Vec2::new(0.0, 0.0), 0.05, 2.75, 1.25);
+    let b = Obb::new(Vec2::new(4.0, 2.0), -0.03, 2.75, 1.25);
+    let grow = Vec2::new(3.4, 0.7);
+    c.bench_function("overlap/obb_obb", |bn| bn.iter(|| intersects_obb_obb(black_box(&a), black_box(&b))));
+    c.bench_function("overlap/obb_grown", |bn| bn.iter(|| intersects_obb_grown(black_box(&a), black_box(&b), black_box(&grow))));
+}
+
+fn policy(c: &mut Criterion) {
+    let cfg = config(2);
+    let road = Road::paper();
+    let model = Model::new(&cfg);
+    let reward = Reward::new(&cfg.reward, &road, &model.actions);
+    let v = 70.0 / 3.6;
+    let agents = [agent(&cfg, &road, 5.0, 1, v, 2), agent(&cfg, &road, 25.0, 0, v, 0), agent(&cfg, &road, 30.0, 1, v, 1), agent(&cfg, &road, 5.0, 2, v, 2)];
+    c.bench_function("policy/level0_paper_N2", |bn| bn.iter(|| level0(&model, &reward, black_box(&agents), 0)));
+}
+
+fn decision(c: &mut Criterion) {
+    let road = Road::paper();
+    let mut group = c.benchmark_group("decision");
+    group.sample_size(20);
+    for horizon in [2, 3] {
+        let cfg = config(horizon);
+        let planner = Planner::new(cfg.clone());
+        let ego = agent(&cfg, &road, 5.0, 1, 19.4, 2);
+        for n in [3, 8, 16] {
+            let neighbours = traffic(&cfg, &road, n);
+            group.bench_with_input(BenchmarkId::new(format!("adaptive_N{horizon}"), n), &neighbours, |bn, ns| {
+                bn.iter(|| planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(ns)))
+            });
+        }
+    }
+    group.finish();
+}
+
+/// Every vehicle of the paper scenario decides once: the three level-1 humans by
+/// their own policies, the ego by the adaptive planner.
+fn control_step(c: &mut Criterion) {
+    let cfg = config(2);
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let v = 70.0 / 3.6;
+    let ego = agent(&cfg, &road, 5.0, 1, v, 2);
+    let humans: Vec<LevelKDriver> = [("1", 25.0, 0), ("3", 30.0, 1), ("4", 5.0, 2)]
+        .iter()
+        .map(|&(id, x, lane)| LevelKDriver { id: id.into(), level: Level::Level1, state: agent(&cfg, &road, x, lane, v, lane).state, dims: cfg.dims(), target_lane: lane, held: Action::new(0.0, 0.0) })
+        .collect();
+    let neighbours: Vec<Neighbour> = humans
+        .iter()
+        .map(|h| Neighbour { id: h.id.clone(), agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane), belief: Belief::default() })
+        .collect();
+    let mut drivers = LevelKDrivers::new(humans, &cfg, road, 0.5, 0.0, 0).unwrap();
+    let seen = EgoAsSeen { state: ego.state, dims: ego.dims, target_lane: 2 };
+    c.bench_function("control_step/paper_N2", |bn| {
+        bn.iter(|| {
+            drivers.decide(black_box(&seen));
+            planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(&neighbours))
+        })
+    });
+}
+
+criterion_group!(benches, overlap, policy, decision, control_step);
+criterion_main!(benches);

@@ -94,6 +94,10 @@ pub struct RewardConfig {
     pub w_speed: f64,
     /// Factor on `w_speed` while the centre is not in the target lane.
     pub speed_factor_off_target: f64,
+    /// Measure the lateral features where the vehicle would settle if it straightened
+    /// out now, and count an unavoidable overshoot off the road as off-road (see
+    /// [`crate::game::Reward::own_terms`]); `false` gives the paper's pointwise form.
+    pub lateral_settling: bool,
     /// Reference speed `v_ref`, the legislated speed (km/h).
     pub v_ref_kmh: f64,
     /// Distance of the objective point ahead of the vehicle at decision time (m).
@@ -120,6 +124,7 @@ impl Default for RewardConfig {
             w_speed: 100.0,
             speed_factor_off_target: 0.01,
             v_ref_kmh: 70.0,
+            lateral_settling: true,
             lookahead_m: 200.0,
             collision_scale_length: 1.1,
             collision_scale_width: 1.25,

@@ -9,13 +9,17 @@
 //!   [`planner`] (nominal / adaptive / robust max-min decision);
 //! - [`sim`]: the simulators the controller runs against, the kinematic
 //!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears);
+//! - [`cosim`]: the control loop between them, written once against [`sim::Simulator`];
+//! - [`experiment`]: scenario files, runs and their records;
 //! - the command line on top ([`cli`]).
 
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod config;
+pub mod cosim;
 pub mod error;
+pub mod experiment;
 pub mod game;
 pub mod geometry;
 pub mod model;

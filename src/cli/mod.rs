@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod doctor;
+pub mod run;
 mod simulate;
 
 /// Adaptive robust level-k lane changing in SUMO.
@@ -21,6 +22,8 @@ pub enum Command {
     Doctor(doctor::DoctorArgs),
     /// Run a SUMO configuration with no controller and print what happened.
     Simulate(simulate::SimulateArgs),
+    /// One run of a scenario with a strategy and a seed; writes its run record.
+    Run(run::RunArgs),
 }
 
 /// Parse the command line, run it, and return the process exit code.
@@ -31,6 +34,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Doctor(args) => doctor::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Run(args) => run::run_command(&args),
     };
     match result {
         Ok(code) => code,

@@ -86,7 +86,7 @@ pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Tr
         &agent.state,
         &mut |j, s| {
             let c = agent.zones.c_at(s);
-            let own = reward.own_terms(s, &c, &agent.objective);
+            let own = reward.own_terms(s, &c, &agent.objective, &agent.dims);
             let sz = agent.zones.s_of(&c);
             own.off_road + own.soft + reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]).worst
         },
@@ -185,7 +185,7 @@ mod tests {
             for (j, s) in traj.iter().enumerate() {
                 let c = a.zones.c_at(s);
                 let sz = a.zones.s_of(&c);
-                let own = reward.own_terms(s, &c, &a.objective);
+                let own = reward.own_terms(s, &c, &a.objective, &a.dims);
                 let mut r = own.off_road + own.soft;
                 for t in tracks {
                     let o = &t[j];
@@ -207,7 +207,7 @@ mod tests {
         let cfg = CoreConfig::default();
         let road = Road::paper();
         let model = Model::new(&cfg);
-        let reward = Reward { cfg: &cfg.reward, road: &road };
+        let reward = Reward::new(&cfg.reward, &road, &model.actions);
         let me = agent(&cfg, &road, 0.0, 1, 70.0 / 3.6, 1);
         let plan = level0(&model, &reward, &[me], 0);
         // At the reference speed in the lane centre: keeping speed costs nothing, but
@@ -224,7 +224,7 @@ mod tests {
         let cfg = CoreConfig::default();
         let road = Road::paper();
         let model = Model::new(&cfg);
-        let reward = Reward { cfg: &cfg.reward, road: &road };
+        let reward = Reward::new(&cfg.reward, &road, &model.actions);
         let v = 70.0 / 3.6;
         // A: lane I (y = 2) drifting left already, heading into lane II, target lane II.
         let mut merger = agent(&cfg, &road, 14.0, 0, v, 1);
@@ -265,7 +265,7 @@ mod tests {
             cfg.timing.horizon = horizon;
             let road = Road::paper();
             let model = Model::new(&cfg);
-            let reward = Reward { cfg: &cfg.reward, road: &road };
+            let reward = Reward::new(&cfg.reward, &road, &model.actions);
             let me = agent(&cfg, &road, 0.0, lane, 20.0, target);
             let tracks: Vec<Track> = others.iter().take(n).map(|&(x, l, v, psi)| {
                 let mut o = agent(&cfg, &road, x, l, v, l);

@@ -7,7 +7,7 @@
 
 use crate::config::RewardConfig;
 use crate::geometry::{intersects_obb_grown, Aabb, Obb, Road, Vec2};
-use crate::model::{VehicleDims, VehicleState};
+use crate::model::{slip_angle, ActionSet, VehicleDims, VehicleState};
 
 /// The collision zone `c` and safe zone `s` of a vehicle, as half-extents.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,20 +107,49 @@ pub struct Reward<'a> {
     pub cfg: &'a RewardConfig,
     /// The road.
     pub road: &'a Road,
+    /// Largest steering angle of the action set (rad), for the settling position.
+    pub max_steer: f64,
 }
 
-impl Reward<'_> {
-    /// The agent's own weighted features at `state` (phi2, phi4, phi5, phi6).
+impl<'a> Reward<'a> {
+    /// The reward of a configuration on a road, for an action set.
     #[must_use]
-    pub fn own_terms(&self, state: &VehicleState, c: &Obb, objective: &Objective) -> OwnTerms {
+    pub fn new(cfg: &'a RewardConfig, road: &'a Road, actions: &ActionSet) -> Self {
+        Self { cfg, road, max_steer: actions.max_steer() }
+    }
+
+    /// Where the vehicle's centre would settle laterally if it steered back to the road
+    /// direction at full lock now: heading falls at most at `v sin(beta_max) / l_r`, so
+    /// it drifts on by `psi |psi| l_r / (2 sin(beta_max))` (small angles), whatever its speed.
+    #[must_use]
+    pub fn settled_y(&self, state: &VehicleState, dims: &VehicleDims) -> f64 {
+        let sin_beta = slip_angle(dims, self.max_steer).sin();
+        if !self.cfg.lateral_settling || sin_beta <= 0.0 {
+            return state.y;
+        }
+        state.y + state.psi * state.psi.abs() * dims.l_r / (2.0 * sin_beta)
+    }
+
+    /// The agent's own weighted features at `state` (phi2, phi4, phi5, phi6).
+    ///
+    /// With `lateral_settling` (the default), the lateral features are measured at the
+    /// settling position and a state whose settling position puts the collision zone off
+    /// the road counts as off-road: with a one-second horizon and a yaw that takes longer
+    /// than that to undo, the paper's pointwise features let the planner steer into an
+    /// overshoot it only sees once it cannot avoid leaving the road.
+    #[must_use]
+    pub fn own_terms(&self, state: &VehicleState, c: &Obb, objective: &Objective, dims: &VehicleDims) -> OwnTerms {
         let cfg = self.cfg;
-        let off_road = if self.road.is_off_road(c) { -cfg.w_off_road } else { 0.0 };
+        let y_view = self.settled_y(state, dims);
+        let settled_c = Obb::new(Vec2::new(state.x, y_view), 0.0, c.half.x, c.half.y);
+        let off = self.road.is_off_road(c) || self.road.is_off_road(&settled_c);
+        let off_road = if off { -cfg.w_off_road } else { 0.0 };
         let lane = self.road.lane_of(state.y);
         let y_ref = self.road.lane_centre(objective.target_lane);
         let speed_weight = if lane == objective.target_lane { cfg.w_speed } else { cfg.w_speed * cfg.speed_factor_off_target };
         let soft = -cfg.w_progress * (state.x - objective.x_ref).abs()
-            - cfg.w_target_lateral * (state.y - y_ref).abs()
-            - cfg.w_lane_centre * (state.y - self.road.lane_centre(lane)).abs()
+            - cfg.w_target_lateral * (y_view - y_ref).abs()
+            - cfg.w_lane_centre * (y_view - self.road.lane_centre(lane)).abs()
             - speed_weight * (state.v - objective.v_ref).abs();
         OwnTerms { off_road, soft }
     }
@@ -172,28 +201,39 @@ mod tests {
     #[test]
     fn own_terms_weigh_each_feature() {
         let (cfg, road, z) = setup();
-        let r = Reward { cfg: &cfg, road: &road };
+        let dims = VehicleDims::paper();
+        let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
         let obj = Objective { target_lane: 2, x_ref: 205.0, v_ref: 70.0 / 3.6 };
         // Ego in lane II centre, 200 m short of the objective, at the reference speed:
         // progress 100*200, lateral 3000*4, lane centre 0, speed 0.
         let s = VehicleState::new(5.0, 6.0, 0.0, 70.0 / 3.6);
-        let t = r.own_terms(&s, &z.c_at(&s), &obj);
+        let t = r.own_terms(&s, &z.c_at(&s), &obj, &dims);
         assert_eq!(t.off_road, 0.0);
         assert!((t.soft + 20_000.0 + 12_000.0).abs() < 1e-9, "{t:?}");
         // 1 m/s too fast outside the target lane weighs 0.01 * 100; inside, 100.
         let fast = VehicleState { v: s.v + 1.0, ..s };
-        assert!((r.own_terms(&fast, &z.c_at(&fast), &obj).soft - t.soft + 1.0).abs() < 1e-9);
+        assert!((r.own_terms(&fast, &z.c_at(&fast), &obj, &dims).soft - t.soft + 1.0).abs() < 1e-9);
         let in_target = VehicleState { y: 10.0, v: s.v + 1.0, ..s };
-        assert!((r.own_terms(&in_target, &z.c_at(&in_target), &obj).soft + 20_000.0 + 100.0).abs() < 1e-9);
+        assert!((r.own_terms(&in_target, &z.c_at(&in_target), &obj, &dims).soft + 20_000.0 + 100.0).abs() < 1e-9);
         // Off the left edge.
         let off = VehicleState { y: 11.0, ..s };
-        assert_eq!(r.own_terms(&off, &z.c_at(&off), &obj).off_road, -1e6);
+        assert_eq!(r.own_terms(&off, &z.c_at(&off), &obj, &dims).off_road, -1e6);
+        // On the road but heading out too steeply to straighten in time: 7.5 degrees
+        // drifts on by 0.131^2 * 2.5 / (2 sin 0.5 deg) = 2.45 m, past the edge.
+        let steep = VehicleState { y: 9.5, psi: 7.5f64.to_radians(), ..s };
+        assert!((r.settled_y(&steep, &dims) - 9.5 - 2.4538).abs() < 1e-3, "{}", r.settled_y(&steep, &dims));
+        assert!(!road.is_off_road(&z.c_at(&steep)));
+        assert_eq!(r.own_terms(&steep, &z.c_at(&steep), &obj, &dims).off_road, -1e6);
+        // The paper's pointwise form is one switch away.
+        let paper_cfg = RewardConfig { lateral_settling: false, ..cfg.clone() };
+        let paper = Reward::new(&paper_cfg, &road, &crate::config::CoreConfig::default().action_set());
+        assert_eq!(paper.own_terms(&steep, &z.c_at(&steep), &obj, &dims).off_road, 0.0);
     }
 
     #[test]
     fn interaction_sums_pairs_and_grows_worst_case_only() {
         let (cfg, road, z) = setup();
-        let r = Reward { cfg: &cfg, road: &road };
+        let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
         let ego = VehicleState::new(0.0, 6.0, 0.0, 20.0);
         let c = z.c_at(&ego);
         let s = z.s_of(&c);

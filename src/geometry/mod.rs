@@ -4,7 +4,7 @@
 mod obb;
 mod road;
 
-pub use obb::{intersects_obb_obb, intersects_obb_grown, Aabb, Obb};
+pub use obb::{distance_obb_obb, intersects_obb_grown, intersects_obb_obb, Aabb, Obb};
 pub use road::Road;
 
 /// A 2-D vector (m).

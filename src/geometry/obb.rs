@@ -1,4 +1,4 @@
-//! Oriented bounding boxes and exact overlap tests by separating axes.
+//! Oriented bounding boxes, exact overlap tests by separating axes, and distances.
 //!
 //! Convention: two shapes overlap when their interiors intersect. Shapes that only
 //! touch (an edge on an edge, a corner on an edge, or zero-size shapes at the same
@@ -114,10 +114,52 @@ pub fn intersects_obb_grown(a: &Obb, b: &Obb, grow: &Vec2) -> bool {
     })
 }
 
+/// Euclidean distance between two rectangles (0 when they overlap or touch).
+#[must_use]
+pub fn distance_obb_obb(a: &Obb, b: &Obb) -> f64 {
+    if intersects_obb_obb(a, b) {
+        return 0.0;
+    }
+    let (ca, cb) = (a.corners(), b.corners());
+    let mut best = f64::INFINITY;
+    for i in 0..4 {
+        for j in 0..4 {
+            best = best.min(segment_distance(ca[i], ca[(i + 1) % 4], cb[j], cb[(j + 1) % 4]));
+        }
+    }
+    best
+}
+
+/// Distance between segments `p0 p1` and `q0 q1`, which do not cross (the
+/// rectangles they bound are apart): the nearest pair involves an endpoint.
+fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
+    point_segment_distance(p0, q0, q1)
+        .min(point_segment_distance(p1, q0, q1))
+        .min(point_segment_distance(q0, p0, p1))
+        .min(point_segment_distance(q1, p0, p1))
+}
+
+fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (a + ab * t - p).norm()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn distance_between_rectangles() {
+        let a = obb(0.0, 0.0, 0.0, 2.5, 1.0);
+        assert_eq!(distance_obb_obb(&a, &obb(1.0, 0.5, 0.3, 2.5, 1.0)), 0.0);
+        // 10 m centre to centre along the road: a 5 m gap bumper to bumper.
+        assert!((distance_obb_obb(&a, &obb(10.0, 0.0, 0.0, 2.5, 1.0)) - 5.0).abs() < 1e-12);
+        // Diagonal: corner to corner.
+        assert!((distance_obb_obb(&a, &obb(8.0, 6.0, 0.0, 2.5, 1.0)) - (3.0f64.powi(2) + 4.0f64.powi(2)).sqrt()).abs() < 1e-12);
+    }
 
     fn obb(x: f64, y: f64, psi: f64, hl: f64, hw: f64) -> Obb {
         Obb::new(Vec2::new(x, y), psi, hl, hw)

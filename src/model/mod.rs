@@ -29,6 +29,12 @@ impl VehicleState {
         Self { x, y, psi, v }
     }
 
+    /// The vehicle body as a rectangle.
+    #[must_use]
+    pub fn body(&self, dims: &VehicleDims) -> crate::geometry::Obb {
+        crate::geometry::Obb::new(crate::geometry::Vec2::new(self.x, self.y), self.psi, dims.length / 2.0, dims.width / 2.0)
+    }
+
     /// An error unless every component is finite and the speed is not negative.
     pub fn validate(&self, what: &str) -> crate::Result<()> {
         let ok = self.x.is_finite() && self.y.is_finite() && self.psi.is_finite() && self.v.is_finite();

@@ -158,7 +158,7 @@ impl Planner {
     /// The reward on a road.
     #[must_use]
     pub fn reward<'a>(&'a self, road: &'a Road) -> Reward<'a> {
-        Reward { cfg: &self.config.reward, road }
+        Reward::new(&self.config.reward, road, &self.model.actions)
     }
 
     /// Both levels' plans for every neighbour: level-0 of everyone (ego included,
@@ -250,7 +250,7 @@ impl Planner {
             &mut |j, s| {
                 let c = ego.zones.c_at(s);
                 let sz = ego.zones.s_of(&c);
-                let own = reward.own_terms(s, &c, &ego.objective);
+                let own = reward.own_terms(s, &c, &ego.objective, &ego.dims);
                 let inter = reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]);
                 Values {
                     worst: own.soft + own.off_road + inter.worst,

@@ -1,0 +1,204 @@
+//! `run`: one run of a scenario with a strategy and a seed.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+use crate::cosim::{EgoStrategy, TraceRow};
+use crate::experiment::record::write_atomic;
+use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
+use crate::experiment::{LoadedScenario, RunRecord, RunStatus};
+use crate::model::{Action, ActionKind, ActionSet};
+
+/// Arguments of `run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file.
+    #[arg(long, default_value_os_t = default_scenario())]
+    pub scenario: PathBuf,
+    /// nominal, adaptive, robust or sumo.
+    #[arg(long, default_value = "adaptive")]
+    pub strategy: EgoStrategy,
+    /// Seed of the run (model mismatch draws, SUMO's --seed).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Simulator.
+    #[arg(long, value_enum, default_value_t = Backend::Sumo)]
+    pub backend: Backend,
+    /// Override a scenario field, e.g. `--set flow.density_veh_h_lane=1200` (repeatable).
+    #[arg(long = "set", value_name = "FIELD=VALUE", value_parser = parse_override)]
+    pub overrides: Vec<(String, String)>,
+    /// Folder for the record (and the trace and SUMO outputs).
+    #[arg(long, default_value = "out/run")]
+    pub out: PathBuf,
+    /// Also write the per-step trace (JSON Lines).
+    #[arg(long)]
+    pub trace: bool,
+    /// Also write SUMO's FCD and collision outputs, for replay in sumo-gui.
+    #[arg(long)]
+    pub sumo_outputs: bool,
+    /// Print every decision step: each vehicle's pose and action, the ego's P0 of it.
+    #[arg(long)]
+    pub steps: bool,
+    /// Print the run record as JSON instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Print the scenario (with defaults filled in and overrides applied) and exit.
+    #[arg(long)]
+    pub print_scenario: bool,
+}
+
+/// The bundled default scenario, found from the source tree the binary was built in.
+pub fn default_scenario() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml")
+}
+
+/// Parse `FIELD=VALUE`.
+pub fn parse_override(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}` is not FIELD=VALUE"))?;
+    if k.trim().is_empty() {
+        return Err(format!("`{s}` has an empty field name"));
+    }
+    Ok((k.trim().to_string(), v.trim().to_string()))
+}
+
+/// Run `run`.
+pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    let base = LoadedScenario::load(&args.scenario)?;
+    let scenario = LoadedScenario::load_with(&args.scenario, &args.overrides)?;
+    if args.print_scenario {
+        print!("{}", toml::to_string(&scenario.scenario).context("printing the scenario")?);
+        return Ok(0);
+    }
+    let name = format!("{}-{}-{}-seed{}", scenario.scenario.name, args.backend.name(), args.strategy, args.seed);
+    let parameters: BTreeMap<String, serde_json::Value> = args.overrides.iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect();
+    let req = RunRequest {
+        base_digest: scenario_digest(&base),
+        scenario,
+        parameters,
+        strategy: args.strategy.clone(),
+        seed: args.seed,
+        backend: args.backend,
+        trace: args.trace || args.steps,
+        sumo_outputs: args.sumo_outputs.then(|| args.out.join(format!("{name}-sumo"))),
+    };
+    let out = run(&req)?;
+    let record_path = args.out.join(format!("{name}.json"));
+    out.record.write_atomic(&record_path)?;
+    if args.trace {
+        let trace_path = args.out.join(format!("{name}.trace.jsonl"));
+        write_trace(&trace_path, &out.trace)?;
+    }
+    if args.json {
+        println!("{}", out.record.to_json());
+    } else {
+        if args.steps {
+            print!("{}", steps_table(&out.trace, &req.scenario.scenario.core.action_set()));
+        }
+        print!("{}", summary(&out.record));
+        println!("record: {}", record_path.display());
+    }
+    Ok(0)
+}
+
+/// A TOML value from the command line as JSON, for the record's `parameters`.
+fn toml_to_json(v: &str) -> serde_json::Value {
+    toml::from_str::<toml::Table>(&format!("v = {v}"))
+        .ok()
+        .and_then(|t| t.get("v").and_then(|x| serde_json::to_value(x).ok()))
+        .unwrap_or_else(|| serde_json::Value::String(v.to_string()))
+}
+
+/// Write the trace as JSON Lines, atomically.
+pub fn write_trace(path: &Path, trace: &[TraceRow]) -> anyhow::Result<()> {
+    let mut text = String::new();
+    for row in trace {
+        text.push_str(&serde_json::to_string(row)?);
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())?;
+    Ok(())
+}
+
+/// The name of the action nearest to an observed one, when it is one of the set.
+fn action_label(a: &Action, set: &ActionSet) -> String {
+    set.iter()
+        .find(|(_, b)| (a.accel - b.accel).abs() < 1e-6 && (a.steer - b.steer).abs() < 1e-6)
+        .map(|(k, _)| kind_name(k))
+        .unwrap_or_else(|| format!("a {:+.2} steer {:+.4}", a.accel, a.steer))
+}
+
+fn kind_name(k: ActionKind) -> String {
+    serde_json::to_value(k).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
+/// One block per decision step: every vehicle's pose and action, the ego's P0 of it.
+fn steps_table(trace: &[TraceRow], set: &ActionSet) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{:>6}  {:<8} {:>9} {:>7} {:>8} {:>8}  {:<26} {:>6}", "t [s]", "vehicle", "x [m]", "y [m]", "psi[deg]", "v[km/h]", "action (neighbours: observed)", "P0");
+    for row in trace.iter().filter(|r| r.decision.is_some() || r.action.is_none() && r.time_s.fract().abs() < 1e-9) {
+        let e = &row.ego;
+        let action = row.action.map(kind_name).unwrap_or_else(|| "sumo".into());
+        let _ = writeln!(s, "{:>6.1}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26}", row.time_s, "ego", e.x, e.y, e.psi.to_degrees(), e.v * 3.6, action);
+        for n in &row.neighbours {
+            let st = &n.state;
+            let obs = n.observed.map(|a| action_label(&a, set)).unwrap_or_else(|| "-".into());
+            let _ = writeln!(s, "{:>6}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26} {:>6.3}", "", n.id, st.x, st.y, st.psi.to_degrees(), st.v * 3.6, obs, n.p0);
+        }
+    }
+    s
+}
+
+/// The short human summary of a record.
+pub fn summary(r: &RunRecord) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{} on {}, strategy {}, seed {}", r.scenario.name, r.backend, r.strategy, r.seed);
+    match &r.status {
+        RunStatus::Completed => {}
+        RunStatus::EgoNotInserted { waited_s } => {
+            let _ = writeln!(s, "  ego not inserted: no free spot within {waited_s:.1} s");
+        }
+        RunStatus::Failed { error } => {
+            let _ = writeln!(s, "  failed: {error}");
+        }
+    }
+    if let (Some(o), Some(m)) = (&r.outcome, &r.measures) {
+        match &o.lane_change {
+            Some(lc) => {
+                let _ = writeln!(s, "  lane change completed at x = {:.1} m ({:.1} m from the start), t = {:.1} s", lc.x_m, lc.distance_m, lc.time_s);
+            }
+            None => {
+                let _ = writeln!(s, "  no lane change completed");
+            }
+        }
+        let ego_hits: Vec<String> = o
+            .collisions
+            .iter()
+            .filter(|c| c.involves(crate::experiment::EGO_ID))
+            .map(|c| format!("{} with {} at t = {:.1} s ({:?})", c.a, c.b, c.time_s, c.source).to_lowercase())
+            .collect();
+        if ego_hits.is_empty() {
+            let _ = writeln!(s, "  no collision");
+        } else {
+            let _ = writeln!(s, "  collision: {}", ego_hits.join("; "));
+        }
+        let others = o.collisions.iter().filter(|c| !c.involves(crate::experiment::EGO_ID)).count();
+        if others > 0 {
+            let _ = writeln!(s, "  {others} collision(s) between other vehicles");
+        }
+        if let Some(t) = o.off_road_at_s {
+            let _ = writeln!(s, "  off the road at t = {t:.1} s");
+        }
+        let gap = m.min_gap_m.map_or("-".into(), |g| format!("{g:.2} m"));
+        let ttc = m.min_ttc_s.map_or("-".into(), |t| format!("{t:.2} s"));
+        let _ = writeln!(s, "  min gap {gap}, min TTC {ttc}, mean speed {:.1} km/h, peak accel {:.1} m/s2", m.mean_speed_mps * 3.6, m.peak_accel_mps2);
+        let l = &r.timing.latency;
+        if l.decisions > 0 {
+            let _ = writeln!(s, "  {} decisions, latency median {:.3} ms, p99 {:.3} ms; run {:.2} s wall", l.decisions, l.median_ms, l.p99_ms, r.timing.wall_s);
+        }
+        let _ = writeln!(s, "  ended: {:?} at t = {:.1} s", o.end, o.end_time_s);
+    }
+    s
+}

@@ -1,0 +1,13 @@
+//! Experiments on top of the control loop: scenario files, single runs and their
+//! records, and (in later modules) comparisons and sweeps.
+
+pub mod record;
+pub mod run;
+pub mod scenario;
+
+pub use record::{RunRecord, RunStatus};
+pub use run::{run, Backend, RunRequest};
+pub use scenario::{LoadedScenario, Scenario, ScenarioKind};
+
+/// The ego's vehicle id in every backend.
+pub const EGO_ID: &str = "ego";

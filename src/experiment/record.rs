@@ -1,0 +1,154 @@
+//! The run record (DESIGN section 9): one JSON object per run, written whole or not at all.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::scenario::ScenarioKind;
+use crate::config::CoreConfig;
+use crate::cosim::{BeliefHistory, Latency, Measures, Outcome};
+use crate::model::ActionKind;
+use crate::{Error, Result};
+
+/// Version of the record layout; bumped when fields change meaning.
+pub const RECORD_FORMAT: u32 = 1;
+
+/// Which scenario a record came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioInfo {
+    /// Its name.
+    pub name: String,
+    /// Its kind.
+    pub kind: ScenarioKind,
+    /// Its author-chosen version.
+    pub version: u32,
+    /// The file, as given.
+    pub file: String,
+    /// Digest of the scenario as loaded, before sweep overrides (hex FNV-1a 64).
+    pub digest: String,
+}
+
+/// How a run ended, as a record status.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "status")]
+pub enum RunStatus {
+    /// The loop ran; the outcome is in the record.
+    Completed,
+    /// SUMO never found room to insert the ego.
+    EgoNotInserted {
+        /// How long it waited (s).
+        waited_s: f64,
+    },
+    /// The run failed with an error.
+    Failed {
+        /// The error, on one line.
+        error: String,
+    },
+}
+
+/// Wall-clock facts of a run: kept apart, as they differ between identical runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Timing {
+    /// Wall time of the whole run, SUMO start to close (s).
+    pub wall_s: f64,
+    /// Decision latency.
+    pub latency: Latency,
+}
+
+/// One run: configuration and seed, strategy, outcome and measures, belief history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// [`RECORD_FORMAT`].
+    pub record_format: u32,
+    /// The scenario.
+    pub scenario: ScenarioInfo,
+    /// `kinematic` or `sumo`.
+    pub backend: String,
+    /// `nominal`, `adaptive`, `robust` or `sumo`.
+    pub strategy: String,
+    /// The seed.
+    pub seed: u64,
+    /// Scenario fields overridden for this run (a sweep's grid point), dotted names.
+    pub parameters: BTreeMap<String, serde_json::Value>,
+    /// How it ended.
+    #[serde(flatten)]
+    pub status: RunStatus,
+    /// The outcome (completed runs).
+    pub outcome: Option<Outcome>,
+    /// Safety, speed and comfort measures (completed runs).
+    pub measures: Option<Measures>,
+    /// The ego's action at every decision.
+    pub actions: Vec<(f64, ActionKind)>,
+    /// The ego's belief over every neighbour it saw, with ground-truth types.
+    pub beliefs: BTreeMap<String, BeliefHistory>,
+    /// The decision-core configuration used.
+    pub config: CoreConfig,
+    /// Wall-clock timing.
+    pub timing: Timing,
+}
+
+impl RunRecord {
+    /// The record as pretty JSON.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("records hold only serialisable values")
+    }
+
+    /// Write the record to `path` atomically: a temporary file in the same folder,
+    /// then a rename, so that a reader never sees half a record.
+    pub fn write_atomic(&self, path: &Path) -> Result<()> {
+        write_atomic(path, self.to_json().as_bytes())
+    }
+
+    /// Read a record.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| Error::Parse { path: path.display().to_string(), message: e.to_string() })
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+    tmp.write_all(bytes).map_err(|e| Error::io(tmp.path(), e))?;
+    tmp.as_file().sync_all().map_err(|e| Error::io(tmp.path(), e))?;
+    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    Ok(())
+}
+
+/// FNV-1a 64-bit digest of some bytes, as 16 hex digits.
+#[must_use]
+pub fn digest(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn digest_is_fnv1a() {
+        // Published FNV-1a 64 test vectors.
+        assert_eq!(digest(b""), "cbf29ce484222325");
+        assert_eq!(digest(b"a"), "af63dc4c8601ec8c");
+    }
+
+    #[test]
+    fn atomic_write_replaces_whole_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("sub/r.json");
+        write_atomic(&p, b"first").unwrap();
+        write_atomic(&p, b"second").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "second");
+        assert_eq!(std::fs::read_dir(p.parent().unwrap()).unwrap().count(), 1);
+    }
+}
