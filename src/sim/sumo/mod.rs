@@ -1,1 +1,51 @@
 //! SUMO through libsumo, in-process via pyo3: the only module where pyo3 and libsumo appear.
+//!
+//! [`Sumo`] is one open simulation: [`Sumo::start`] from [`StartOptions`], [`Sumo::step`],
+//! read and command vehicles, [`Sumo::close`] (or drop). Every libsumo exception becomes
+//! [`Error::Sumo`](crate::Error::Sumo) naming the call, e.g. `vehicle.moveToXY("ego")`, with
+//! SUMO's message; no Python error escapes and nothing panics on a SUMO error. The libsumo
+//! functions are looked up once at start, and each bridge call holds the interpreter once.
+//!
+//! # libsumo behaviour the controller relies on (checked by `tests/sumo_*.rs`)
+//!
+//! - One simulation per process. Starting a second while one is open is an error; after a
+//!   close, or a failed start (which the bridge cleans up: a start that fails on a route file
+//!   leaves libsumo loaded otherwise), a new start works.
+//! - Positions, read or set, are the centre of the front bumper; angles are navigational
+//!   degrees (0 = north, clockwise; driving along +x is 90). Lane 0 is the rightmost.
+//! - A vehicle added with [`Sumo::add_vehicle`] enters at the next step, and only if the spot
+//!   is free and safe; a vehicle that cannot be inserted blocks later ones on the same edge.
+//!   [`Sumo::move_to_xy`] on a vehicle still waiting inserts it at that pose, unchecked.
+//! - `moveToXY` is applied during the next [`Sumo::step`]: reading the position right after the
+//!   call still gives the old one; after the step the vehicle is exactly at the pose given (it
+//!   does not also drive by its speed in that step), and the collision check of that step sees
+//!   it there. Its reported speed is its own unless set with [`Sumo::set_speed`], so set both
+//!   every step. A pose between two lanes maps to the nearer lane with a lateral offset (with
+//!   the sublane model); the route is kept when the pose is on it.
+//! - At an edge boundary a vehicle passes the junction's internal lane (`:n1_0_1` on edge
+//!   `:n1_0`, 0.1 m long on the straight nets), so lane and road ids starting with `:` occur.
+//!   Off the network (possible with `keepRoute=2`) the lane is empty: `lane` is `None`.
+//! - A context subscription includes the ego; membership is the distance between front
+//!   bumper centres, `<=` the radius. Its results refresh at each step (and are filled at
+//!   subscription time).
+//! - `getCollisions` lists the collisions of the last step; with `collision.action warn` the
+//!   vehicles stay and a pair still in contact is listed again at every step. In a rear-end
+//!   contact the follower is the collider; a vehicle moved sideways into another is.
+
+mod api;
+mod context;
+mod events;
+mod network;
+mod python;
+mod reading;
+mod session;
+mod types;
+mod vehicle;
+
+pub use python::{
+    LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment, libsumo_info,
+};
+pub use session::Sumo;
+pub use types::{
+    Collision, Context, Departure, LanePlace, Pose, StartOptions, SumoInput, VehicleReading,
+};

@@ -1,0 +1,558 @@
+//! The SUMO bridge against real libsumo and the bundled networks: what SUMO reads back, where
+//! `moveToXY` puts a vehicle, SUMO's collision list, context subscriptions.
+
+mod sumo_common;
+
+use std::collections::BTreeSet;
+
+use lanegame::sim::sumo::{Pose, StartOptions, Sumo, VehicleReading};
+use sumo_common::{add_remote, assert_close, at, net_file, start_bare, sumo_lock};
+
+/// Navigational angle (degrees, 0 = north, clockwise) of direction (dx, dy).
+fn nav_deg(dx: f64, dy: f64) -> f64 {
+    dx.atan2(dy).to_degrees().rem_euclid(360.0)
+}
+
+/// Angle difference in degrees, in [0, 180].
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+fn lane_of(reading: &VehicleReading) -> &lanegame::sim::sumo::LanePlace {
+    reading
+        .lane
+        .as_ref()
+        .unwrap_or_else(|| panic!("{} is off the network", reading.id))
+}
+
+/// Let SUMO drive one vehicle per lane from the start of `main` to its end without lane
+/// changes, checking every step with `check(lane, reading)`; returns the edges seen.
+fn drive_lanes(
+    sumo: &mut Sumo,
+    speed_mps: f64,
+    mut check: impl FnMut(usize, &VehicleReading),
+) -> BTreeSet<String> {
+    let ids = ["lane0", "lane1", "lane2"];
+    for (lane, id) in ids.iter().enumerate() {
+        sumo.add_vehicle(id, "main", "normal", at(lane, 10.0, speed_mps))
+            .unwrap();
+    }
+    sumo.step().unwrap();
+    let mut edges = BTreeSet::new();
+    let mut arrived = BTreeSet::new();
+    for (lane, id) in ids.iter().enumerate() {
+        sumo.set_lane_change_mode(id, 0).unwrap();
+        let first = sumo.vehicle(id).unwrap();
+        assert_close(lane_of(&first).pos_m, 10.0, 1e-9, "departure position");
+        assert_close(first.speed_mps, speed_mps, 1e-9, "departure speed");
+        assert_eq!(lane_of(&first).lane_id, format!("e0_{lane}"));
+    }
+    for _ in 0..5000 {
+        for (lane, id) in ids.iter().enumerate() {
+            if arrived.contains(*id) {
+                continue;
+            }
+            let reading = sumo.vehicle(id).unwrap();
+            assert_eq!(lane_of(&reading).index, lane, "{id} changed lane");
+            assert_close(lane_of(&reading).lateral_m, 0.0, 1e-9, "lateral offset");
+            assert_eq!((reading.length_m, reading.width_m), (5.0, 2.0));
+            assert_eq!(reading.type_id, "normal");
+            check(lane, &reading);
+            edges.insert(lane_of(&reading).road_id.clone());
+        }
+        sumo.step().unwrap();
+        arrived.extend(sumo.arrived_ids().unwrap());
+        if arrived.len() == ids.len() {
+            return edges;
+        }
+    }
+    panic!("not all vehicles arrived: {arrived:?}");
+}
+
+#[test]
+fn straight_nets_keep_vehicles_on_the_lane_centres_across_edges() {
+    let _guard = sumo_lock();
+    for (net, width) in [("highway3", 4.0), ("motorway3", 3.5)] {
+        let mut sumo = start_bare(net);
+        let edges = sumo.edge_ids(false).unwrap();
+        assert_eq!(
+            sumo.route_edges("main").unwrap(),
+            edges,
+            "{net}: route main is every edge in order"
+        );
+        assert!(edges.len() >= 2, "{net}: edges {edges:?}");
+        let mut length = 0.0;
+        for edge in &edges {
+            assert_eq!(sumo.lane_count(edge).unwrap(), 3);
+            for lane in 0..3 {
+                assert_eq!(sumo.lane_width_m(&format!("{edge}_{lane}")).unwrap(), width);
+            }
+            length += sumo.lane_length_m(&format!("{edge}_1")).unwrap();
+        }
+        assert!(length >= 3000.0, "{net} is {length} m long");
+        let seen = drive_lanes(&mut sumo, 20.0, |lane, reading| {
+            let centre_y = (lane as f64 - 1.0) * width;
+            assert_close(reading.y_m, centre_y, 1e-9, "y on a straight lane");
+            assert_close(reading.angle_deg, 90.0, 1e-9, "heading along +x");
+        });
+        for edge in &edges {
+            assert!(seen.contains(edge), "{net}: never seen on {edge}: {seen:?}");
+        }
+        sumo.close().unwrap();
+    }
+}
+
+#[test]
+fn curved_net_follows_both_arcs_with_navigational_angles() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("curved3");
+    let edges = sumo.edge_ids(false).unwrap();
+    assert_eq!(sumo.route_edges("main").unwrap(), edges);
+    assert_eq!(edges, ["e0", "e1", "e2", "e3"]);
+    // The left arc e1 turns about (1000, 400), the right arc e2 about (1692.820, 0); radius 400
+    // at the centre line, lane 1; lane 2 (left) is inside on e1 and outside on e2.
+    let (left_centre, right_centre) = ((1000.0, 400.0), (1692.820, 0.0));
+    let mut on_arc = [0usize; 2];
+    let seen = drive_lanes(&mut sumo, 20.0, |lane, reading| {
+        let offset = (lane as f64 - 1.0) * 4.0;
+        let place = lane_of(reading);
+        if place.pos_m < reading.length_m + 0.5 {
+            return; // the rear is still on the previous edge
+        }
+        let (centre, radius, clockwise) = match place.road_id.as_str() {
+            "e1" => (left_centre, 400.0 - offset, false),
+            "e2" => (right_centre, 400.0 + offset, true),
+            "e0" | "e3" => {
+                assert_close(reading.angle_deg, 90.0, 1e-6, "heading on the straights");
+                return;
+            }
+            _ => return, // a junction's internal lane
+        };
+        on_arc[usize::from(clockwise)] += 1;
+        let (dx, dy) = (reading.x_m - centre.0, reading.y_m - centre.1);
+        assert_close(dx.hypot(dy), radius, 0.05, "distance from the arc centre");
+        // SUMO's angle is the direction from the rear bumper to the front bumper: the chord,
+        // which lags the tangent at the front by half the length over the radius (0.36 deg
+        // here; the lane polylines with 1 degree segments add up to a quarter of a degree).
+        let lag = (reading.length_m / 2.0 / radius).to_degrees();
+        let chord = if clockwise {
+            nav_deg(dy, -dx) - lag
+        } else {
+            nav_deg(-dy, dx) + lag
+        };
+        assert!(
+            angle_diff(reading.angle_deg, chord) < 0.3,
+            "{}: angle {} vs rear-to-front chord {chord}",
+            place.road_id,
+            reading.angle_deg
+        );
+    });
+    assert!(
+        on_arc.iter().all(|&n| n > 30),
+        "steps on the arcs: {on_arc:?}"
+    );
+    assert!(seen.is_superset(&edges.into_iter().collect()));
+}
+
+#[test]
+fn move_to_xy_takes_effect_at_the_next_step_exactly_where_put() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    add_remote(&mut sumo, "ego", at(1, 100.0, 20.0));
+    // Between lanes 1 and 2: the centre is 0.5 m into lane 2 (centre y = 4).
+    sumo.move_to_xy(
+        "ego",
+        Pose {
+            x_m: 150.0,
+            y_m: 2.5,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    let before = sumo.vehicle("ego").unwrap();
+    assert_eq!(
+        (before.x_m, before.y_m),
+        (100.0, 0.0),
+        "moveToXY does not act before the step"
+    );
+    sumo.step().unwrap();
+    let after = sumo.vehicle("ego").unwrap();
+    assert_eq!(
+        (after.x_m, after.y_m),
+        (150.0, 2.5),
+        "the step ends at the pose, not driven on by its speed"
+    );
+    let lane = lane_of(&after);
+    assert_eq!(
+        (lane.lane_id.as_str(), lane.index, lane.road_id.as_str()),
+        ("e0_2", 2, "e0")
+    );
+    assert_close(
+        lane.lateral_m,
+        -1.5,
+        1e-9,
+        "lateral offset from lane 2's centre",
+    );
+    assert_close(
+        lane.pos_m,
+        150.0,
+        1e-9,
+        "lane position is the front bumper's",
+    );
+    assert_eq!(after.speed_mps, 20.0, "the speed set with setSpeed");
+    assert_eq!(after.angle_deg, 90.0);
+
+    sumo.move_to_xy(
+        "ego",
+        Pose {
+            x_m: 160.0,
+            y_m: 1.0,
+            angle_deg: 85.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    let tilted = sumo.vehicle("ego").unwrap();
+    assert_eq!(
+        (tilted.x_m, tilted.y_m, tilted.angle_deg),
+        (160.0, 1.0, 85.0)
+    );
+    assert_eq!(lane_of(&tilted).index, 1);
+    assert_close(
+        lane_of(&tilted).lateral_m,
+        1.0,
+        1e-9,
+        "lateral offset in lane 1",
+    );
+
+    // Across the boundary between edges e0 and e1 (at x = 1000).
+    sumo.move_to_xy(
+        "ego",
+        Pose {
+            x_m: 1000.5,
+            y_m: 0.0,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    let next_edge = sumo.vehicle("ego").unwrap();
+    assert_eq!(lane_of(&next_edge).lane_id, "e1_1");
+    assert_close(
+        lane_of(&next_edge).pos_m,
+        0.5,
+        1e-9,
+        "lane position on the next edge",
+    );
+    assert_eq!(sumo.route_edges("main").unwrap(), ["e0", "e1", "e2"]);
+
+    // Without a new pose it drives on by itself at its set speed.
+    sumo.step().unwrap();
+    assert_close(
+        sumo.vehicle("ego").unwrap().x_m,
+        1000.5 + 20.0 * 0.1,
+        1e-9,
+        "x one step later",
+    );
+
+    // Past the end of the road it is off the network, not arrived.
+    sumo.move_to_xy(
+        "ego",
+        Pose {
+            x_m: 3510.0,
+            y_m: 0.0,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    let beyond = sumo.vehicle("ego").unwrap();
+    assert_eq!((beyond.x_m, beyond.lane.as_ref()), (3510.0, None));
+    assert!(sumo.arrived_ids().unwrap().is_empty());
+}
+
+#[test]
+fn move_to_xy_between_lanes_on_a_curve_maps_to_the_nearer_lane() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("curved3");
+    add_remote(&mut sumo, "ego", at(1, 50.0, 15.0));
+    // 30 degrees into the left arc, 2.5 m left of the centre line (towards the arc centre):
+    // 1.5 m right of lane 2's centre line, heading 30 degrees left of east.
+    let (theta, r) = (30f64.to_radians(), 400.0 - 2.5);
+    let pose = Pose {
+        x_m: 1000.0 + r * theta.sin(),
+        y_m: 400.0 - r * theta.cos(),
+        angle_deg: 60.0,
+    };
+    sumo.move_to_xy("ego", pose).unwrap();
+    sumo.step().unwrap();
+    let reading = sumo.vehicle("ego").unwrap();
+    assert_eq!((reading.x_m, reading.y_m), (pose.x_m, pose.y_m));
+    assert_close(
+        reading.angle_deg,
+        60.0,
+        1e-9,
+        "the angle given, not the lane's",
+    );
+    let lane = lane_of(&reading);
+    assert_eq!((lane.road_id.as_str(), lane.index), ("e1", 2));
+    assert_close(
+        lane.lateral_m,
+        -1.5,
+        0.02,
+        "lateral offset from lane 2's centre",
+    );
+}
+
+#[test]
+fn a_waiting_vehicle_moved_by_move_to_xy_is_inserted_without_checks() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    add_remote(&mut sumo, "a", at(1, 500.0, 0.0));
+    // Its rear would be 3 m inside `a`: SUMO refuses to insert it.
+    sumo.add_vehicle("b", "main", "normal", at(1, 502.0, 0.0))
+        .unwrap();
+    sumo.step().unwrap();
+    assert!(!sumo.vehicle_ids().unwrap().contains(&"b".to_string()));
+    sumo.move_to_xy(
+        "b",
+        Pose {
+            x_m: 502.0,
+            y_m: 0.0,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    assert_eq!(sumo.departed_ids().unwrap(), ["b"]);
+    assert_eq!(sumo.vehicle("b").unwrap().x_m, 502.0);
+    let collisions = sumo.collisions().unwrap();
+    assert_eq!(collisions.len(), 1, "{collisions:?}");
+    assert_eq!(
+        (
+            collisions[0].collider.as_str(),
+            collisions[0].victim.as_str()
+        ),
+        ("a", "b")
+    );
+}
+
+#[test]
+fn staged_overlaps_are_in_the_collision_list_and_near_misses_are_not() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    add_remote(&mut sumo, "lead", at(1, 300.0, 0.0));
+    add_remote(&mut sumo, "follow", at(1, 200.0, 0.0));
+    add_remote(&mut sumo, "side", at(2, 300.0, 0.0));
+    let place = |sumo: &mut Sumo, id: &str, x_m: f64, y_m: f64| {
+        sumo.move_to_xy(
+            id,
+            Pose {
+                x_m,
+                y_m,
+                angle_deg: 90.0,
+            },
+        )
+        .unwrap();
+        sumo.step().unwrap();
+        sumo.collisions().unwrap()
+    };
+    // `lead`'s rear is at 295: 0.5 m behind it is within minGap but not contact.
+    assert_eq!(place(&mut sumo, "follow", 294.5, 0.0), []);
+    let contact = place(&mut sumo, "follow", 295.5, 0.0);
+    assert_eq!(contact.len(), 1, "{contact:?}");
+    let c = &contact[0];
+    assert_eq!(
+        (c.collider.as_str(), c.victim.as_str()),
+        ("follow", "lead"),
+        "the follower is the collider"
+    );
+    assert_eq!(
+        (c.collider_type.as_str(), c.victim_type.as_str()),
+        ("normal", "normal")
+    );
+    assert_eq!((c.kind.as_str(), c.lane_id.as_str()), ("collision", "e0_1"));
+    assert_close(c.pos_m, 295.5, 1e-9, "position of the collider");
+    assert_eq!((c.collider_speed_mps, c.victim_speed_mps), (0.0, 0.0));
+    sumo.step().unwrap();
+    assert_eq!(
+        sumo.collisions().unwrap(),
+        contact,
+        "still in contact: listed again"
+    );
+    // Moved apart: SUMO checks collisions before the new pose is applied too, so the step
+    // that ends a contact still lists it (at the old position); the next one does not.
+    assert_eq!(place(&mut sumo, "follow", 280.0, 0.0), contact);
+    sumo.step().unwrap();
+    assert_eq!(sumo.collisions().unwrap(), []);
+
+    // Side by side: 2 m wide cars 2.1 m apart do not touch, 1.9 m apart do.
+    assert_eq!(place(&mut sumo, "side", 300.0, 2.1), []);
+    let side = place(&mut sumo, "side", 300.0, 1.9);
+    assert_eq!(side.len(), 1, "{side:?}");
+    let pair: BTreeSet<&str> = [side[0].collider.as_str(), side[0].victim.as_str()].into();
+    assert_eq!(pair, ["lead", "side"].into());
+}
+
+#[test]
+fn context_subscription_returns_exactly_the_vehicles_within_the_radius() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    // Distances from the ego's front bumper (500, 0) to each front bumper; lanes are 4 m apart.
+    let layout = [
+        ("ego", 1, 500.0),
+        ("ahead_99_5", 1, 599.5),   // 99.5 m
+        ("ahead_101_1", 2, 601.0),  // hypot(101, 4) = 101.08 m (its centre is within 100 m)
+        ("behind_99", 1, 401.0),    // 99 m (its rear is 104 m away)
+        ("behind_101_1", 0, 399.0), // 101.08 m
+        ("behind_97_6", 2, 402.5),  // hypot(97.5, 4) = 97.58 m
+    ];
+    for (id, lane, pos) in layout {
+        sumo.add_vehicle(id, "main", "normal", at(lane, pos, 0.0))
+            .unwrap();
+    }
+    sumo.step().unwrap();
+    for (id, _, _) in layout {
+        sumo.set_speed_mode(id, 0).unwrap();
+        sumo.set_speed(id, 0.0).unwrap();
+    }
+    sumo.subscribe_context("ego", 100.0).unwrap();
+    let at_subscription = sumo.context("ego").unwrap();
+    sumo.step().unwrap();
+    let context = sumo.context("ego").unwrap();
+    let ids: Vec<&str> = context.neighbours.iter().map(|n| n.id.as_str()).collect();
+    assert_eq!(ids, ["ahead_99_5", "behind_97_6", "behind_99"]);
+    assert_eq!(
+        context.ego,
+        Some(sumo.vehicle("ego").unwrap()),
+        "the ego, kept apart"
+    );
+    for neighbour in &context.neighbours {
+        assert_eq!(
+            neighbour,
+            &sumo.vehicle(&neighbour.id).unwrap(),
+            "same as reading it alone"
+        );
+    }
+    assert_eq!(at_subscription, context, "filled at subscription time");
+
+    sumo.move_to_xy(
+        "ahead_101_1",
+        Pose {
+            x_m: 590.0,
+            y_m: 4.0,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    let ids: Vec<String> = sumo
+        .context("ego")
+        .unwrap()
+        .neighbours
+        .into_iter()
+        .map(|n| n.id)
+        .collect();
+    assert_eq!(
+        ids,
+        ["ahead_101_1", "ahead_99_5", "behind_97_6", "behind_99"],
+        "refreshed by the step"
+    );
+
+    for radius in [f64::NAN, 0.0, -5.0, f64::INFINITY] {
+        let err = sumo.subscribe_context("ego", radius).unwrap_err();
+        assert!(matches!(err, lanegame::Error::Invalid { .. }), "{err}");
+        assert!(err.to_string().contains("radius"), "{err}");
+    }
+    assert_eq!(
+        sumo.context("behind_99").unwrap(),
+        Default::default(),
+        "no subscription: empty"
+    );
+}
+
+#[test]
+fn bundled_flows_insert_mixed_sumo_drivers_on_every_lane_without_collisions() {
+    let _guard = sumo_lock();
+    for net in ["highway3", "motorway3", "curved3"] {
+        let mut sumo =
+            Sumo::start(&StartOptions::config(net_file(net, "flow_1800.sumocfg")).with_seed(7))
+                .unwrap();
+        assert_eq!(sumo.step_length_s(), 0.1);
+        let types = sumo.vehicle_type_ids().unwrap();
+        for id in ["aggressive", "cautious", "normal", "mixed"] {
+            assert!(
+                types.contains(&id.to_string()),
+                "{net}: no vehicle type {id}: {types:?}"
+            );
+        }
+        for id in ["aggressive", "cautious", "normal"] {
+            assert_eq!(sumo.vehicle_type_length_m(id).unwrap(), 5.0);
+            assert_eq!(sumo.vehicle_type_width_m(id).unwrap(), 2.0);
+        }
+        let (mut kinds, mut lanes, mut inserted) = (BTreeSet::new(), BTreeSet::new(), 0);
+        while sumo.time_s().unwrap() < 40.0 {
+            sumo.step().unwrap();
+            for id in sumo.departed_ids().unwrap() {
+                let reading = sumo.vehicle(&id).unwrap();
+                kinds.insert(reading.type_id.clone());
+                lanes.insert(lane_of(&reading).index);
+                inserted += 1;
+            }
+            assert_eq!(sumo.collisions().unwrap(), [], "{net}");
+        }
+        // 3 lanes x 1800 vehicles per hour for 40 s is 60 on average.
+        assert!((35..=90).contains(&inserted), "{net}: {inserted} inserted");
+        assert_eq!(
+            kinds,
+            ["aggressive", "cautious"].map(String::from).into(),
+            "{net}"
+        );
+        assert_eq!(lanes, [0, 1, 2].into(), "{net}");
+        sumo.close().unwrap();
+    }
+}
+
+#[test]
+fn network_queries_describe_the_loaded_net() {
+    let _guard = sumo_lock();
+    let sumo = start_bare("highway3");
+    assert_eq!(sumo.edge_ids(false).unwrap(), ["e0", "e1", "e2"]);
+    assert_eq!(
+        sumo.edge_ids(true).unwrap(),
+        [":n1_0", ":n2_0", "e0", "e1", "e2"]
+    );
+    let lanes = sumo.lane_ids(false).unwrap();
+    assert_eq!(lanes.len(), 9);
+    assert!(
+        sumo.lane_ids(true)
+            .unwrap()
+            .contains(&":n1_0_2".to_string())
+    );
+    assert_eq!(
+        sumo.lane_shape("e0_0").unwrap(),
+        [(0.0, -4.0), (1000.0, -4.0)]
+    );
+    assert_eq!(
+        sumo.lane_shape("e2_2").unwrap(),
+        [(2000.0, 4.0), (3500.0, 4.0)]
+    );
+    assert_eq!(sumo.lane_length_m("e2_2").unwrap(), 1500.0);
+    assert_eq!(sumo.lane_width_m("e1_1").unwrap(), 4.0);
+    assert_close(
+        sumo.lane_length_m(":n1_0_1").unwrap(),
+        0.1,
+        1e-9,
+        "internal lane length",
+    );
+    drop(sumo);
+
+    let mut sumo = start_bare("motorway3");
+    assert_eq!(
+        sumo.lane_shape("e0_2").unwrap(),
+        [(0.0, 3.5), (1500.0, 3.5)]
+    );
+    sumo.add_route("first_edge", &["e0"]).unwrap();
+    assert_eq!(sumo.route_edges("first_edge").unwrap(), ["e0"]);
+}
