@@ -256,6 +256,26 @@ fn move_to_xy_takes_effect_at_the_next_step_exactly_where_put() {
         "x one step later",
     );
 
+    // Beside the road it maps to the outermost lane, beyond that lane's half width.
+    sumo.move_to_xy(
+        "ego",
+        Pose {
+            x_m: 1100.0,
+            y_m: -6.5,
+            angle_deg: 90.0,
+        },
+    )
+    .unwrap();
+    sumo.step().unwrap();
+    let beside = sumo.vehicle("ego").unwrap();
+    assert_eq!(
+        (
+            lane_of(&beside).lane_id.as_str(),
+            lane_of(&beside).lateral_m
+        ),
+        ("e1_0", -2.5)
+    );
+
     // Past the end of the road it is off the network, not arrived.
     sumo.move_to_xy(
         "ego",
@@ -555,4 +575,30 @@ fn network_queries_describe_the_loaded_net() {
     );
     sumo.add_route("first_edge", &["e0"]).unwrap();
     assert_eq!(sumo.route_edges("first_edge").unwrap(), ["e0"]);
+}
+
+#[test]
+fn a_net_started_with_route_and_additional_files_runs_the_flows() {
+    let _guard = sumo_lock();
+    let additional = [
+        net_file(".", "vtypes.add.xml"),
+        net_file("highway3", "route.add.xml"),
+    ];
+    let additional: Vec<String> = additional.iter().map(|p| p.display().to_string()).collect();
+    let options = StartOptions::net(net_file("highway3", "highway3.net.xml"))
+        .with_routes(net_file("highway3", "flow_1800.rou.xml"))
+        .with_args(["--additional-files".to_string(), additional.join(",")])
+        .with_seed(3);
+    let mut sumo = Sumo::start(&options).unwrap();
+    assert_eq!(
+        sumo.step_length_s(),
+        1.0,
+        "SUMO's default step without the config"
+    );
+    let mut inserted = 0;
+    for _ in 0..20 {
+        sumo.step().unwrap();
+        inserted += sumo.departed_ids().unwrap().len();
+    }
+    assert!(inserted >= 10, "{inserted} inserted in 20 s");
 }

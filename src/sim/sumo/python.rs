@@ -58,8 +58,10 @@ pub enum VenvStatus {
     Unset,
     /// The directory does not exist.
     Missing,
-    /// No `lib/pythonX.Y/site-packages` for the running interpreter; these versions are there.
+    /// No `lib/pythonX.Y/site-packages` for the running interpreter's version.
     VersionMismatch {
+        /// `pythonX.Y` of the running interpreter.
+        running: String,
         /// The `pythonX.Y` directories found under `lib/`.
         found: Vec<String>,
     },
@@ -78,14 +80,19 @@ impl fmt::Display for VenvProbe {
             VenvStatus::NotNeeded => write!(f, "not needed"),
             VenvStatus::Unset => write!(f, "unset"),
             VenvStatus::Missing => write!(f, "no such directory"),
-            VenvStatus::VersionMismatch { found } if found.is_empty() => {
-                write!(f, "no lib/pythonX.Y (not a virtual environment)")
+            VenvStatus::VersionMismatch { running, found } if found.is_empty() => {
+                write!(
+                    f,
+                    "no lib/{running} (not a virtual environment for {running})"
+                )
             }
-            VenvStatus::VersionMismatch { found } => write!(
-                f,
-                "made for {} but the interpreter is a different version",
-                found.join(", ")
-            ),
+            VenvStatus::VersionMismatch { running, found } => {
+                write!(
+                    f,
+                    "made for {}, but the interpreter is {running}",
+                    found.join(", ")
+                )
+            }
             VenvStatus::NoLibsumo => write!(f, "site-packages has no libsumo"),
         }
     }
@@ -213,27 +220,37 @@ fn set_up(py: Python<'_>) -> std::result::Result<PythonEnvironment, String> {
 
 const LANEGAME_VENV: &str = "$LANEGAME_VENV";
 
-/// The candidate environments, in the order they are tried.
+/// The candidate environments, in the order they are tried; a variable's path is `None` when
+/// it is unset.
 fn candidates() -> Vec<(&'static str, Option<PathBuf>)> {
     let var = |name: &str| {
         std::env::var_os(name)
             .filter(|v| !v.is_empty())
             .map(PathBuf::from)
     };
+    let mut candidates = vec![
+        (LANEGAME_VENV, var("LANEGAME_VENV")),
+        ("$VIRTUAL_ENV", var("VIRTUAL_ENV")),
+    ];
+    // `<repo>/.venv/bin/python` -> `<repo>/.venv`
     let build = Path::new(env!("LANEGAME_BUILD_PYTHON"))
         .parent()
         .filter(|bin| bin.file_name().is_some_and(|name| name == "bin"))
+        .and_then(Path::parent);
+    if let Some(build) = build {
+        candidates.push(("build environment", Some(build.to_path_buf())));
+    }
+    // `<repo>/target/<profile>/lanegame` -> `<repo>/.venv`
+    let exe = std::env::current_exe().ok();
+    if let Some(repo) = exe
+        .as_deref()
         .and_then(Path::parent)
-        .map(Path::to_path_buf);
-    let beside_exe = std::env::current_exe()
-        .ok()
-        .and_then(|exe| exe.parent().map(|dir| dir.join("../../.venv")));
-    vec![
-        (LANEGAME_VENV, var("LANEGAME_VENV")),
-        ("$VIRTUAL_ENV", var("VIRTUAL_ENV")),
-        ("build environment", build),
-        ("next to the executable", beside_exe),
-    ]
+        .and_then(Path::parent)
+        .and_then(Path::parent)
+    {
+        candidates.push(("next to the executable", Some(repo.join(".venv"))));
+    }
+    candidates
 }
 
 /// The site-packages of `venv` for `python_dir` (`pythonX.Y`), if it holds libsumo.
@@ -251,7 +268,10 @@ fn probe(venv: &Path, python_dir: &str) -> std::result::Result<PathBuf, VenvStat
             .filter(|name| name.starts_with("python"))
             .collect();
         found.sort();
-        return Err(VenvStatus::VersionMismatch { found });
+        return Err(VenvStatus::VersionMismatch {
+            running: python_dir.to_string(),
+            found,
+        });
     }
     if !site_packages.join("libsumo").join("__init__.py").is_file() {
         return Err(VenvStatus::NoLibsumo);

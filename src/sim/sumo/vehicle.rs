@@ -75,9 +75,11 @@ impl Sumo {
     }
 
     /// Place vehicle `id` at `pose` (front bumper centre, navigational angle) with
-    /// `vehicle.moveToXY(id, "", -1, x, y, angle, keepRoute=2)`: no edge or lane hint, so SUMO
-    /// maps the pose to the nearest lane whose direction fits the angle (or leaves the vehicle
-    /// off the network if none is within 100 m). Takes effect at the next [`Sumo::step`]; see
+    /// `vehicle.moveToXY(id, "", -1, x, y, angle, keepRoute=2)`: the edge and lane arguments
+    /// are only hints for ambiguous places, and none are given (`""`, `-1`), so SUMO maps the
+    /// pose to the nearest lane (a pose beside the road maps to the outer lane with a lateral
+    /// offset beyond its half width; one past the end of the road leaves the vehicle off the
+    /// network), and the angle is taken as given. Takes effect at the next [`Sumo::step`]; see
     /// the [module docs](super) for the timing.
     pub fn move_to_xy(&mut self, id: &str, pose: Pose) -> Result<()> {
         let what = format!("{id:?}");
