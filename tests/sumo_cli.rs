@@ -91,24 +91,58 @@ fn doctor_explains_a_wrong_lanegame_venv_and_fails() {
     assert!(stdout.contains("scripts/setup.sh"), "{stdout}");
 }
 
-#[test]
-fn a_virtual_env_without_libsumo_is_passed_over() {
-    // A virtual environment for the same Python as the project's, but without libsumo.
+/// A virtual environment for the same Python as the project's, with an empty site-packages;
+/// returns the directory and its site-packages.
+fn fake_venv() -> (tempfile::TempDir, std::path::PathBuf) {
     let project_lib = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/lib");
     let python_dir = std::fs::read_dir(&project_lib)
         .unwrap()
         .map(|entry| entry.unwrap().file_name())
         .find(|name| name.to_string_lossy().starts_with("python"))
         .expect("the project environment has lib/pythonX.Y");
-    let empty = tempfile::tempdir().unwrap();
-    std::fs::create_dir_all(
-        empty
-            .path()
-            .join("lib")
-            .join(python_dir)
-            .join("site-packages"),
+    let venv = tempfile::tempdir().unwrap();
+    let site_packages = venv
+        .path()
+        .join("lib")
+        .join(python_dir)
+        .join("site-packages");
+    std::fs::create_dir_all(&site_packages).unwrap();
+    (venv, site_packages)
+}
+
+#[test]
+fn a_libsumo_that_cannot_be_imported_is_explained() {
+    let (venv, site_packages) = fake_venv();
+    std::fs::create_dir(site_packages.join("libsumo")).unwrap();
+    std::fs::write(
+        site_packages.join("libsumo/__init__.py"),
+        "raise ImportError('broken on purpose')\n",
     )
     .unwrap();
+    let env = [("VIRTUAL_ENV", venv.path().to_str().unwrap())];
+    let output = lanegame(&["doctor"], &env);
+    let stdout = text(&output.stdout);
+    assert_eq!(output.status.code(), Some(1), "{stdout}");
+    for expected in [
+        "cannot import libsumo (broken on purpose)",
+        "$VIRTUAL_ENV",
+        "used",
+        "scripts/setup.sh",
+    ] {
+        assert!(
+            stdout.contains(expected),
+            "doctor output lacks {expected:?}:\n{stdout}"
+        );
+    }
+    let config = net_file("highway3", "bare.sumocfg");
+    let output = lanegame(&["simulate", "--config", config.to_str().unwrap()], &env);
+    assert_one_line_error(&output, &["cannot import libsumo", "scripts/setup.sh"]);
+}
+
+#[test]
+fn a_virtual_env_without_libsumo_is_passed_over() {
+    // A virtual environment for the same Python as the project's, but without libsumo.
+    let (empty, _) = fake_venv();
     let output = lanegame(
         &["doctor"],
         &[("VIRTUAL_ENV", empty.path().to_str().unwrap())],
