@@ -10,7 +10,7 @@
 //! - [`sim`]: the simulators the controller runs against, the kinematic
 //!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears);
 //! - [`cosim`]: the control loop between them, written once against [`sim::Simulator`];
-//! - [`experiment`]: scenario files, runs and their records;
+//! - [`experiment`]: scenario files, runs and their records; [`report`]: aggregates, tables, plots;
 //! - the command line on top ([`cli`]).
 
 #![warn(missing_docs)]
@@ -24,6 +24,7 @@ pub mod game;
 pub mod geometry;
 pub mod model;
 pub mod planner;
+pub mod report;
 pub mod sim;
 
 pub use error::{Error, Result};

@@ -3,8 +3,10 @@
 use clap::{Parser, Subcommand};
 
 mod doctor;
+mod report;
 pub mod run;
 mod simulate;
+mod sweep;
 
 /// Adaptive robust level-k lane changing in SUMO.
 #[derive(Debug, Parser)]
@@ -24,6 +26,10 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// One run of a scenario with a strategy and a seed; writes its run record.
     Run(run::RunArgs),
+    /// Run a grid over scenario fields x strategy x seed in parallel processes (resumable).
+    Sweep(sweep::SweepArgs),
+    /// Read run records and write tables and plots.
+    Report(report::ReportArgs),
 }
 
 /// Parse the command line, run it, and return the process exit code.
@@ -35,6 +41,8 @@ pub fn main() -> i32 {
         Command::Doctor(args) => doctor::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Run(args) => run::run_command(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::Report(args) => report::run(&args),
     };
     match result {
         Ok(code) => code,

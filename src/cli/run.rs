@@ -1,6 +1,5 @@
 //! `run`: one run of a scenario with a strategy and a seed.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -48,11 +47,23 @@ pub struct RunArgs {
     /// Print the scenario (with defaults filled in and overrides applied) and exit.
     #[arg(long)]
     pub print_scenario: bool,
+    /// Write the record to exactly this file (instead of a name in `--out`); the trace,
+    /// with `--trace`, goes beside it.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Print nothing on success.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// The bundled default scenario, found from the source tree the binary was built in.
 pub fn default_scenario() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml")
+    bundled_scenario("paper.toml")
+}
+
+/// A bundled scenario file by name.
+pub fn bundled_scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name)
 }
 
 /// Parse `FIELD=VALUE`.
@@ -73,7 +84,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         return Ok(0);
     }
     let name = format!("{}-{}-{}-seed{}", scenario.scenario.name, args.backend.name(), args.strategy, args.seed);
-    let parameters: BTreeMap<String, serde_json::Value> = args.overrides.iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect();
+    let parameters = crate::experiment::runner::parameters(&args.overrides);
     let req = RunRequest {
         base_digest: scenario_digest(&base),
         scenario,
@@ -82,14 +93,16 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         seed: args.seed,
         backend: args.backend,
         trace: args.trace || args.steps,
-        sumo_outputs: args.sumo_outputs.then(|| args.out.join(format!("{name}-sumo"))),
+        sumo_outputs: args.sumo_outputs.then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
     };
     let out = run(&req)?;
-    let record_path = args.out.join(format!("{name}.json"));
-    out.record.write_atomic(&record_path)?;
+    let record_path = args.record.clone().unwrap_or_else(|| args.out.join(format!("{name}.json")));
     if args.trace {
-        let trace_path = args.out.join(format!("{name}.trace.jsonl"));
-        write_trace(&trace_path, &out.trace)?;
+        write_trace(&record_path.with_extension("trace.jsonl"), &out.trace)?;
+    }
+    out.record.write_atomic(&record_path)?;
+    if args.quiet {
+        return Ok(0);
     }
     if args.json {
         println!("{}", out.record.to_json());
@@ -101,14 +114,6 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         println!("record: {}", record_path.display());
     }
     Ok(0)
-}
-
-/// A TOML value from the command line as JSON, for the record's `parameters`.
-fn toml_to_json(v: &str) -> serde_json::Value {
-    toml::from_str::<toml::Table>(&format!("v = {v}"))
-        .ok()
-        .and_then(|t| t.get("v").and_then(|x| serde_json::to_value(x).ok()))
-        .unwrap_or_else(|| serde_json::Value::String(v.to_string()))
 }
 
 /// Write the trace as JSON Lines, atomically.

@@ -14,8 +14,10 @@ use crate::sim::Sensing;
 pub struct TraceRow {
     /// Simulation time (s).
     pub time_s: f64,
-    /// The ego's state (road frame).
+    /// The ego's state (road frame): the bicycle model's, or SUMO's when SUMO drives it.
     pub ego: VehicleState,
+    /// The ego as the simulator reports it (road frame), to check the placement.
+    pub ego_sensed: Option<VehicleState>,
     /// The action the ego holds over this step (`None`: SUMO drives it).
     pub action: Option<ActionKind>,
     /// The decision taken at this step, on decision steps.
@@ -119,5 +121,5 @@ pub(super) fn row(
             observed: if deciding { observed.get(&n.id).copied() } else { None },
         })
         .collect();
-    TraceRow { time_s, ego: *ego, action, decision, neighbours }
+    TraceRow { time_s, ego: *ego, ego_sensed: sensing.ego.as_ref().map(|e| e.state), action, decision, neighbours }
 }

@@ -3,7 +3,9 @@
 
 pub mod record;
 pub mod run;
+pub mod runner;
 pub mod scenario;
+pub mod sweep;
 
 pub use record::{RunRecord, RunStatus};
 pub use run::{run, Backend, RunRequest};

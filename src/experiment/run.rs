@@ -12,9 +12,11 @@ use super::scenario::{LoadedScenario, ScenarioKind};
 use super::EGO_ID;
 use crate::cosim::{run_episode, EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow};
 use crate::planner::Planner;
+use crate::game::Level;
 use crate::sim::kinematic::KinematicWorld;
-use crate::sim::levelk::{EgoAsSeen, LevelKDriver, LevelKDrivers};
-use crate::model::{Action, VehicleState};
+use crate::sim::levelk::{EgoAsSeen, LevelKSpec};
+use crate::sim::sumo_world::{FlowTraffic, Started, SumoDriverStart, SumoSetup, SumoWorld};
+use crate::sim::LaneStart;
 use crate::{Error, Result};
 
 /// Which simulator runs the scenario.
@@ -73,7 +75,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let started = Instant::now();
     let s = &req.scenario.scenario;
     let planner = Planner::new(s.core.clone());
-    let setup = EpisodeSetup {
+    let mut setup = EpisodeSetup {
         ego_id: EGO_ID.into(),
         strategy: req.strategy.clone(),
         target_lane: s.target_lane,
@@ -88,9 +90,30 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             let mut world = kinematic_world(&req.scenario, req.seed)?;
             (RunStatus::Completed, Some(run_episode(&mut world, &planner, &setup)?))
         }
-        Backend::Sumo => return Err(Error::invalid("backend", "the SUMO backend is not available in this build")),
+        Backend::Sumo => {
+            let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
+            let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
+            let world = sumo_setup(&req.scenario, req.seed, work_dir, req.sumo_outputs.clone())?;
+            if let Some(f) = &s.flow {
+                setup.end_x_m = Some(f.insert_x_m + f.section_m);
+            }
+            match SumoWorld::start(world)? {
+                Started::Ready(mut world) => {
+                    let episode = run_episode(world.as_mut(), &planner, &setup)?;
+                    world.close()?;
+                    (RunStatus::Completed, Some(episode))
+                }
+                Started::EgoNotInserted { waited_s } => (RunStatus::EgoNotInserted { waited_s }, None),
+            }
+        }
     };
     Ok(output(req, status, episode, started.elapsed().as_secs_f64()))
+}
+
+/// The output of a run that failed, for its record.
+#[must_use]
+pub fn failed_output(req: &RunRequest, status: RunStatus) -> RunOutput {
+    output(req, status, None, 0.0)
 }
 
 /// The record of a run.
@@ -131,6 +154,21 @@ pub fn scenario_digest(loaded: &LoadedScenario) -> String {
     digest(serde_json::to_string(&loaded.scenario).expect("scenarios serialise").as_bytes())
 }
 
+/// The starts of a scenario's ego and humans.
+fn starts(loaded: &LoadedScenario) -> (Option<LaneStart>, Vec<(String, Level, LaneStart)>) {
+    let s = &loaded.scenario;
+    let lane_start = |x_m: f64, lane: u32, kmh: f64| LaneStart { x_m, lane, speed_mps: kmh / 3.6 };
+    let ego = s.ego.map(|e| lane_start(e.x_m, e.lane, e.speed_kmh));
+    let humans = s.humans.iter().map(|h| (h.id.clone(), h.level, lane_start(h.x_m, h.lane, h.speed_kmh))).collect();
+    (ego, humans)
+}
+
+/// The level-k humans of a `paper` scenario.
+fn level_k(loaded: &LoadedScenario, seed: u64) -> LevelKSpec {
+    let s = &loaded.scenario;
+    LevelKSpec { humans: starts(loaded).1, config: s.core.clone(), mismatch_scale: s.mismatch_scale, seed }
+}
+
 /// The kinematic world of a `paper` scenario.
 fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld> {
     let s = &loaded.scenario;
@@ -138,16 +176,49 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
         return Err(Error::invalid("backend", format!("the kinematic backend runs `paper` scenarios only; `{}` needs SUMO", s.name)));
     }
     let road = s.road;
-    let dims = s.core.dims();
-    let start = |x: f64, lane: u32, kmh: f64| VehicleState::new(x, road.lane_centre(lane), 0.0, kmh / 3.6);
-    let ego_start = s.ego.expect("validated: paper scenarios have an ego");
-    let ego = EgoAsSeen { state: start(ego_start.x_m, ego_start.lane, ego_start.speed_kmh), dims, target_lane: s.target_lane };
-    let humans = s
-        .humans
-        .iter()
-        .map(|h| LevelKDriver { id: h.id.clone(), level: h.level, state: start(h.x_m, h.lane, h.speed_kmh), dims, target_lane: h.lane, held: Action::new(0.0, 0.0) })
-        .collect();
+    let ego_start = starts(loaded).0.expect("validated: paper scenarios have an ego");
+    let ego = EgoAsSeen { state: ego_start.state(&road), dims: s.core.dims(), target_lane: s.target_lane };
     let step = s.kinematic_step_s.unwrap_or(s.core.timing.decision_period_s);
-    let drivers = LevelKDrivers::new(humans, &s.core, road, step, s.mismatch_scale, seed)?;
+    let drivers = level_k(loaded, seed).build(road, step)?;
     KinematicWorld::new(road, step, EGO_ID, ego, drivers, s.sensor_radius_m)
+}
+
+/// The SUMO setup of a scenario.
+fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Option<PathBuf>) -> Result<SumoSetup> {
+    let s = &loaded.scenario;
+    let sumo = s.sumo.as_ref().ok_or_else(|| Error::config(loaded.path.display().to_string(), "sumo", "missing: the SUMO backend needs a [sumo] section"))?;
+    let config = loaded.sumo_config()?;
+    let (ego_start, humans) = starts(loaded);
+    let flow = s.flow.as_ref().map(|f| FlowTraffic {
+        density_veh_h_lane: f.density_veh_h_lane,
+        aggressive_share: f.aggressive_share,
+        warmup_s: f.warmup_s,
+        insert_x_m: f.insert_x_m,
+        insert_lane: 1,
+        insert_timeout_s: f.insert_timeout_s,
+        end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
+    });
+    let (level_k, sumo_drivers) = match s.kind {
+        ScenarioKind::Paper => (Some(level_k(loaded, seed)), vec![]),
+        ScenarioKind::PaperSumo => (None, humans.into_iter().map(|(id, _, start)| SumoDriverStart { id, type_id: sumo.human_type.clone(), start }).collect()),
+        ScenarioKind::Flow => (None, vec![]),
+    };
+    Ok(SumoSetup {
+        config,
+        route: sumo.route.clone(),
+        origin_m: sumo.origin_m,
+        extra_args: sumo.extra_args.clone(),
+        seed,
+        outputs,
+        work_dir,
+        ego_id: EGO_ID.into(),
+        ego_type: sumo.ego_type.clone(),
+        ego_dims: s.core.dims(),
+        ego_start: if s.kind == ScenarioKind::Flow { None } else { ego_start },
+        ego_target_lane: s.target_lane,
+        level_k,
+        sumo_drivers,
+        flow,
+        sensor_radius_m: s.sensor_radius_m,
+    })
 }

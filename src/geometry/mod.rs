@@ -1,10 +1,13 @@
 //! Geometry of the decision core: oriented rectangles, separating-axis overlap tests
-//! (plain and grown by an axis-aligned disturbance box), and the straight multi-lane road.
+//! (plain and grown by an axis-aligned disturbance box), the straight multi-lane road,
+//! and the road frame that maps a curved road onto it.
 
+mod frame;
 mod obb;
 mod road;
 
 pub use obb::{distance_obb_obb, intersects_obb_grown, intersects_obb_obb, Aabb, Obb};
+pub use frame::{FramePoint, RoadFrame, WorldPose};
 pub use road::Road;
 
 /// A 2-D vector (m).

@@ -30,6 +30,32 @@ pub struct LevelKDriver {
     pub held: Action,
 }
 
+/// The remote-controlled humans of a scenario, before the road is known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelKSpec {
+    /// Each human's id, level and start.
+    pub humans: Vec<(String, Level, super::LaneStart)>,
+    /// The decision-core parameters they decide with.
+    pub config: CoreConfig,
+    /// Model mismatch as a multiple of `W_m` (0: none).
+    pub mismatch_scale: f64,
+    /// Seed of the mismatch draws.
+    pub seed: u64,
+}
+
+impl LevelKSpec {
+    /// The drivers on `road`, stepped every `step_length` seconds.
+    pub fn build(&self, road: Road, step_length: f64) -> Result<LevelKDrivers> {
+        let dims = self.config.dims();
+        let drivers = self
+            .humans
+            .iter()
+            .map(|(id, level, start)| LevelKDriver { id: id.clone(), level: *level, state: start.state(&road), dims, target_lane: start.lane, held: Action::new(0.0, 0.0) })
+            .collect();
+        LevelKDrivers::new(drivers, &self.config, road, step_length, self.mismatch_scale, self.seed)
+    }
+}
+
 /// The ego as the humans see it: they know where it is and which lane it wants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EgoAsSeen {

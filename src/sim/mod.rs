@@ -8,12 +8,32 @@
 pub mod kinematic;
 pub mod levelk;
 pub mod sumo;
+pub mod sumo_world;
 
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Road;
 use crate::model::{VehicleDims, VehicleState};
 use crate::Result;
+
+/// Where a vehicle starts: distance along the road, lane, speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneStart {
+    /// Distance along the road of the centre (m).
+    pub x_m: f64,
+    /// Lane (0 is the rightmost).
+    pub lane: u32,
+    /// Speed (m/s).
+    pub speed_mps: f64,
+}
+
+impl LaneStart {
+    /// The state at the start: on the lane's centre line, along the road.
+    #[must_use]
+    pub fn state(&self, road: &Road) -> VehicleState {
+        VehicleState::new(self.x_m, road.lane_centre(self.lane), 0.0, self.speed_mps)
+    }
+}
 
 /// A vehicle as a sensor sees it, in the road frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,172 @@
+//! Running many grid points as child processes, `jobs` at a time, with a progress bar.
+//!
+//! Each point runs as `lanegame run ... --record <file>` in a process of its own (libsumo
+//! allows one simulation per process); the child writes its record atomically. A child
+//! that fails gets a `failed` record with its seed and error written by the parent, and
+//! the sweep goes on.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::record::RunStatus;
+use super::run::{failed_output, scenario_digest, Backend, RunRequest};
+use super::sweep::GridPoint;
+use super::LoadedScenario;
+use crate::{Error, Result};
+
+/// How to run the points.
+#[derive(Debug, Clone)]
+pub struct RunnerOptions {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Which simulator.
+    pub backend: Backend,
+    /// Folder the records go into.
+    pub runs_dir: PathBuf,
+    /// Processes at once.
+    pub jobs: usize,
+    /// Seeds whose runs also write a trace.
+    pub trace_seeds: Vec<u64>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// What a batch of runs did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunnerSummary {
+    /// Runs that produced a record (completed or ego not inserted).
+    pub ok: usize,
+    /// Runs that failed (a failed record was written).
+    pub failed: usize,
+    /// Points not run because the sweep was interrupted.
+    pub not_run: usize,
+}
+
+/// Set when the user interrupts (Ctrl-C): no new runs start.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Run every point, `jobs` child processes at a time.
+pub fn run_points(points: Vec<GridPoint>, options: &RunnerOptions) -> Result<RunnerSummary> {
+    std::fs::create_dir_all(&options.runs_dir).map_err(|e| Error::io(&options.runs_dir, e))?;
+    // Ctrl-C reaches the children too (same process group); stop handing out new runs.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    let total = points.len();
+    let bar = if options.progress { ProgressBar::new(total as u64) } else { ProgressBar::hidden() };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg} [{elapsed_precise} elapsed, {eta_precise} left, {per_sec}]")
+            .expect("a valid template"),
+    );
+    bar.set_message("0 failed");
+    let queue = Arc::new(Mutex::new(points.into_iter()));
+    let (ok, failed, started) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+    let errors: Mutex<Vec<Error>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..options.jobs.max(1) {
+            scope.spawn(|| loop {
+                if INTERRUPTED.load(Ordering::SeqCst) {
+                    break;
+                }
+                let Some(point) = queue.lock().unwrap_or_else(|p| p.into_inner()).next() else { break };
+                started.fetch_add(1, Ordering::SeqCst);
+                match run_one(&point, options) {
+                    Ok(true) => {
+                        ok.fetch_add(1, Ordering::SeqCst);
+                    }
+                    Ok(false) => {
+                        let n = failed.fetch_add(1, Ordering::SeqCst) + 1;
+                        bar.set_message(format!("{n} failed"));
+                    }
+                    Err(e) => errors.lock().unwrap_or_else(|p| p.into_inner()).push(e),
+                }
+                bar.inc(1);
+            });
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = errors.into_inner().unwrap_or_else(|p| p.into_inner()).into_iter().next() {
+        return Err(e);
+    }
+    Ok(RunnerSummary { ok: ok.into_inner(), failed: failed.into_inner(), not_run: total - started.into_inner() })
+}
+
+/// Run one point in a child process; `Ok(false)` when the run failed (and its failed
+/// record was written), `Err` when not even that was possible.
+fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
+    let record = options.runs_dir.join(&point.file_name);
+    let exe = std::env::current_exe().map_err(|e| Error::io("<current executable>", e))?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("run")
+        .arg("--scenario")
+        .arg(&options.scenario)
+        .args(["--backend", options.backend.name(), "--strategy", &point.strategy.to_string(), "--seed", &point.seed.to_string()])
+        .arg("--record")
+        .arg(&record)
+        .arg("--quiet");
+    for (k, v) in &point.overrides {
+        cmd.arg("--set").arg(format!("{k}={v}"));
+    }
+    if options.trace_seeds.contains(&point.seed) {
+        cmd.arg("--trace");
+    }
+    if options.jobs > 1 {
+        // Runs already fill the cores: no thread pool inside each.
+        cmd.env("RAYON_NUM_THREADS", "1");
+    }
+    let out = cmd.output().map_err(|e| Error::io("<child lanegame run>", e))?;
+    if out.status.success() {
+        return Ok(true);
+    }
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        // Killed by the interrupt: leave no record, so that a resume runs it again.
+        return Ok(true);
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let error = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("the run exited without a message").trim().to_string();
+    let error = format!("{error} (exit {})", out.status.code().map_or("by signal".into(), |c| c.to_string()));
+    let scenario = LoadedScenario::load_with(&options.scenario, &point.overrides)?;
+    let base = LoadedScenario::load(&options.scenario)?;
+    let req = RunRequest {
+        base_digest: scenario_digest(&base),
+        scenario,
+        parameters: parameters(&point.overrides),
+        strategy: point.strategy.clone(),
+        seed: point.seed,
+        backend: options.backend,
+        trace: false,
+        sumo_outputs: None,
+    };
+    failed_output(&req, RunStatus::Failed { error }).record.write_atomic(&record)?;
+    Ok(false)
+}
+
+/// Overrides as a record's `parameters`.
+#[must_use]
+pub fn parameters(overrides: &[(String, String)]) -> BTreeMap<String, serde_json::Value> {
+    overrides.iter().map(|(k, v)| (k.clone(), toml_literal_to_json(v))).collect()
+}
+
+/// A TOML literal as JSON (a bare word that is not TOML stays a string).
+#[must_use]
+pub fn toml_literal_to_json(v: &str) -> serde_json::Value {
+    toml::from_str::<toml::Table>(&format!("v = {v}"))
+        .ok()
+        .and_then(|t| t.get("v").and_then(|x| serde_json::to_value(x).ok()))
+        .unwrap_or_else(|| serde_json::Value::String(v.to_string()))
+}
+
+/// True once the user interrupted.
+#[must_use]
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// The folder of a sweep's records.
+#[must_use]
+pub fn runs_dir(out: &Path) -> PathBuf {
+    out.join("runs")
+}

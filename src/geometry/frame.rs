@@ -1,0 +1,279 @@
+//! The road frame of a curved road: world coordinates mapped to (distance along the
+//! road, lateral offset) and back, exactly, along a reference polyline.
+//!
+//! The reference is the centre line of the rightmost lane. At each vertex the normal
+//! is the miter of the two adjacent segments (bisector scaled by `1 / cos(half angle)`),
+//! and between vertices both the reference point and the normal are interpolated
+//! linearly, so that a line of constant offset is exactly the polyline offset by that
+//! much with mitred corners: the way SUMO builds the other lanes' shapes from the edge
+//! shape. The map is then continuous and invertible near the road (no gaps on the
+//! outside of a bend, no double cover on the inside), and a round trip is exact to
+//! rounding.
+
+use super::Vec2;
+use crate::{Error, Result};
+
+/// A pose in world coordinates: a point, a heading (rad, counter-clockwise from +x) and a speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldPose {
+    /// Position (m).
+    pub position: Vec2,
+    /// Heading (rad, mathematical convention).
+    pub heading: f64,
+    /// Speed (m/s).
+    pub speed: f64,
+}
+
+/// A point in the road frame, with what the frame looks like there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePoint {
+    /// Distance along the reference (m).
+    pub s: f64,
+    /// Signed offset from the reference, left positive (m).
+    pub d: f64,
+    /// Direction of the lines of constant offset there (rad).
+    pub direction: f64,
+    /// World metres per metre of `s` along a line of constant offset.
+    pub stretch: f64,
+}
+
+/// The frame along one reference polyline.
+#[derive(Debug, Clone)]
+pub struct RoadFrame {
+    points: Vec<Vec2>,
+    normals: Vec<Vec2>,
+    arc: Vec<f64>,
+    reach: f64,
+}
+
+impl RoadFrame {
+    /// A frame along `points` (at least two, consecutive duplicates dropped); points
+    /// farther than `reach` metres from the reference are outside it.
+    pub fn new(points: &[Vec2], reach: f64) -> Result<Self> {
+        let mut pts: Vec<Vec2> = Vec::with_capacity(points.len());
+        for p in points {
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                return Err(Error::invalid("road reference line", format!("non-finite point {p:?}")));
+            }
+            if pts.last().is_none_or(|q: &Vec2| (p - q).norm() > 1e-3) {
+                pts.push(*p);
+            }
+        }
+        if pts.len() < 2 {
+            return Err(Error::invalid("road reference line", "fewer than two distinct points"));
+        }
+        let dirs: Vec<Vec2> = pts.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();
+        let left = |u: &Vec2| Vec2::new(-u.y, u.x);
+        let mut normals = Vec::with_capacity(pts.len());
+        normals.push(left(&dirs[0]));
+        for w in dirs.windows(2) {
+            let (a, b) = (left(&w[0]), left(&w[1]));
+            let bis = (a + b).normalize();
+            let cos_half = bis.dot(&b);
+            if cos_half < 0.2 {
+                return Err(Error::invalid("road reference line", "a corner sharper than about 157 degrees"));
+            }
+            normals.push(bis / cos_half);
+        }
+        normals.push(left(dirs.last().expect("two points make one segment")));
+        let mut arc = vec![0.0];
+        for w in pts.windows(2) {
+            arc.push(arc.last().expect("starts at zero") + (w[1] - w[0]).norm());
+        }
+        Ok(Self { points: pts, normals, arc, reach })
+    }
+
+    /// Length of the reference (m).
+    #[must_use]
+    pub fn length(&self) -> f64 {
+        *self.arc.last().expect("at least two points")
+    }
+
+    /// The world point at `(s, d)`, with the frame's direction and stretch there.
+    #[must_use]
+    pub fn to_world(&self, s: f64, d: f64) -> (Vec2, FramePoint) {
+        let i = match self.arc.binary_search_by(|a| a.total_cmp(&s)) {
+            Ok(i) => i.min(self.points.len() - 2),
+            Err(i) => i.saturating_sub(1).min(self.points.len() - 2),
+        };
+        let len = self.arc[i + 1] - self.arc[i];
+        let t = (s - self.arc[i]) / len;
+        let (a, b, na, nb) = (self.points[i], self.points[i + 1], self.normals[i], self.normals[i + 1]);
+        let p = a + (b - a) * t + (na + (nb - na) * t) * d;
+        (p, self.frame_at(i, s, d))
+    }
+
+    /// The frame on segment `i` at offset `d`: lines of constant offset are straight
+    /// within a segment, so direction and stretch do not depend on the position along it.
+    fn frame_at(&self, i: usize, s: f64, d: f64) -> FramePoint {
+        let (a, b, na, nb) = (self.points[i], self.points[i + 1], self.normals[i], self.normals[i + 1]);
+        let len = self.arc[i + 1] - self.arc[i];
+        let tangent = (b - a) + (nb - na) * d;
+        FramePoint { s, d, direction: tangent.y.atan2(tangent.x), stretch: tangent.norm() / len }
+    }
+
+    /// The frame coordinates of a world point: the nearest-to-reference solution over
+    /// all segments; `None` when the point is farther than `reach` from the reference
+    /// or beyond its ends.
+    #[must_use]
+    pub fn to_frame(&self, p: Vec2) -> Option<FramePoint> {
+        let mut best: Option<(usize, f64, f64)> = None;
+        for i in 0..self.points.len() - 1 {
+            let (a, b) = (self.points[i], self.points[i + 1]);
+            // Broad phase: the segment's box grown by the reach.
+            if p.x < a.x.min(b.x) - self.reach || p.x > a.x.max(b.x) + self.reach || p.y < a.y.min(b.y) - self.reach || p.y > a.y.max(b.y) + self.reach {
+                continue;
+            }
+            if let Some((t, d)) = self.solve_segment(i, p) {
+                if d.abs() <= self.reach && best.is_none_or(|(_, _, bd)| d.abs() < bd.abs()) {
+                    best = Some((i, t, d));
+                }
+            }
+        }
+        let (i, t, d) = best?;
+        let s = self.arc[i] + t * (self.arc[i + 1] - self.arc[i]);
+        Some(self.frame_at(i, s, d))
+    }
+
+    /// Solve `p = a + t (b - a) + d (na + t (nb - na))` for `t` in [0, 1] and `d`.
+    fn solve_segment(&self, i: usize, p: Vec2) -> Option<(f64, f64)> {
+        let cross = |u: Vec2, v: Vec2| u.x * v.y - u.y * v.x;
+        let (a, b, na, nb) = (self.points[i], self.points[i + 1], self.normals[i], self.normals[i + 1]);
+        let (q, dv, dn) = (p - a, b - a, nb - na);
+        // cross(q - t dv, na + t dn) = 0, a quadratic in t.
+        let c0 = cross(q, na);
+        let c1 = cross(q, dn) - cross(dv, na);
+        let c2 = -cross(dv, dn);
+        let eps = 1e-9;
+        let roots: Vec<f64> = if c2.abs() < 1e-12 * dv.norm_squared() {
+            if c1.abs() < 1e-15 {
+                return None;
+            }
+            vec![-c0 / c1]
+        } else {
+            let disc = c1 * c1 - 4.0 * c2 * c0;
+            if disc < 0.0 {
+                return None;
+            }
+            let sq = disc.sqrt();
+            // Numerically stable pair of roots.
+            let qq = -0.5 * (c1 + c1.signum() * sq);
+            let mut r = vec![qq / c2];
+            if qq != 0.0 {
+                r.push(c0 / qq);
+            }
+            r
+        };
+        roots
+            .into_iter()
+            .filter(|t| (-eps..=1.0 + eps).contains(t))
+            .map(|t| {
+                let t = t.clamp(0.0, 1.0);
+                let m = na + dn * t;
+                let d = (q - dv * t).dot(&m) / m.norm_squared();
+                (t, d)
+            })
+            .min_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))
+    }
+
+    /// A world pose in frame terms: `(s, d, heading relative to the road, speed along it)`.
+    #[must_use]
+    pub fn pose_to_frame(&self, pose: &WorldPose) -> Option<(FramePoint, f64, f64)> {
+        let f = self.to_frame(pose.position)?;
+        let psi = crate::model::wrap_angle(pose.heading - f.direction);
+        Some((f, psi, pose.speed / f.stretch))
+    }
+
+    /// A frame pose `(s, d, psi, v)` in world terms.
+    #[must_use]
+    pub fn pose_to_world(&self, s: f64, d: f64, psi: f64, v: f64) -> WorldPose {
+        let (p, f) = self.to_world(s, d);
+        WorldPose { position: p, heading: crate::model::wrap_angle(psi + f.direction), speed: v * f.stretch }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// An S-bend: straight, a left arc of radius 400 m, a right arc, straight, sampled every 2 degrees.
+    fn s_bend() -> Vec<Vec2> {
+        let mut pts = vec![Vec2::new(-200.0, 0.0), Vec2::new(0.0, 0.0)];
+        let r = 400.0;
+        let n = 20;
+        for k in 1..=n {
+            let a = (k as f64 * 2.0).to_radians();
+            pts.push(Vec2::new(r * a.sin(), r - r * a.cos()));
+        }
+        let end = *pts.last().unwrap();
+        let a0 = (2.0 * n as f64).to_radians();
+        // Right arc of the same radius, continuing tangentially.
+        let centre = end + Vec2::new(a0.sin(), -a0.cos()) * r;
+        for k in 1..=n {
+            let a = a0 - (k as f64 * 2.0).to_radians();
+            pts.push(centre + Vec2::new(-a.sin(), a.cos()) * r);
+        }
+        let last = *pts.last().unwrap();
+        pts.push(last + Vec2::new(200.0, 0.0));
+        pts
+    }
+
+    #[test]
+    fn straight_road_is_the_identity_up_to_origin() {
+        let f = RoadFrame::new(&[Vec2::new(10.0, -4.0), Vec2::new(1010.0, -4.0)], 20.0).unwrap();
+        let p = f.to_frame(Vec2::new(110.0, 0.5)).unwrap();
+        assert!((p.s - 100.0).abs() < 1e-12 && (p.d - 4.5).abs() < 1e-12 && p.direction.abs() < 1e-15 && (p.stretch - 1.0).abs() < 1e-15);
+        let (w, _) = f.to_world(100.0, 4.5);
+        assert!((w - Vec2::new(110.0, 0.5)).norm() < 1e-12);
+        assert!(f.to_frame(Vec2::new(110.0, 30.0)).is_none());
+        assert!(f.to_frame(Vec2::new(-5.0, 0.0)).is_none());
+    }
+
+    /// Intersection of the lines `p + t u` and `q + r v`.
+    fn intersect(p: Vec2, u: Vec2, q: Vec2, v: Vec2) -> Vec2 {
+        let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
+        p + u * (cross(q - p, v) / cross(u, v))
+    }
+
+    #[test]
+    fn constant_offset_lines_are_mitred_offsets_of_the_reference() {
+        let pts = s_bend();
+        let f = RoadFrame::new(&pts, 30.0).unwrap();
+        for i in 1..pts.len() - 1 {
+            // The corner of the 8 m offset polyline, built independently: where the two
+            // offset segments' lines meet.
+            let (u, v) = ((pts[i] - pts[i - 1]).normalize(), (pts[i + 1] - pts[i]).normalize());
+            let (nu, nv) = (Vec2::new(-u.y, u.x), Vec2::new(-v.y, v.x));
+            let straight_through = (u.x * v.y - u.y * v.x).abs() < 1e-9;
+            let corner = if straight_through { pts[i] + nv * 8.0 } else { intersect(pts[i - 1] + nu * 8.0, u, pts[i] + nv * 8.0, v) };
+            let back = f.to_frame(corner).unwrap();
+            assert!((back.d - 8.0).abs() < 1e-9 && (back.s - f.arc[i]).abs() < 1e-9, "vertex {i}: {back:?}");
+            // And half-way along an offset segment the frame says d = 8 too.
+            let mid = (pts[i] + pts[i + 1]) * 0.5 + nv * 8.0;
+            assert!((f.to_frame(mid).unwrap().d - 8.0).abs() < 1e-9);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn round_trip_is_exact_on_a_curved_road(s in 0.0..1000.0f64, d in -14.0..14.0f64, psi in -0.3..0.3f64, v in 0.0..40.0f64) {
+            let f = RoadFrame::new(&s_bend(), 30.0).unwrap();
+            let s = s.min(f.length());
+            let w = f.pose_to_world(s, d, psi, v);
+            let (back, psi2, v2) = f.pose_to_frame(&w).unwrap();
+            prop_assert!((back.s - s).abs() < 1e-6, "s {} -> {}", s, back.s);
+            prop_assert!((back.d - d).abs() < 1e-6, "d {} -> {}", d, back.d);
+            prop_assert!((psi2 - psi).abs() < 1e-9);
+            prop_assert!((v2 - v).abs() < 1e-9);
+        }
+
+        #[test]
+        fn frame_is_continuous_across_vertices(s in 195.0..230.0f64, d in -12.0..12.0f64) {
+            let f = RoadFrame::new(&s_bend(), 30.0).unwrap();
+            let (p0, _) = f.to_world(s, d);
+            let (p1, _) = f.to_world(s + 1e-4, d);
+            prop_assert!((p1 - p0).norm() < 2e-4);
+        }
+    }
+}

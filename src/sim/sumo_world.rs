@@ -1,0 +1,502 @@
+//! The SUMO backend of the [`Simulator`] trait: a scenario placed on a SUMO network,
+//! driven through the libsumo bridge ([`super::sumo`]), seen in the road frame of the
+//! ego's route.
+//!
+//! The road frame runs along the centre line of lane 0 of the route's edges; `x` is
+//! the distance along it minus the scenario's origin and `y` the lateral offset from
+//! the road's right edge. Remote-controlled vehicles (the ego, and the level-k humans
+//! of the `paper` scenario) are placed every step with `moveToXY` and their speed set,
+//! with speed and lane-change modes 0; everyone else is a SUMO driver. Per step the
+//! backend makes one context-subscription read, one collision-list read, and the
+//! placement calls: no per-vehicle reads in the hot loop.
+
+use std::path::PathBuf;
+
+use super::levelk::{EgoAsSeen, LevelKDrivers, LevelKSpec};
+use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOptions, Sumo, VehicleReading};
+use super::{Collision, CollisionSource, EgoPresence, LaneStart, Observed, Sensing, Simulator, StepReport};
+use crate::game::Level;
+use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
+use crate::model::{VehicleDims, VehicleState};
+use crate::{Error, Result};
+
+/// SUMO's default lane-change mode (respect safety, cooperate, keep right, speed gain).
+const DEFAULT_LANE_CHANGE_MODE: u32 = 0b0110_0101_0101;
+/// SUMO's default speed mode (every safety check on).
+const DEFAULT_SPEED_MODE: u32 = 31;
+
+/// A SUMO driver placed at the start of a scenario (the humans of `paper_sumo`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SumoDriverStart {
+    /// Vehicle id.
+    pub id: String,
+    /// SUMO vehicle type.
+    pub type_id: String,
+    /// Its start.
+    pub start: LaneStart,
+}
+
+/// Random traffic from flows on every lane, and when to insert the ego into it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowTraffic {
+    /// Vehicles per hour per lane.
+    pub density_veh_h_lane: f64,
+    /// Share of `aggressive` drivers; the rest are `cautious`.
+    pub aggressive_share: f64,
+    /// Simulated time before the ego is inserted (s).
+    pub warmup_s: f64,
+    /// Where the ego is inserted (road-frame x, m).
+    pub insert_x_m: f64,
+    /// Lane the ego is inserted in.
+    pub insert_lane: u32,
+    /// Longest wait for a free spot (s).
+    pub insert_timeout_s: f64,
+    /// Until when the flows insert vehicles (s).
+    pub end_s: f64,
+}
+
+/// Everything the SUMO backend needs to set a scenario up.
+#[derive(Debug, Clone)]
+pub struct SumoSetup {
+    /// The `.sumocfg` to start.
+    pub config: PathBuf,
+    /// The route of every scenario vehicle; the road frame runs along it.
+    pub route: String,
+    /// Route distance of the scenario's `x = 0` (m).
+    pub origin_m: f64,
+    /// Extra SUMO options.
+    pub extra_args: Vec<String>,
+    /// SUMO's `--seed`.
+    pub seed: u64,
+    /// Folder for SUMO's FCD and collision outputs, if wanted.
+    pub outputs: Option<PathBuf>,
+    /// Folder for generated files (flow routes).
+    pub work_dir: PathBuf,
+    /// The ego's id.
+    pub ego_id: String,
+    /// The ego's SUMO vehicle type.
+    pub ego_type: String,
+    /// The modelled car's size; the ego's type must match it.
+    pub ego_dims: VehicleDims,
+    /// The ego's start (`paper` kinds); `None` for `flow`.
+    pub ego_start: Option<LaneStart>,
+    /// The lane the ego is heading for (what level-k humans assume of it).
+    pub ego_target_lane: u32,
+    /// Remote-controlled level-k humans (`paper`).
+    pub level_k: Option<LevelKSpec>,
+    /// SUMO drivers placed at the start (`paper_sumo`).
+    pub sumo_drivers: Vec<SumoDriverStart>,
+    /// Random flow traffic (`flow`).
+    pub flow: Option<FlowTraffic>,
+    /// Sensor range around the ego (m).
+    pub sensor_radius_m: f64,
+}
+
+/// A SUMO backend ready to run, or the reason the ego never got in.
+#[derive(Debug)]
+pub enum Started {
+    /// The ego is in the simulation.
+    Ready(Box<SumoWorld>),
+    /// No free spot for the ego within the timeout.
+    EgoNotInserted {
+        /// How long it waited (s).
+        waited_s: f64,
+    },
+}
+
+/// A scenario running in SUMO.
+#[derive(Debug)]
+pub struct SumoWorld {
+    sumo: Sumo,
+    frame: RoadFrame,
+    road: Road,
+    edges: Vec<(String, f64)>,
+    origin_m: f64,
+    ego_id: String,
+    ego_dims: VehicleDims,
+    ego_target_lane: u32,
+    ego_remote: bool,
+    ego_now: VehicleState,
+    ego_next: Option<VehicleState>,
+    level_k: Option<LevelKDrivers>,
+    context: Context,
+    arrived: bool,
+    time_s: f64,
+    collisions: Vec<SumoCollision>,
+}
+
+impl SumoWorld {
+    /// Start SUMO and set the scenario up, up to the moment the ego is in.
+    pub fn start(setup: SumoSetup) -> Result<Started> {
+        if !setup.config.is_file() {
+            return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
+        }
+        let mut options = StartOptions::config(&setup.config).with_seed(setup.seed).with_args(setup.extra_args.iter().cloned());
+        if let Some(flow) = &setup.flow {
+            // The flows need the lane count, which only the network knows: read it first.
+            let lanes = {
+                let mut probe = Sumo::start(&options)?;
+                let lanes = route_geometry(&probe, &setup.route)?.road.lanes;
+                probe.close()?;
+                lanes
+            };
+            let routes = setup.work_dir.join("flow.rou.xml");
+            crate::experiment::record::write_atomic(&routes, flow_routes(flow, &setup.route, lanes).as_bytes())?;
+            options = options.with_routes(routes);
+        }
+        if let Some(dir) = &setup.outputs {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            let path = |name: &str| dir.join(name).display().to_string();
+            options = options.with_args(["--fcd-output".into(), path("fcd.xml"), "--collision-output".into(), path("collisions.xml")]);
+        }
+        let sumo = Sumo::start(&options)?;
+        let geometry = route_geometry(&sumo, &setup.route)?;
+        check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
+        let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road, sumo.step_length_s())).transpose()?;
+        let mut world = SumoWorld {
+            frame: geometry.frame,
+            road: geometry.road,
+            edges: geometry.edges,
+            origin_m: setup.origin_m,
+            ego_id: setup.ego_id.clone(),
+            ego_dims: setup.ego_dims,
+            ego_target_lane: setup.ego_target_lane,
+            ego_remote: true,
+            ego_now: VehicleState::new(0.0, 0.0, 0.0, 0.0),
+            ego_next: None,
+            level_k,
+            context: Context::default(),
+            arrived: false,
+            time_s: sumo.time_s()?,
+            collisions: vec![],
+            sumo,
+        };
+        let ego_start = match (&setup.flow, setup.ego_start) {
+            (Some(flow), _) => match world.insert_into_flow(flow)? {
+                Some(state) => state,
+                None => return Ok(Started::EgoNotInserted { waited_s: flow.insert_timeout_s }),
+            },
+            (None, Some(start)) => start.state(&world.road),
+            (None, None) => return Err(Error::invalid("scenario", "no ego start and no flow to insert the ego into")),
+        };
+        world.place_scenario(&setup, ego_start)?;
+        Ok(Started::Ready(Box::new(world)))
+    }
+
+    /// Add the scenario's vehicles, place the remote-controlled ones and step once so that
+    /// everyone is in; subscribe to the ego's surroundings.
+    fn place_scenario(&mut self, setup: &SumoSetup, ego_start: VehicleState) -> Result<()> {
+        let route = setup.route.clone();
+        self.add_remote(&self.ego_id.clone(), &setup.ego_type, &route, &ego_start)?;
+        self.ego_now = ego_start;
+        if let Some(drivers) = self.level_k.take() {
+            for d in &drivers.drivers {
+                self.add_remote(&d.id, &setup.ego_type, &route, &d.state)?;
+            }
+            self.level_k = Some(drivers);
+        }
+        for d in &setup.sumo_drivers {
+            // A route from the edge it starts on, and its front bumper's place on that edge.
+            let state = d.start.state(&self.road);
+            let front = state.x + self.origin_m + 0.5 * self.ego_dims.length;
+            let k = self.edges.iter().rposition(|(_, start)| *start <= front).unwrap_or(0);
+            let own_route = format!("{}_route", d.id);
+            let tail: Vec<&str> = self.edges[k..].iter().map(|(e, _)| e.as_str()).collect();
+            self.sumo.add_route(&own_route, &tail)?;
+            let departure = Departure { lane: d.start.lane as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
+            self.sumo.add_vehicle(&d.id, &own_route, &d.type_id, departure)?;
+        }
+        self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
+        self.sumo.step()?;
+        self.after_step()?;
+        for d in &setup.sumo_drivers {
+            if !self.context.neighbours.iter().any(|n| n.id == d.id) {
+                return Err(Error::invalid(format!("SUMO driver {}", d.id), "SUMO did not insert it at its start (place blocked or off the route)"));
+            }
+        }
+        if self.context.ego.is_none() {
+            return Err(Error::invalid("ego", "SUMO did not take the ego at its start pose"));
+        }
+        Ok(())
+    }
+
+    /// Add a remote-controlled vehicle and place it at `state`.
+    fn add_remote(&mut self, id: &str, type_id: &str, route: &str, state: &VehicleState) -> Result<()> {
+        let lane = self.road.lane_of(state.y) as usize;
+        self.sumo.add_vehicle(id, route, type_id, Departure { lane, pos_m: 0.0, speed_mps: state.v })?;
+        self.sumo.set_speed_mode(id, 0)?;
+        self.sumo.set_lane_change_mode(id, 0)?;
+        self.command(id, state)
+    }
+
+    /// Place a remote-controlled vehicle at a road-frame state for the next step.
+    fn command(&mut self, id: &str, state: &VehicleState) -> Result<()> {
+        let w = self.frame.pose_to_world(state.x + self.origin_m, state.y - 0.5 * self.road.lane_width, state.psi, state.v);
+        let front = w.position + Vec2::new(w.heading.cos(), w.heading.sin()) * (0.5 * self.ego_dims.length);
+        self.sumo.move_to_xy(id, Pose { x_m: front.x, y_m: front.y, angle_deg: nav_degrees(w.heading) })?;
+        self.sumo.set_speed(id, w.speed)
+    }
+
+    /// Warm the flow up, then wait for a gap in the insertion lane near the insertion
+    /// point; `None` if none opens within the timeout.
+    fn insert_into_flow(&mut self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
+        while self.time_s < flow.warmup_s - 1e-9 {
+            self.sumo.step()?;
+            self.time_s = self.sumo.time_s()?;
+        }
+        let deadline = self.time_s + flow.insert_timeout_s;
+        loop {
+            if let Some(state) = self.find_gap(flow)? {
+                return Ok(Some(state));
+            }
+            if self.time_s >= deadline - 1e-9 {
+                return Ok(None);
+            }
+            self.sumo.step()?;
+            self.time_s = self.sumo.time_s()?;
+        }
+    }
+
+    /// The middle of the gap in the insertion lane nearest the insertion point that is
+    /// long enough for the ego with a 1 s headway (at least 10 m) each side.
+    fn find_gap(&self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
+        let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
+        for id in self.sumo.vehicle_ids()? {
+            let r = self.sumo.vehicle(&id)?;
+            if let Some(o) = self.observe(&r, String::new()) {
+                if self.road.lane_of(o.state.y) == flow.insert_lane && (o.state.x - flow.insert_x_m).abs() < 300.0 {
+                    in_lane.push((o.state.x, o.state.v, o.dims.length));
+                }
+            }
+        }
+        in_lane.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let lo = (f64::NEG_INFINITY, f64::NAN, 0.0);
+        let hi = (f64::INFINITY, f64::NAN, 0.0);
+        let bounded: Vec<_> = std::iter::once(lo).chain(in_lane).chain(std::iter::once(hi)).collect();
+        let mut best: Option<(f64, VehicleState)> = None;
+        for w in bounded.windows(2) {
+            let (behind, ahead) = (w[0], w[1]);
+            let speeds: Vec<f64> = [behind.1, ahead.1].into_iter().filter(|v| v.is_finite()).collect();
+            let v = if speeds.is_empty() { 25.0 } else { speeds.iter().sum::<f64>() / speeds.len() as f64 };
+            let clearance = (v * 1.0).max(10.0);
+            let lo_x = behind.0 + 0.5 * behind.2 + clearance + 0.5 * self.ego_dims.length;
+            let hi_x = ahead.0 - 0.5 * ahead.2 - clearance - 0.5 * self.ego_dims.length;
+            if lo_x > hi_x {
+                continue;
+            }
+            let x = flow.insert_x_m.clamp(lo_x, hi_x);
+            let off = (x - flow.insert_x_m).abs();
+            if off < 150.0 && best.is_none_or(|(b, _)| off < b) {
+                best = Some((off, VehicleState::new(x, self.road.lane_centre(flow.insert_lane), 0.0, v)));
+            }
+        }
+        Ok(best.map(|(_, s)| s))
+    }
+
+    /// Read what the last step left: time, collisions, arrivals, the context.
+    fn after_step(&mut self) -> Result<()> {
+        self.time_s = self.sumo.time_s()?;
+        self.collisions = self.sumo.collisions()?;
+        self.arrived |= self.sumo.arrived_ids()?.iter().any(|id| *id == self.ego_id);
+        self.context = self.sumo.context(&self.ego_id)?;
+        if !self.ego_remote {
+            if let Some(ego) = self.context.ego.clone() {
+                if let Some(o) = self.observe(&ego, "ego".into()) {
+                    self.ego_now = o.state;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A SUMO reading in the road frame; `None` off the frame.
+    fn observe(&self, r: &VehicleReading, kind: String) -> Option<Observed> {
+        let heading = (90.0 - r.angle_deg).to_radians();
+        let dir = Vec2::new(heading.cos(), heading.sin());
+        let centre = Vec2::new(r.x_m, r.y_m) - dir * (0.5 * r.length_m);
+        let (f, psi, v) = self.frame.pose_to_frame(&WorldPose { position: centre, heading, speed: r.speed_mps })?;
+        let state = VehicleState::new(f.s - self.origin_m, f.d + 0.5 * self.road.lane_width, psi, v);
+        Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind })
+    }
+
+    /// Ground-truth kind of a neighbour: its level when remote-controlled, else its SUMO type.
+    fn kind_of(&self, r: &VehicleReading) -> String {
+        let level = self.level_k.as_ref().and_then(|k| k.drivers.iter().find(|d| d.id == r.id)).map(|d| d.level);
+        match level {
+            Some(Level::Level0) => "level0".into(),
+            Some(Level::Level1) => "level1".into(),
+            None => r.type_id.clone(),
+        }
+    }
+
+    /// Close SUMO now (also done on drop).
+    pub fn close(mut self) -> Result<()> {
+        self.sumo.close()
+    }
+
+    /// The road frame.
+    #[must_use]
+    pub fn frame(&self) -> &RoadFrame {
+        &self.frame
+    }
+}
+
+impl Simulator for SumoWorld {
+    fn step_length(&self) -> f64 {
+        self.sumo.step_length_s()
+    }
+
+    fn time(&self) -> f64 {
+        self.time_s
+    }
+
+    fn road(&self) -> Road {
+        self.road
+    }
+
+    fn place_ego(&mut self, state: &VehicleState) -> Result<()> {
+        state.validate("ego state")?;
+        self.ego_next = Some(*state);
+        Ok(())
+    }
+
+    fn hand_over_ego(&mut self, target_lane: u32) -> Result<()> {
+        self.ego_remote = false;
+        let id = self.ego_id.clone();
+        self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
+        self.sumo.set_lane_change_mode(&id, DEFAULT_LANE_CHANGE_MODE)?;
+        // FIXME(bridge): release the speed (setSpeed -1) once the bridge offers it.
+        self.sumo.change_lane(&id, target_lane as usize, 1e6)
+    }
+
+    fn advance(&mut self) -> Result<StepReport> {
+        let dt = self.sumo.step_length_s();
+        let seen = EgoAsSeen { state: self.ego_now, dims: self.ego_dims, target_lane: self.ego_target_lane };
+        if let Some(mut drivers) = self.level_k.take() {
+            drivers.advance(&seen, dt);
+            for d in &drivers.drivers {
+                self.command(&d.id, &d.state)?;
+            }
+            self.level_k = Some(drivers);
+        }
+        if self.ego_remote {
+            if let Some(next) = self.ego_next.take() {
+                let id = self.ego_id.clone();
+                self.command(&id, &next)?;
+                self.ego_now = next;
+            }
+        }
+        self.sumo.step()?;
+        self.after_step()?;
+        let collisions = self.collisions.iter().map(|c| self.collision(c)).collect();
+        let ego = if self.arrived {
+            EgoPresence::Arrived
+        } else if self.context.ego.is_none() {
+            EgoPresence::Removed
+        } else {
+            EgoPresence::Present
+        };
+        Ok(StepReport { collisions, ego })
+    }
+
+    fn sense(&mut self) -> Result<Sensing> {
+        let ego = self.context.ego.as_ref().and_then(|r| self.observe(r, "ego".into()));
+        let neighbours = self.context.neighbours.iter().filter_map(|r| self.observe(r, self.kind_of(r))).collect();
+        Ok(Sensing { ego, neighbours })
+    }
+}
+
+impl SumoWorld {
+    fn collision(&self, c: &SumoCollision) -> Collision {
+        let x_m = [&c.collider, &c.victim]
+            .iter()
+            .find_map(|id| if **id == self.ego_id { Some(self.ego_now.x) } else { None });
+        Collision { time_s: self.time_s, a: c.collider.clone(), b: c.victim.clone(), x_m, source: CollisionSource::Sumo }
+    }
+}
+
+/// Navigational degrees (0 = north, clockwise) of a mathematical heading (rad).
+#[must_use]
+pub fn nav_degrees(heading: f64) -> f64 {
+    (90.0 - heading.to_degrees()).rem_euclid(360.0)
+}
+
+/// A route's geometry: the road frame along it, the road, and where each edge starts.
+#[derive(Debug, Clone)]
+pub struct RouteGeometry {
+    /// The frame along lane 0's centre line.
+    pub frame: RoadFrame,
+    /// Lane count and width.
+    pub road: Road,
+    /// Each edge with the frame distance where its lane 0 starts.
+    pub edges: Vec<(String, f64)>,
+}
+
+/// The geometry of a route: lane 0's centre line across the route's edges, and the
+/// road (lane count and width, which must be the same on every edge).
+pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
+    let edges = sumo.route_edges(route)?;
+    let first = edges.first().ok_or_else(|| Error::invalid(format!("route {route}"), "has no edges"))?;
+    let lanes = sumo.lane_count(first)?;
+    let width = sumo.lane_width_m(&format!("{first}_0"))?;
+    let mut points: Vec<Vec2> = Vec::new();
+    let mut starts = Vec::new();
+    let mut length = 0.0;
+    for e in &edges {
+        let n = sumo.lane_count(e)?;
+        if n != lanes {
+            return Err(Error::invalid(format!("route {route}"), format!("edge {e} has {n} lanes, {first} has {lanes}: the road frame needs one lane count")));
+        }
+        for k in 0..n {
+            let w = sumo.lane_width_m(&format!("{e}_{k}"))?;
+            if (w - width).abs() > 0.01 {
+                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_0 is {width} m: the road frame needs one lane width")));
+            }
+        }
+        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_0"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        if let (Some(last), Some(first)) = (points.last(), shape.first()) {
+            length += (first - last).norm();
+        }
+        starts.push((e.clone(), length));
+        length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+        points.extend(shape);
+    }
+    let lanes = u32::try_from(lanes).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?;
+    let road = Road { lanes, lane_width: width };
+    let frame = RoadFrame::new(&points, road.width() + 20.0)?;
+    Ok(RouteGeometry { frame, road, edges: starts })
+}
+
+/// An error unless the ego's SUMO type has the modelled car's size.
+fn check_ego_type(sumo: &Sumo, type_id: &str, dims: &VehicleDims) -> Result<()> {
+    let known = sumo.vehicle_type_ids()?;
+    if !known.iter().any(|t| t == type_id) {
+        return Err(Error::invalid("sumo.ego_type", format!("`{type_id}` is not a vehicle type of the loaded files (known: {})", known.join(", "))));
+    }
+    let (l, w) = (sumo.vehicle_type_length_m(type_id)?, sumo.vehicle_type_width_m(type_id)?);
+    if (l - dims.length).abs() > 0.01 || (w - dims.width).abs() > 0.01 {
+        return Err(Error::invalid(
+            "sumo.ego_type",
+            format!("`{type_id}` is {l} m x {w} m but the modelled car is {} m x {} m (core.vehicle)", dims.length, dims.width),
+        ));
+    }
+    Ok(())
+}
+
+/// The route file of a flow: one flow per lane with exponential headways, drivers drawn
+/// from `aggressive` and `cautious` in the given shares (types from `vtypes.add.xml`).
+#[must_use]
+pub fn flow_routes(flow: &FlowTraffic, route: &str, lanes: u32) -> String {
+    let rate = flow.density_veh_h_lane / 3600.0;
+    let p = flow.aggressive_share;
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- Generated by lanegame for one flow run. -->\n<routes>\n");
+    s.push_str(&format!("    <vTypeDistribution id=\"flow_mix\" vTypes=\"aggressive cautious\" probabilities=\"{p} {}\"/>\n", 1.0 - p));
+    for lane in 0..lanes {
+        s.push_str(&format!(
+            "    <flow id=\"lane{lane}\" route=\"{route}\" type=\"flow_mix\" begin=\"0\" end=\"{}\" period=\"exp({rate})\" departLane=\"{lane}\" departPos=\"base\" departPosLat=\"center\" departSpeed=\"max\"/>\n",
+            flow.end_s
+        ));
+    }
+    s.push_str("</routes>\n");
+    s
+}

@@ -1,0 +1,141 @@
+//! The control loop in real SUMO: the ego is placed where its bicycle model says on
+//! every network, the paper scenario matches the kinematic backend, staged collisions
+//! are seen by SUMO and by geometry, the belief trends are those of the paper, and
+//! runs are deterministic. libsumo runs one simulation per process: tests take a lock.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
+
+use lanegame::cosim::EgoStrategy;
+use lanegame::experiment::run::{run, scenario_digest, Backend, RunOutput, RunRequest};
+use lanegame::experiment::{LoadedScenario, RunStatus};
+use lanegame::game::Level;
+use lanegame::model::ActionKind;
+use lanegame::planner::Strategy;
+use lanegame::sim::CollisionSource;
+
+static SUMO: Mutex<()> = Mutex::new(());
+
+fn lock() -> MutexGuard<'static, ()> {
+    SUMO.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn scenario_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name)
+}
+
+fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
+    let o: Vec<(String, String)> = overrides.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    LoadedScenario::load_with(&scenario_path(name), &o).unwrap()
+}
+
+fn go(scenario: LoadedScenario, strategy: EgoStrategy, seed: u64, backend: Backend, trace: bool) -> RunOutput {
+    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy, seed, backend, trace, sumo_outputs: None };
+    run(&req).unwrap()
+}
+
+/// On the straight, the realistic and the curved network the adaptive ego changes lane
+/// without collision, and SUMO has it exactly where its bicycle model put it, every step.
+#[test]
+fn adaptive_ego_changes_lane_on_every_network_placed_exactly() {
+    let _g = lock();
+    for (config, origin) in [("../highway3/bare.sumocfg", "200"), ("../motorway3/bare.sumocfg", "200"), ("../curved3/bare.sumocfg", "950")] {
+        let s = load("paper.toml", &[("sumo.config", &format!("\"{config}\"")), ("sumo.origin_m", origin)]);
+        let out = go(s, EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+        let o = out.record.outcome.as_ref().unwrap();
+        assert!(o.lane_change.is_some(), "{config}: no lane change");
+        assert!(!o.collided && !o.collided_geometry, "{config}: {:?}", o.collisions);
+        assert!(out.trace.len() > 100);
+        for row in &out.trace {
+            let sensed = row.ego_sensed.expect("the ego is in SUMO");
+            let (m, s) = (&row.ego, &sensed);
+            let pos = (m.x - s.x).hypot(m.y - s.y);
+            assert!(pos < 0.02, "{config} t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, m.x, m.y, s.x, s.y);
+            assert!((m.psi - s.psi).abs() < 1e-3, "{config} t={}: heading {} vs {}", row.time_s, m.psi, s.psi);
+            assert!((m.v - s.v).abs() < 0.01, "{config} t={}: speed {} vs {}", row.time_s, m.v, s.v);
+        }
+    }
+}
+
+/// The paper scenario in SUMO (remote-controlled level-1 humans) against the kinematic
+/// backend at SUMO's 0.1 s step: the same decisions and lane change; and against the
+/// paper's own 0.5 s simulation: the same lane change within one step of travel.
+#[test]
+fn paper_scenario_in_sumo_reproduces_the_kinematic_backend() {
+    let _g = lock();
+    let strategy = EgoStrategy::Planner(Strategy::Adaptive);
+    let in_sumo = go(load("paper.toml", &[]), strategy.clone(), 3, Backend::Sumo, false);
+    let fine = go(load("paper.toml", &[("kinematic_step_s", "0.1")]), strategy.clone(), 3, Backend::Kinematic, false);
+    let coarse = go(load("paper.toml", &[]), strategy, 3, Backend::Kinematic, false);
+    let first = |o: &RunOutput| o.record.actions.iter().take(8).map(|&(_, a)| a).collect::<Vec<ActionKind>>();
+    assert_eq!(first(&in_sumo), first(&fine));
+    let d = |o: &RunOutput| o.record.outcome.as_ref().unwrap().lane_change.expect("lane change").distance_m;
+    assert!((d(&in_sumo) - d(&fine)).abs() < 1.0, "{} vs {}", d(&in_sumo), d(&fine));
+    // The paper's simulation moves in 0.5 s steps and sees the lane change complete only
+    // at one of them: its distance is known to within one step of travel (12.5 m at the
+    // 90 km/h the ego reaches), and the integration differs slightly within the step.
+    assert!((d(&in_sumo) - d(&coarse)).abs() < 12.5, "{} vs {}", d(&in_sumo), d(&coarse));
+}
+
+/// An ego driven into vehicle 4 by a fixed steer-left sequence is a collision for
+/// SUMO and for geometry.
+#[test]
+fn a_forced_collision_is_seen_by_sumo_and_by_geometry() {
+    let _g = lock();
+    let mut s = load("paper.toml", &[]);
+    for h in &mut s.scenario.humans {
+        h.level = Level::Level0;
+    }
+    let out = go(s, EgoStrategy::Fixed(vec![ActionKind::LeftAccelerate]), 0, Backend::Sumo, false);
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(o.collided, "{:?}", o.collisions);
+    assert!(o.collided_geometry);
+    for source in [CollisionSource::Sumo, CollisionSource::Geometry] {
+        assert!(o.collisions.iter().any(|c| c.source == source && c.involves("ego") && c.involves("4")), "{source:?}: {:?}", o.collisions);
+    }
+}
+
+/// Level-1 humans: `P0` of vehicle 4 falls once its two predictions differ; level-0
+/// humans: it stays at 1.
+#[test]
+fn belief_trends_of_level1_and_level0_humans() {
+    let _g = lock();
+    let out = go(load("paper.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, false);
+    let h = &out.record.beliefs["4"];
+    assert!(h.updates > 0 && h.final_p0 < 0.5, "{h:?}");
+    let mut s = load("paper.toml", &[]);
+    for human in &mut s.scenario.humans {
+        human.level = Level::Level0;
+    }
+    let out = go(s, EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, false);
+    for (id, h) in &out.record.beliefs {
+        assert_eq!(h.final_p0, 1.0, "{id}: {h:?}");
+    }
+}
+
+/// Same scenario, strategy and seed twice: the same record byte for byte, timing apart.
+#[test]
+fn runs_are_deterministic() {
+    let _g = lock();
+    let json = |o: RunOutput| {
+        let mut r = o.record;
+        r.timing = Default::default();
+        r.to_json()
+    };
+    let s = || load("paper-sumo.toml", &[]);
+    let a = json(go(s(), EgoStrategy::Planner(Strategy::Robust), 5, Backend::Sumo, false));
+    let b = json(go(s(), EgoStrategy::Planner(Strategy::Robust), 5, Backend::Sumo, false));
+    assert_eq!(a, b);
+}
+
+/// SUMO's own lane-change model, asked through the API, makes the same lane change.
+#[test]
+fn sumo_strategy_hands_the_lane_change_to_sumo() {
+    let _g = lock();
+    let out = go(load("paper-sumo.toml", &[("duration_s", "20")]), EgoStrategy::Sumo, 0, Backend::Sumo, false);
+    assert_eq!(out.record.status, RunStatus::Completed);
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some(), "{o:?}");
+    assert!(out.record.actions.is_empty());
+}
