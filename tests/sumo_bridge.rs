@@ -602,3 +602,34 @@ fn a_net_started_with_route_and_additional_files_runs_the_flows() {
     }
     assert!(inserted >= 10, "{inserted} inserted in 20 s");
 }
+
+/// Step `sumo` for `seconds` and return `id`'s lane index and lateral offset.
+fn lane_after(sumo: &mut Sumo, id: &str, seconds: f64) -> (usize, f64) {
+    for _ in 0..(seconds / sumo.step_length_s()).round() as usize {
+        sumo.step().unwrap();
+    }
+    let reading = sumo.vehicle(id).unwrap();
+    (lane_of(&reading).index, lane_of(&reading).lateral_m)
+}
+
+#[test]
+fn change_lane_in_the_sublane_model_crosses_then_centres_only_with_alignment_on() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    // SUMO's default lane-change mode (1621) centres the vehicle once the request expires.
+    sumo.add_vehicle("default", "main", "normal", at(1, 100.0, 20.0))
+        .unwrap();
+    sumo.add_vehicle("mode0", "main", "normal", at(0, 100.0, 20.0))
+        .unwrap();
+    sumo.step().unwrap();
+    sumo.set_lane_change_mode("mode0", 0).unwrap();
+    sumo.change_lane("default", 2, 3.0).unwrap();
+    sumo.change_lane("mode0", 1, 3.0).unwrap();
+    let (lane, lateral) = lane_after(&mut sumo, "default", 8.0);
+    assert_eq!(lane, 2);
+    assert_close(lateral, 0.0, 0.05, "centred after the request");
+    // With mode 0 it stays where the manoeuvre ended: its right side on the lane border.
+    let (lane, lateral) = lane_after(&mut sumo, "mode0", 0.0);
+    assert_eq!(lane, 1);
+    assert_close(lateral, -1.0, 0.01, "not centred with lane-change mode 0");
+}

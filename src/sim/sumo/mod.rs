@@ -42,6 +42,11 @@
 //!   vehicle into contact lists it, and so does the step that moves it out (at the old
 //!   position). In a rear-end contact the follower is the collider; a vehicle moved sideways
 //!   into another is. Only contact counts (`collision.mingap-factor 0` in the bundled configs).
+//! - In the sublane model `changeLane(id, lane, duration)` moves the vehicle laterally (at its
+//!   `maxSpeedLat`) just across into the target lane, its near side on the border. It is
+//!   centred in the lane only after the request's duration and only if its lane-change mode
+//!   keeps SUMO's sublane alignment bits (the default mode 1621 does; mode 0 does not, and
+//!   the vehicle stays 1 m off the centre of a 4 m lane).
 //! - SUMO itself crashes the process (segmentation fault) on some malformed networks, e.g. an
 //!   edge without `from`/`to`; no in-process bridge can turn that into an error.
 
