@@ -633,3 +633,22 @@ fn change_lane_in_the_sublane_model_crosses_then_centres_only_with_alignment_on(
     assert_eq!(lane, 1);
     assert_close(lateral, -1.0, 0.01, "not centred with lane-change mode 0");
 }
+
+#[test]
+fn a_released_speed_goes_back_to_the_car_following_model() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    sumo.add_vehicle("v", "main", "cautious", at(1, 100.0, 10.0))
+        .unwrap();
+    sumo.step().unwrap();
+    sumo.set_speed("v", 10.0).unwrap();
+    assert_eq!(lane_after(&mut sumo, "v", 2.0).0, 1);
+    assert_eq!(sumo.vehicle("v").unwrap().speed_mps, 10.0, "held");
+    sumo.release_speed("v").unwrap();
+    lane_after(&mut sumo, "v", 2.0);
+    let speed = sumo.vehicle("v").unwrap().speed_mps;
+    assert!(
+        speed > 12.0,
+        "accelerating towards its desired speed again: {speed}"
+    );
+}

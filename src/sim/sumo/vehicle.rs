@@ -98,7 +98,8 @@ impl Sumo {
         self.run(&self.api.move_to_xy, args, what)
     }
 
-    /// Hold vehicle `id` at `speed_mps` (within its speed mode's limits).
+    /// Hold vehicle `id` at `speed_mps` (within its speed mode's limits) until
+    /// [`Sumo::release_speed`].
     pub fn set_speed(&mut self, id: &str, speed_mps: f64) -> Result<()> {
         non_negative(&format!("speed of {id:?}"), speed_mps, "m/s")?;
         self.run(
@@ -106,6 +107,11 @@ impl Sumo {
             (id, speed_mps),
             format_args!("{id:?}, {speed_mps}"),
         )
+    }
+
+    /// Hand vehicle `id`'s speed back to its car-following model (`setSpeed(id, -1)`).
+    pub fn release_speed(&mut self, id: &str) -> Result<()> {
+        self.run(&self.api.set_speed, (id, -1.0), format_args!("{id:?}, -1"))
     }
 
     /// Set the speed-mode bit field of vehicle `id` (0: no safety checks at all).
