@@ -141,6 +141,13 @@ fn unknown_ids_name_the_call_and_the_simulation_goes_on() {
     add_remote(&mut sumo, "v", at(0, 10.0, 5.0));
     sumo.step().unwrap();
     assert_eq!(sumo.vehicle_ids().unwrap(), ["v"]);
+    sumo.remove_vehicle("v").unwrap();
+    assert!(sumo.vehicle_ids().unwrap().is_empty(), "removed at once");
+    let (call, message) = sumo_error(sumo.remove_vehicle("v").unwrap_err());
+    assert_eq!(
+        (call.as_str(), message.as_str()),
+        (r#"vehicle.remove("v")"#, "Vehicle 'v' is not known.")
+    );
 }
 
 #[test]
