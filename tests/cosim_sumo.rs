@@ -36,25 +36,69 @@ fn go(scenario: LoadedScenario, strategy: EgoStrategy, seed: u64, backend: Backe
 }
 
 /// On the straight, the realistic and the curved network the adaptive ego changes lane
-/// without collision, and SUMO has it exactly where its bicycle model put it, every step.
+/// in light traffic without collision, and SUMO has it exactly where its bicycle model
+/// put it, every step. Light traffic: the paper's three level-1 humans on the 4 m
+/// networks; 400 vehicles per hour per lane of SUMO drivers on the 3.5 m motorway (where
+/// a car alongside in the next lane overlaps the ego's zone under the worst case).
 #[test]
 fn adaptive_ego_changes_lane_on_every_network_placed_exactly() {
     let _g = lock();
-    for (config, origin) in [("../highway3/bare.sumocfg", "200"), ("../motorway3/bare.sumocfg", "200"), ("../curved3/bare.sumocfg", "950")] {
-        let s = load("paper.toml", &[("sumo.config", &format!("\"{config}\"")), ("sumo.origin_m", origin)]);
-        let out = go(s, EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+    let cases = [
+        ("highway3", load("paper.toml", &[])),
+        ("curved3", load("paper.toml", &[("sumo.config", "\"../curved3/bare.sumocfg\""), ("sumo.origin_m", "950")])),
+        ("motorway3", load("flow.toml", &[("flow.density_veh_h_lane", "400")])),
+    ];
+    for (net, scenario) in cases {
+        let out = go(scenario, EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+        assert_eq!(out.record.status, RunStatus::Completed, "{net}");
         let o = out.record.outcome.as_ref().unwrap();
-        assert!(o.lane_change.is_some(), "{config}: no lane change");
-        assert!(!o.collided && !o.collided_geometry, "{config}: {:?}", o.collisions);
-        assert!(out.trace.len() > 100);
+        assert!(o.lane_change.is_some(), "{net}: no lane change");
+        assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{net}: {o:?}");
+        assert!(out.trace.len() > 100, "{net}");
         for row in &out.trace {
             let sensed = row.ego_sensed.expect("the ego is in SUMO");
             let (m, s) = (&row.ego, &sensed);
             let pos = (m.x - s.x).hypot(m.y - s.y);
-            assert!(pos < 0.02, "{config} t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, m.x, m.y, s.x, s.y);
-            assert!((m.psi - s.psi).abs() < 1e-3, "{config} t={}: heading {} vs {}", row.time_s, m.psi, s.psi);
-            assert!((m.v - s.v).abs() < 0.01, "{config} t={}: speed {} vs {}", row.time_s, m.v, s.v);
+            assert!(pos < 0.02, "{net} t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, m.x, m.y, s.x, s.y);
+            assert!((m.psi - s.psi).abs() < 1e-3, "{net} t={}: heading {} vs {}", row.time_s, m.psi, s.psi);
+            assert!((m.v - s.v).abs() < 0.01, "{net} t={}: speed {} vs {}", row.time_s, m.v, s.v);
         }
+    }
+}
+
+/// The road frame of each bundled network, built from SUMO's lane shapes, puts every
+/// lane's centre line at its lane centre and maps poses there and back to within
+/// centimetres.
+#[test]
+fn road_frame_of_every_network_matches_sumo_lanes() {
+    use lanegame::sim::sumo::{StartOptions, Sumo};
+    use lanegame::sim::sumo_world::route_geometry;
+    let _g = lock();
+    for net in ["highway3", "motorway3", "curved3"] {
+        let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sumo_nets/{net}/bare.sumocfg"));
+        let mut sumo = Sumo::start(&StartOptions::config(&cfg)).unwrap();
+        let g = route_geometry(&sumo, "main").unwrap();
+        let w = g.road.lane_width;
+        for (edge, _) in &g.edges {
+            for k in 0..g.road.lanes {
+                for (x, y) in sumo.lane_shape(&format!("{edge}_{k}")).unwrap() {
+                    let p = g.frame.to_frame(lanegame::geometry::Vec2::new(x, y)).unwrap();
+                    let want = (f64::from(k)) * w;
+                    assert!((p.d - want).abs() < 0.05, "{net} {edge}_{k} at ({x:.1}, {y:.1}): offset {:.3}, expected {want}", p.d);
+                }
+            }
+        }
+        let mut s = 10.0;
+        while s < g.frame.length() - 10.0 {
+            for d in [-1.0, 0.0, 3.3, 7.9, 9.0] {
+                let pose = g.frame.pose_to_world(s, d, 0.05, 20.0);
+                let (back, psi, v) = g.frame.pose_to_frame(&pose).unwrap();
+                assert!((back.s - s).abs() < 0.01 && (back.d - d).abs() < 0.01, "{net} ({s}, {d}) -> ({}, {})", back.s, back.d);
+                assert!((psi - 0.05).abs() < 1e-6 && (v - 20.0).abs() < 1e-6);
+            }
+            s += 7.3;
+        }
+        sumo.close().unwrap();
     }
 }
 

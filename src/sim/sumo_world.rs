@@ -20,8 +20,14 @@ use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
 use crate::model::{VehicleDims, VehicleState};
 use crate::{Error, Result};
 
-/// SUMO's default lane-change mode (respect safety, cooperate, keep right, speed gain).
-const DEFAULT_LANE_CHANGE_MODE: u32 = 0b0110_0101_0101;
+/// SUMO's default lane-change mode (1621) without its keep-right changes, so that the
+/// baseline ego does not drift back once it is in the target lane: strategic,
+/// cooperative and speed-gain changes when they do not conflict with the request,
+/// respecting others' speed and gaps, sublane moves.
+const BASELINE_LANE_CHANGE_MODE: u32 = 0b0110_0001_0101;
+/// How long each lane-change request lasts (s): SUMO centres the vehicle in the new
+/// lane only once the request is over, so it is renewed while the ego is not there yet.
+const LANE_CHANGE_REQUEST_S: f64 = 3.0;
 /// SUMO's default speed mode (every safety check on).
 const DEFAULT_SPEED_MODE: u32 = 31;
 
@@ -116,6 +122,7 @@ pub struct SumoWorld {
     ego_dims: VehicleDims,
     ego_target_lane: u32,
     ego_remote: bool,
+    handover_target: Option<u32>,
     ego_now: VehicleState,
     ego_next: Option<VehicleState>,
     level_k: Option<LevelKDrivers>,
@@ -162,6 +169,7 @@ impl SumoWorld {
             ego_dims: setup.ego_dims,
             ego_target_lane: setup.ego_target_lane,
             ego_remote: true,
+            handover_target: None,
             ego_now: VehicleState::new(0.0, 0.0, 0.0, 0.0),
             ego_next: None,
             level_k,
@@ -363,10 +371,11 @@ impl Simulator for SumoWorld {
     fn hand_over_ego(&mut self, target_lane: u32) -> Result<()> {
         self.ego_remote = false;
         let id = self.ego_id.clone();
+        self.handover_target = Some(target_lane);
         self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
-        self.sumo.set_lane_change_mode(&id, DEFAULT_LANE_CHANGE_MODE)?;
-        // FIXME(bridge): release the speed (setSpeed -1) once the bridge offers it.
-        self.sumo.change_lane(&id, target_lane as usize, 1e6)
+        self.sumo.set_lane_change_mode(&id, BASELINE_LANE_CHANGE_MODE)?;
+        self.sumo.release_speed(&id)?;
+        self.sumo.change_lane(&id, target_lane as usize, LANE_CHANGE_REQUEST_S)
     }
 
     fn advance(&mut self) -> Result<StepReport> {
@@ -388,6 +397,7 @@ impl Simulator for SumoWorld {
         }
         self.sumo.step()?;
         self.after_step()?;
+        self.renew_lane_change_request()?;
         let collisions = self.collisions.iter().map(|c| self.collision(c)).collect();
         let ego = if self.arrived {
             EgoPresence::Arrived
@@ -407,6 +417,17 @@ impl Simulator for SumoWorld {
 }
 
 impl SumoWorld {
+    /// While SUMO drives the ego and it is not yet in the target lane, keep the request alive.
+    fn renew_lane_change_request(&mut self) -> Result<()> {
+        let Some(target) = self.handover_target else { return Ok(()) };
+        let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
+        if lane.is_some_and(|l| l != target as usize) {
+            let id = self.ego_id.clone();
+            self.sumo.change_lane(&id, target as usize, LANE_CHANGE_REQUEST_S)?;
+        }
+        Ok(())
+    }
+
     fn collision(&self, c: &SumoCollision) -> Collision {
         let x_m = [&c.collider, &c.victim]
             .iter()
