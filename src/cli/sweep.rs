@@ -79,6 +79,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<i32> {
 
 /// Run a sweep into `out` (shared by `sweep` and `compare`); returns the exit code.
 pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Option<(usize, usize)>, trace_seeds: &[u64], dry_run: bool) -> anyhow::Result<i32> {
+    sweep.claim(out, false)?;
     let all = sweep.points();
     let total = all.len();
     let mine = match shard_of {
@@ -95,7 +96,7 @@ pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Opti
         }
         return Ok(0);
     }
-    sweep.claim(out)?;
+    sweep.claim(out, true)?;
     let options = RunnerOptions {
         scenario: sweep.scenario.clone(),
         backend: sweep.backend,

@@ -208,7 +208,7 @@ impl<'a> Loop<'a> {
     fn new(sim: &'a mut dyn Simulator, planner: &'a Planner, setup: &'a EpisodeSetup) -> Result<Self> {
         let road = sim.road();
         if setup.target_lane >= road.lanes {
-            return Err(Error::invalid("target lane", format!("lane {} on a road of {} lanes (0 is the rightmost)", setup.target_lane, road.lanes)));
+            return Err(Error::invalid("scenario field `target_lane`", format!("lane {} does not exist on a road of {} lanes (0 is the rightmost)", setup.target_lane, road.lanes)));
         }
         let dt = sim.step_length();
         let steps_per_decision = u64::from(steps_per_decision(planner.config.timing.decision_period_s, dt)?);

@@ -208,9 +208,9 @@ impl Sweep {
         }
     }
 
-    /// Claim `out` for this sweep: write its manifest, or check that the one there
-    /// is this sweep's (an error if the folder holds another sweep's records).
-    pub fn claim(&self, out: &Path) -> Result<()> {
+    /// Claim `out` for this sweep: check that a manifest there is this sweep's (an error
+    /// if the folder holds another sweep's records), and with `write`, write it if absent.
+    pub fn claim(&self, out: &Path, write: bool) -> Result<()> {
         let path = out.join("sweep.json");
         let mine = self.manifest();
         if path.exists() {
@@ -226,6 +226,9 @@ impl Sweep {
                     ),
                 ));
             }
+            return Ok(());
+        }
+        if !write {
             return Ok(());
         }
         write_atomic(&path, serde_json::to_string_pretty(&mine).expect("manifests serialise").as_bytes())
@@ -320,10 +323,10 @@ mod tests {
     fn a_folder_holds_one_sweep() {
         let dir = tempfile::tempdir().unwrap();
         let a = sweep(vec![], 2);
-        a.claim(dir.path()).unwrap();
-        a.claim(dir.path()).unwrap();
+        a.claim(dir.path(), true).unwrap();
+        a.claim(dir.path(), true).unwrap();
         let b = sweep(vec![Axis { field: "mismatch_scale".into(), values: vec!["1.0".into()] }], 2);
-        let err = b.claim(dir.path()).unwrap_err().to_string();
+        let err = b.claim(dir.path(), false).unwrap_err().to_string();
         assert!(err.contains("holds records of another sweep"), "{err}");
     }
 }

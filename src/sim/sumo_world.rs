@@ -187,13 +187,16 @@ impl SumoWorld {
             (None, Some(start)) => start.state(&world.road),
             (None, None) => return Err(Error::invalid("scenario", "no ego start and no flow to insert the ego into")),
         };
-        world.place_scenario(&setup, ego_start)?;
+        if !world.place_scenario(&setup, ego_start)? {
+            return Ok(Started::EgoNotInserted { waited_s: setup.flow.as_ref().map_or(0.0, |f| f.insert_timeout_s) });
+        }
         Ok(Started::Ready(Box::new(world)))
     }
 
     /// Add the scenario's vehicles, place the remote-controlled ones and step once so that
-    /// everyone is in; subscribe to the ego's surroundings.
-    fn place_scenario(&mut self, setup: &SumoSetup, ego_start: VehicleState) -> Result<()> {
+    /// everyone is in; subscribe to the ego's surroundings. `false` when SUMO did not
+    /// take the ego.
+    fn place_scenario(&mut self, setup: &SumoSetup, ego_start: VehicleState) -> Result<bool> {
         let route = setup.route.clone();
         self.add_remote(&self.ego_id.clone(), &setup.ego_type, &route, &ego_start)?;
         self.ego_now = ego_start;
@@ -222,10 +225,7 @@ impl SumoWorld {
                 return Err(Error::invalid(format!("SUMO driver {}", d.id), "SUMO did not insert it at its start (place blocked or off the route)"));
             }
         }
-        if self.context.ego.is_none() {
-            return Err(Error::invalid("ego", "SUMO did not take the ego at its start pose"));
-        }
-        Ok(())
+        Ok(self.context.ego.is_some())
     }
 
     /// Add a remote-controlled vehicle and place it at `state`.
@@ -391,7 +391,14 @@ impl Simulator for SumoWorld {
         if self.ego_remote {
             if let Some(next) = self.ego_next.take() {
                 let id = self.ego_id.clone();
-                self.command(&id, &next)?;
+                if next.x + self.origin_m > self.frame.length() - 0.5 * self.ego_dims.length {
+                    // Past the end of the route: it has arrived (SUMO would leave a
+                    // vehicle moved there off the network without arriving); the run
+                    // ends after this step.
+                    self.arrived = true;
+                } else {
+                    self.command(&id, &next)?;
+                }
                 self.ego_now = next;
             }
         }
@@ -456,7 +463,10 @@ pub struct RouteGeometry {
 /// The geometry of a route: lane 0's centre line across the route's edges, and the
 /// road (lane count and width, which must be the same on every edge).
 pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
-    let edges = sumo.route_edges(route)?;
+    let edges = sumo.route_edges(route).map_err(|e| match e {
+        Error::Sumo { message, .. } => Error::invalid("sumo.route", format!("`{route}` is not a route of the loaded SUMO files ({message})")),
+        other => other,
+    })?;
     let first = edges.first().ok_or_else(|| Error::invalid(format!("route {route}"), "has no edges"))?;
     let lanes = sumo.lane_count(first)?;
     let width = sumo.lane_width_m(&format!("{first}_0"))?;
