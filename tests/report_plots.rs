@@ -50,13 +50,14 @@ fn every_plot_is_a_png_of_its_size() {
     let written = write(dir.path(), out.path(), &Options::default());
     assert!(written.warnings.is_empty(), "{:?}", written.warnings);
     let expect = [
-        ("rates_vs_mismatch_scale.png", (1100, 960)),
+        ("rates_vs_mismatch_scale.png", (1400, 960)),
         // Two parameter sets side by side.
         ("lane_change_distance.png", (2 * 640, 500 + 66)),
-        ("belief_paper-m1-adaptive-seed0.png", (1100, 640)),
+        ("belief_paper-m1-adaptive-seed0.png", (1400, 640)),
         // Seed 1 is the smallest with two traced strategies: two columns, five instants.
         ("snapshots.png", (2 * 600, 5 * 210 + 66)),
-        ("roc.png", (900, 900)),
+        // Below the curves, a legend of four lines: chance and the three strategies.
+        ("roc.png", (900, 900 + 24 + 4 * 26)),
     ];
     for (name, size) in expect {
         let path = out.path().join(name);
@@ -92,7 +93,7 @@ fn the_snapshot_seed_and_belief_run_can_be_chosen() {
     );
     assert_eq!(
         png_size(&out.path().join("belief_paper-m3-robust-seed2.png")),
-        (1100, 640)
+        (1400, 640)
     );
     assert!(
         !out.path()

@@ -336,3 +336,28 @@ fn bad_files_are_skipped_with_warnings_and_others_ignored_silently() {
     );
     assert_eq!(loaded.warnings.len(), 3, "{w}");
 }
+
+#[test]
+fn lane_change_times_of_runs_without_decisions_count_from_zero_and_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut r = completed(
+        &paper_run("nominal", 0, 0.0, false).record,
+        0,
+        false,
+        false,
+        Some((180.0, 126.0)),
+    );
+    r.strategy = "sumo".into();
+    r.actions.clear();
+    write_record(dir.path(), "sumo-0", &r);
+    let s = report::summarise(
+        &report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap(),
+    );
+    let g = group(&s, "sumo");
+    assert_eq!(g.lane_change_time_s.unwrap().median, 126.0);
+    assert!(g.lane_change_time_from_zero);
+    assert!(
+        s.table_markdown()
+            .contains("sumo: LC time counted from simulation time 0")
+    );
+}

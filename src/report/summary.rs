@@ -44,12 +44,7 @@ impl GroupKey {
             version: r.scenario.version,
             digest: r.scenario.digest.clone(),
             backend: r.backend.clone(),
-            parameters: r
-                .parameters
-                .iter()
-                .filter(|(k, _)| k.as_str() != "seed")
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect(),
+            parameters: swept(r).map(|(k, v)| (k.clone(), v.clone())).collect(),
             strategy: r.strategy.clone(),
         }
     }
@@ -88,6 +83,11 @@ impl GroupKey {
             .collect::<Vec<_>>()
             .join(", ")
     }
+}
+
+/// The record's swept parameters: its `parameters` but the seed.
+pub(crate) fn swept(r: &RunRecord) -> impl Iterator<Item = (&String, &serde_json::Value)> {
+    r.parameters.iter().filter(|(k, _)| k.as_str() != "seed")
 }
 
 /// A parameter value as text: strings without quotes.
@@ -135,6 +135,8 @@ pub(crate) struct RunFacts {
     pub off_road: bool,
     /// Lane change distance (m) and time from the run's start (s).
     pub lane_change: Option<(f64, f64)>,
+    /// The run took decisions, so its start is known (else times count from 0).
+    pub start_known: bool,
     pub min_gap_m: Option<f64>,
     pub min_ttc_s: Option<f64>,
     pub mean_speed_mps: f64,
@@ -157,6 +159,7 @@ impl RunFacts {
             collided_geometry: o.collided_geometry,
             off_road: o.off_road_at_s.is_some(),
             lane_change: o.lane_change.map(|lc| (lc.distance_m, lc.time_s - start_s)),
+            start_known: !r.actions.is_empty(),
             min_gap_m: m.min_gap_m,
             min_ttc_s: m.min_ttc_s,
             mean_speed_mps: m.mean_speed_mps,
@@ -192,6 +195,9 @@ pub struct Group {
     pub lane_change_distance_m: Option<Spread>,
     /// Time from the run's first decision to the completed lane change (s).
     pub lane_change_time_s: Option<Spread>,
+    /// Some of those times count from simulation time 0: their runs took no decision
+    /// (SUMO drove the ego), and records hold no other start time.
+    pub lane_change_time_from_zero: bool,
     /// Per-run minimum gap to any vehicle (m).
     pub min_gap_m: Option<Spread>,
     /// Per-run minimum time to collision (s).
@@ -233,6 +239,9 @@ impl Group {
             off_road: Rate::of(facts.iter().map(|f| f.off_road)),
             lane_change_distance_m: spread(|f| f.lane_change.map(|l| l.0)),
             lane_change_time_s: spread(|f| f.lane_change.map(|l| l.1)),
+            lane_change_time_from_zero: facts
+                .iter()
+                .any(|f| f.lane_change.is_some() && !f.start_known),
             min_gap_m: spread(|f| f.min_gap_m),
             min_ttc_s: spread(|f| f.min_ttc_s),
             mean_speed_mps: spread(|f| Some(f.mean_speed_mps)),

@@ -6,7 +6,7 @@ use std::collections::BTreeSet;
 
 use super::load::Loaded;
 use super::stats::{Rate, Spread};
-use super::summary::{Group, RunFacts, Summary, value_label};
+use super::summary::{Group, RunFacts, Summary, swept, value_label};
 use crate::experiment::RunStatus;
 use crate::{Error, Result};
 
@@ -36,16 +36,10 @@ fn rate(r: &Rate) -> String {
         .map_or("-".into(), |i| format!("{:.1} %", 100.0 * i.estimate))
 }
 
-/// `median [q1, q3]` scaled by `k`.
-fn quartiles(s: Option<&Spread>, k: f64, digits: usize) -> String {
+/// `median [q1, q3]`.
+fn quartiles(s: Option<&Spread>, digits: usize) -> String {
     s.map_or("-".into(), |s| {
-        format!(
-            "{:.d$} [{:.d$}, {:.d$}]",
-            k * s.median,
-            k * s.q1,
-            k * s.q3,
-            d = digits
-        )
+        format!("{:.d$} [{:.d$}, {:.d$}]", s.median, s.q1, s.q3, d = digits)
     })
 }
 
@@ -98,6 +92,12 @@ fn tables(summary: &Summary) -> Vec<Table> {
         }
         let (table, classified) = tables.last_mut().expect("a table was just started");
         table.rows.push(row(g, *classified));
+        if g.lane_change_time_from_zero {
+            table.notes.push(format!(
+                "{}: LC time counted from simulation time 0: runs without decisions (SUMO drove the ego) record no start time",
+                g.key.strategy
+            ));
+        }
         if g.completed < g.runs {
             let mut note = format!(
                 "{}: {} of {} runs completed",
@@ -133,8 +133,8 @@ fn row(g: &Group, classified: bool) -> Vec<String> {
         rate(&g.collision_geometry),
         rate_ci(&g.lane_change),
         rate(&g.off_road),
-        quartiles(g.lane_change_distance_m.as_ref(), 1.0, 1),
-        quartiles(g.lane_change_time_s.as_ref(), 1.0, 2),
+        quartiles(g.lane_change_distance_m.as_ref(), 1),
+        quartiles(g.lane_change_time_s.as_ref(), 2),
         median_min(g.min_gap_m.as_ref()),
         median_min(g.min_ttc_s.as_ref()),
         opt(g.mean_speed_mps.map(|s| 3.6 * s.mean), 1),
@@ -299,8 +299,7 @@ pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
     let params: BTreeSet<&String> = loaded
         .runs
         .iter()
-        .flat_map(|r| r.record.parameters.keys())
-        .filter(|k| k.as_str() != "seed")
+        .flat_map(|r| swept(&r.record).map(|(k, _)| k))
         .collect();
     let mut w = csv::Writer::from_writer(vec![]);
     let mut header: Vec<&str> = vec!["file", "scenario", "version", "backend", "strategy", "seed"];

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{FONT, PALETTE, layered_width, render, titled};
+use super::{Entry, FONT, PALETTE, draw_legend, layered_width, legend_width, render, titled};
 use crate::Result;
 use crate::cosim::BeliefHistory;
 use crate::report::load::LoadedRun;
@@ -82,13 +82,25 @@ pub(in crate::report) fn draw(run: &LoadedRun, dest: &Path) -> Result<()> {
             "; the {MAX_NEIGHBOURS} of {total} neighbours with the most updates"
         ));
     }
-    render(dest, (1100, 640), |root| {
+    let entries: Vec<Entry> = shown
+        .iter()
+        .enumerate()
+        .map(|(i, (id, b))| {
+            let label = format!(
+                "vehicle {id} ({}): {} updates, final P0 {:.2}",
+                b.kind, b.updates, b.final_p0
+            );
+            (label, PALETTE[i % PALETTE.len()])
+        })
+        .collect();
+    render(dest, (1400, 640), |root| {
         let body = titled(
             root,
             "The ego's belief P0 (probability of level-0) of each neighbour",
             &subtitle,
         )?;
-        let mut chart = ChartBuilder::on(&body)
+        let (plot, strip) = body.split_horizontally(1400 - legend_width(&entries));
+        let mut chart = ChartBuilder::on(&plot)
             .margin(16)
             .x_label_area_size(50)
             .y_label_area_size(64)
@@ -101,33 +113,14 @@ pub(in crate::report) fn draw(run: &LoadedRun, dest: &Path) -> Result<()> {
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
             .draw()?;
-        for (i, (id, b)) in shown.iter().enumerate() {
-            let colour = PALETTE[i % PALETTE.len()];
-            let label = format!(
-                "vehicle {id} ({}): {} updates, final P0 {:.2}",
-                b.kind, b.updates, b.final_p0
-            );
-            chart
-                .draw_series(LineSeries::new(
-                    steps(b),
-                    ShapeStyle::from(&colour).stroke_width(layered_width(i, shown.len())),
-                ))?
-                .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(
-                        vec![(x, y), (x + 24, y)],
-                        ShapeStyle::from(&colour).stroke_width(3),
-                    )
-                });
+        for (i, ((_, b), (_, colour))) in shown.iter().zip(&entries).enumerate() {
+            let width = layered_width(i, shown.len());
+            chart.draw_series(LineSeries::new(
+                steps(b),
+                ShapeStyle::from(colour).stroke_width(width),
+            ))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerLeft)
-            .draw()?;
-        Ok(())
+        draw_legend(&strip, &entries)
     })
 }
 

@@ -14,6 +14,7 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::experiment::record::write_atomic;
 use crate::{Error, Result};
@@ -95,12 +96,8 @@ pub(super) fn titled<'a>(
     let height = if subtitle.is_empty() { 40 } else { 66 };
     let (head, body) = area.split_vertically(height);
     let centre = |y| (head.dim_in_pixel().0 as i32 / 2, y);
-    let style = |size| {
-        TextStyle::from((FONT, size).into_font()).pos(plotters::style::text_anchor::Pos::new(
-            plotters::style::text_anchor::HPos::Center,
-            plotters::style::text_anchor::VPos::Top,
-        ))
-    };
+    let style =
+        |size| TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
     head.draw(&Text::new(title.to_string(), centre(8), style(24)))?;
     if !subtitle.is_empty() {
         head.draw(&Text::new(
@@ -110,6 +107,38 @@ pub(super) fn titled<'a>(
         ))?;
     }
     Ok(body)
+}
+
+/// A legend entry: a label and the colour of its line.
+pub(super) type Entry = (String, RGBColor);
+
+/// The width a legend of `entries` needs (px).
+pub(super) fn legend_width(entries: &[Entry]) -> u32 {
+    let longest = entries
+        .iter()
+        .map(|e| e.0.chars().count())
+        .max()
+        .unwrap_or(0);
+    (56 + 9 * longest as u32).clamp(160, 640)
+}
+
+/// The height a legend of `entries` needs (px).
+pub(super) fn legend_height(entries: &[Entry]) -> u32 {
+    24 + 26 * entries.len() as u32
+}
+
+/// Draw a legend in `strip`, one entry per line from the top: a line of its colour, its label.
+pub(super) fn draw_legend(strip: &Area, entries: &[Entry]) -> Drawn {
+    let text = TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, colour)) in entries.iter().enumerate() {
+        let y = 24 + 26 * k as i32;
+        strip.draw(&PathElement::new(
+            vec![(8, y), (40, y)],
+            ShapeStyle::from(colour).stroke_width(4),
+        ))?;
+        strip.draw(&Text::new(label.clone(), (48, y), text.clone()))?;
+    }
+    Ok(())
 }
 
 /// A categorical axis of `n` slots centred at 0, 1, ..., n - 1, labelled by the chart's
@@ -136,10 +165,21 @@ impl Ranged for Slots {
     }
 }
 
-/// The line width of series `i` of `n`: earlier ones wider, so that series drawn on
-/// top of each other stay visible.
+/// The line width of series `i` of `n`: from 7 px for the first down to 2 px for the
+/// last, so that series drawn on top of each other stay visible.
 pub(super) fn layered_width(i: usize, n: usize) -> u32 {
-    (2 * n.saturating_sub(i) as u32 + 1).min(9)
+    if n <= 1 {
+        return 3;
+    }
+    let rest = (n - 1 - i.min(n - 1)) as u32;
+    let steps = (n - 1) as u32;
+    2 + (5 * rest + steps / 2) / steps
+}
+
+/// A tick label: at most three decimals, without trailing zeros.
+pub(super) fn tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// A deterministic spread of `k` within `[-0.5, 0.5)` (golden-ratio sequence), for strip plots.
@@ -169,6 +209,35 @@ mod tests {
     #[test]
     fn bundled_font_registers() {
         assert!(font_registered());
+    }
+
+    #[test]
+    fn ticks_drop_trailing_zeros() {
+        assert_eq!(
+            [
+                tick(800.0),
+                tick(0.5),
+                tick(0.30000000000000004),
+                tick(-2.0)
+            ],
+            ["800", "0.5", "0.3", "-2"]
+        );
+    }
+
+    #[test]
+    fn layered_widths_fall_from_seven_to_two() {
+        assert_eq!(
+            (0..3).map(|i| layered_width(i, 3)).collect::<Vec<_>>(),
+            [7, 5, 2]
+        );
+        assert_eq!(
+            [
+                layered_width(0, 10),
+                layered_width(9, 10),
+                layered_width(0, 1)
+            ],
+            [7, 2, 3]
+        );
     }
 
     #[test]

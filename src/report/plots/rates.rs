@@ -7,7 +7,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{Area, Drawn, FONT, PALETTE, error_bar, render, strategy_colour, titled};
+use super::{
+    Area, Drawn, Entry, FONT, PALETTE, draw_legend, error_bar, legend_width, render,
+    strategy_colour, tick, titled,
+};
 use crate::Result;
 use crate::report::stats::Rate;
 use crate::report::summary::{Group, GroupKey, Summary};
@@ -138,24 +141,28 @@ pub(in crate::report) fn draw(summary: &Summary, param: &str, dest: &Path) -> Re
     } else {
         String::new()
     };
-    render(dest, (1100, 960), |root| {
+    let entries: Vec<Entry> = styled
+        .iter()
+        .map(|(label, colour, _)| (label.clone(), *colour))
+        .collect();
+    render(dest, (1400, 960), |root| {
         let body = titled(
             root,
             &format!("Rates against {param}, with 95 % Wilson intervals"),
             &subtitle,
         )?;
-        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
+        let (plot, strip) = body.split_horizontally(1400 - legend_width(&entries));
+        draw_legend(&strip, &entries)?;
+        let (top, bottom) = plot.split_vertically(plot.dim_in_pixel().1 / 2);
         let collision = Panel {
             caption: "Collision rate of the ego (simulator's judge)",
             y_desc: "collision rate (%)",
             rate: |g| g.collision,
-            legend: true,
         };
         let lane_change = Panel {
             caption: "Lane-change rate (target lane reached and held 1 s)",
             y_desc: "lane-change rate (%)",
             rate: |g| g.lane_change,
-            legend: false,
         };
         collision.draw(&top, param, &x_range, &styled)?;
         lane_change.draw(&bottom, param, &x_range, &styled)
@@ -167,7 +174,6 @@ struct Panel {
     caption: &'static str,
     y_desc: &'static str,
     rate: fn(&Group) -> Rate,
-    legend: bool,
 }
 
 impl Panel {
@@ -178,7 +184,7 @@ impl Panel {
         x_range: &std::ops::Range<f64>,
         lines: &[(String, RGBColor, &Series)],
     ) -> Drawn {
-        let (caption, y_desc, rate, legend) = (self.caption, self.y_desc, self.rate, self.legend);
+        let (caption, y_desc, rate) = (self.caption, self.y_desc, self.rate);
         let mut chart = ChartBuilder::on(area)
             .caption(caption, (FONT, 20))
             .margin(14)
@@ -189,6 +195,7 @@ impl Panel {
             .configure_mesh()
             .light_line_style(TRANSPARENT)
             .y_label_formatter(&|v| format!("{v:.0}"))
+            .x_label_formatter(&|v| tick(*v))
             .x_desc(param)
             .y_desc(y_desc)
             .label_style((FONT, 15))
@@ -196,7 +203,7 @@ impl Panel {
             .draw()?;
         let span = x_range.end - x_range.start;
         let n = lines.len() as f64;
-        for (i, (label, colour, s)) in lines.iter().enumerate() {
+        for (i, (_, colour, s)) in lines.iter().enumerate() {
             // Dodge the lines sideways a little so that their error bars do not hide each other.
             let dx = (i as f64 - (n - 1.0) / 2.0) * 0.008 * span;
             let pts: Vec<(f64, Rate)> = s
@@ -207,19 +214,10 @@ impl Panel {
                 .collect();
             let style = ShapeStyle::from(colour).stroke_width(2);
             let centre = |r: &Rate| 100.0 * r.ci95.expect("filtered").estimate;
-            let drawn = chart.draw_series(LineSeries::new(
+            chart.draw_series(LineSeries::new(
                 pts.iter().map(|(x, r)| (*x, centre(r))),
                 style,
             ))?;
-            if legend {
-                let c = *colour;
-                drawn.label(label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(
-                        vec![(x, y), (x + 24, y)],
-                        ShapeStyle::from(&c).stroke_width(3),
-                    )
-                });
-            }
             chart.draw_series(
                 pts.iter()
                     .map(|(x, r)| Circle::new((*x, centre(r)), 4, colour.filled())),
@@ -234,15 +232,6 @@ impl Panel {
                     style,
                 ))?;
             }
-        }
-        if legend {
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
         }
         Ok(())
     }

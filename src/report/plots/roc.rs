@@ -5,7 +5,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{FONT, PALETTE, layered_width, render, strategy_colour, titled};
+use super::{
+    Entry, FONT, PALETTE, draw_legend, layered_width, legend_height, render, strategy_colour,
+    titled,
+};
 use crate::Result;
 use crate::report::summary::{PooledClassifier, Summary};
 
@@ -26,13 +29,38 @@ pub(in crate::report) fn draw(summary: &Summary, dest: &Path) -> Result<bool> {
     } else {
         String::new()
     };
-    render(dest, (900, 900), |root| {
+    let grey = RGBColor(150, 150, 150);
+    let mut entries: Vec<Entry> = vec![("chance (AUC 0.5)".into(), grey)];
+    for (i, c) in curves.iter().enumerate() {
+        let colour = if one_context {
+            strategy_colour(&c.key.strategy)
+        } else {
+            PALETTE[i % PALETTE.len()]
+        };
+        let k = &c.classifier;
+        let mut label = format!(
+            "{}: AUC {:.3}, accuracy at 0.5 {:.3} ({} positive, {} negative)",
+            c.key.strategy,
+            k.auc.unwrap_or(f64::NAN),
+            k.accuracy_at_half,
+            k.positives,
+            k.negatives
+        );
+        if !one_context {
+            label = format!("{label}, {}", summary.block_label(&c.key));
+        }
+        entries.push((label, colour));
+    }
+    let legend = legend_height(&entries);
+    render(dest, (900, 900 + legend), |root| {
         let body = titled(
             root,
             "Final P0 as a classifier: aggressive / level-0 (positive) vs cautious / level-1",
             &subtitle,
         )?;
-        let mut chart = ChartBuilder::on(&body)
+        let (plot, strip) = body.split_vertically(body.dim_in_pixel().1 - legend);
+        draw_legend(&strip.margin(0, 0, 60, 0), &entries)?;
+        let mut chart = ChartBuilder::on(&plot)
             .margin(20)
             .x_label_area_size(56)
             .y_label_area_size(70)
@@ -45,59 +73,19 @@ pub(in crate::report) fn draw(summary: &Summary, dest: &Path) -> Result<bool> {
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 16))
             .draw()?;
-        let grey = RGBColor(150, 150, 150);
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(0.0, 0.0), (1.0, 1.0)],
-                10,
-                8,
-                ShapeStyle::from(&grey).stroke_width(2),
-            ))?
-            .label("chance (AUC 0.5)")
-            .legend(move |(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 24, y)],
-                    ShapeStyle::from(&grey).stroke_width(2),
-                )
-            });
-        for (i, c) in curves.iter().enumerate() {
-            let colour = if one_context {
-                strategy_colour(&c.key.strategy)
-            } else {
-                PALETTE[i % PALETTE.len()]
-            };
-            let k = &c.classifier;
-            let mut label = format!(
-                "{}: AUC {:.3}, accuracy at 0.5 {:.3} ({} positive, {} negative)",
-                c.key.strategy,
-                k.auc.unwrap_or(f64::NAN),
-                k.accuracy_at_half,
-                k.positives,
-                k.negatives
-            );
-            if !one_context {
-                label = format!("{label}, {}", summary.block_label(&c.key));
-            }
-            chart
-                .draw_series(LineSeries::new(
-                    c.roc.iter().copied(),
-                    ShapeStyle::from(&colour).stroke_width(layered_width(i, curves.len())),
-                ))?
-                .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(
-                        vec![(x, y), (x + 24, y)],
-                        ShapeStyle::from(&colour).stroke_width(3),
-                    )
-                });
+        chart.draw_series(DashedLineSeries::new(
+            [(0.0, 0.0), (1.0, 1.0)],
+            10,
+            8,
+            ShapeStyle::from(&grey).stroke_width(2),
+        ))?;
+        for (i, (c, (_, colour))) in curves.iter().zip(&entries[1..]).enumerate() {
+            let width = layered_width(i, curves.len());
+            chart.draw_series(LineSeries::new(
+                c.roc.iter().copied(),
+                ShapeStyle::from(colour).stroke_width(width),
+            ))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()?;
         Ok(())
     })?;
     Ok(true)

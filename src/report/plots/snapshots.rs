@@ -18,7 +18,7 @@ use crate::game::ZoneShape;
 use crate::geometry::{Obb, Road};
 use crate::model::VehicleDims;
 use crate::report::load::{Loaded, LoadedRun};
-use crate::report::summary::{GroupKey, Summary, strategy_rank};
+use crate::report::summary::{GroupKey, Summary, strategy_rank, swept};
 
 /// The strategies drawn, in column order.
 const STRATEGIES: [&str; 3] = ["nominal", "adaptive", "robust"];
@@ -111,11 +111,8 @@ pub(in crate::report) fn choose<'a>(
 fn road_of(run: &LoadedRun, warnings: &mut Vec<String>) -> Road {
     let r = &run.record;
     let file = Path::new(&r.scenario.file);
-    let overrides: Vec<(String, String)> = r
-        .parameters
-        .iter()
-        .map(|(k, v)| (k.clone(), v.to_string()))
-        .collect();
+    let overrides: Vec<(String, String)> =
+        swept(r).map(|(k, v)| (k.clone(), v.to_string())).collect();
     let road = match LoadedScenario::load(file) {
         Ok(base) if scenario_digest(&base) == r.scenario.digest => {
             LoadedScenario::load_with(file, &overrides)
