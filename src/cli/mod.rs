@@ -2,11 +2,13 @@
 
 use clap::{Parser, Subcommand};
 
+mod compare;
 mod doctor;
-mod report;
+pub mod report;
+mod routes;
 pub mod run;
 mod simulate;
-mod sweep;
+pub mod sweep;
 
 /// Adaptive robust level-k lane changing in SUMO.
 #[derive(Debug, Parser)]
@@ -26,10 +28,14 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// One run of a scenario with a strategy and a seed; writes its run record.
     Run(run::RunArgs),
+    /// Compare every strategy on one scenario over many seeds (the paper's table I).
+    Compare(compare::CompareArgs),
     /// Run a grid over scenario fields x strategy x seed in parallel processes (resumable).
     Sweep(sweep::SweepArgs),
     /// Read run records and write tables and plots.
     Report(report::ReportArgs),
+    /// Write the flow route file a flow scenario runs with (for a bare SUMO run).
+    Routes(routes::RoutesArgs),
 }
 
 /// Parse the command line, run it, and return the process exit code.
@@ -41,8 +47,10 @@ pub fn main() -> i32 {
         Command::Doctor(args) => doctor::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Run(args) => run::run_command(&args),
+        Command::Compare(args) => compare::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Routes(args) => routes::run(&args),
     };
     match result {
         Ok(code) => code,

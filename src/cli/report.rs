@@ -32,22 +32,21 @@ pub struct ReportArgs {
 
 /// Run `report`.
 pub fn run(args: &ReportArgs) -> anyhow::Result<i32> {
-    let versions = if args.allow_mixed_versions {
-        VersionPolicy::Separate
-    } else {
-        VersionPolicy::Refuse
-    };
-    let loaded = report::load(&args.inputs, versions)?;
+    let versions = if args.allow_mixed_versions { VersionPolicy::Separate } else { VersionPolicy::Refuse };
+    let options = Options { belief_run: args.belief_run.clone(), snapshot_seed: args.snapshot_seed };
+    report_on(&args.inputs, &args.out, &options, versions)
+}
+
+/// Report on the records under `inputs` into `out`: print the tables, write the files,
+/// and return the exit code (shared with `compare`).
+pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, versions: VersionPolicy) -> anyhow::Result<i32> {
+    let loaded = report::load(inputs, versions)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
     let summary = report::summarise(&loaded);
     print!("{}", summary.table_text());
-    let options = Options {
-        belief_run: args.belief_run.clone(),
-        snapshot_seed: args.snapshot_seed,
-    };
-    let written = report::write(&summary, &loaded, &args.out, &options)?;
+    let written = report::write(&summary, &loaded, out, options)?;
     for w in &written.warnings {
         eprintln!("warning: {w}");
     }
@@ -61,11 +60,7 @@ pub fn run(args: &ReportArgs) -> anyhow::Result<i32> {
     if loaded.skipped.is_empty() {
         Ok(0)
     } else {
-        eprintln!(
-            "warning: {} file(s) skipped; the report covers the other {} records",
-            loaded.skipped.len(),
-            loaded.runs.len()
-        );
+        eprintln!("warning: {} file(s) skipped; the report covers the other {} records", loaded.skipped.len(), loaded.runs.len());
         Ok(2)
     }
 }

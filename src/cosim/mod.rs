@@ -126,6 +126,10 @@ pub enum EndReason {
 pub struct Outcome {
     /// Why it ended.
     pub end: EndReason,
+    /// Simulation time when the loop took over the ego (s).
+    pub start_time_s: f64,
+    /// The road in the road frame (lanes and width, from the simulator).
+    pub road: Road,
     /// Simulation time at the end (s).
     pub end_time_s: f64,
     /// The completed lane change, if any.
@@ -216,7 +220,7 @@ impl<'a> Loop<'a> {
         let ego = first.ego.as_ref().ok_or_else(|| Error::invalid("ego", format!("`{}` is not in the simulation at the start of the run", setup.ego_id)))?;
         let start = ego.state;
         start.validate("ego start state")?;
-        let outcome = Outcome { end: EndReason::TimeLimit, end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], off_road_at_s: None };
+        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road, end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], off_road_at_s: None };
         let episode = Episode { outcome, measures: Measures::default(), actions: vec![], beliefs: BTreeMap::new(), latency_ms: vec![], trace: vec![] };
         Ok(Self {
             road,

@@ -183,6 +183,15 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
     KinematicWorld::new(road, step, EGO_ID, ego, drivers, s.sensor_radius_m)
 }
 
+/// The flow route file a `flow` scenario runs with (for a bare SUMO run of the same traffic).
+pub fn flow_route_file(loaded: &LoadedScenario) -> Result<String> {
+    let tmp = std::env::temp_dir();
+    let setup = sumo_setup(loaded, 0, tmp, None)?;
+    let flow = setup.flow.as_ref().ok_or_else(|| Error::invalid("scenario", format!("`{}` is not a flow scenario", loaded.scenario.name)))?;
+    let options = crate::sim::sumo::StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned());
+    crate::sim::sumo_world::flow_route_file(&options, &setup.route, flow)
+}
+
 /// The SUMO setup of a scenario.
 fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Option<PathBuf>) -> Result<SumoSetup> {
     let s = &loaded.scenario;

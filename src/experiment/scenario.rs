@@ -209,6 +209,33 @@ fn parse_value(text: &str) -> toml::Value {
         .unwrap_or_else(|| toml::Value::String(text.to_string()))
 }
 
+/// The table of a scenario file merged onto that of its `base` file, if it names one.
+fn with_base(mut table: toml::Table, path: &Path, depth: usize) -> Result<toml::Table> {
+    let Some(base) = table.remove("base") else { return Ok(table) };
+    let label = path.display().to_string();
+    let base = base.as_str().ok_or_else(|| Error::config(&label, "base", "expected the path of another scenario file"))?;
+    if depth > 8 {
+        return Err(Error::config(&label, "base", "a chain of more than 8 base files (a cycle?)"));
+    }
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(base);
+    let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
+    let mut merged = with_base(parse_toml(&text, &base_path.display().to_string())?, &base_path, depth + 1)?;
+    merge(&mut merged, table);
+    Ok(merged)
+}
+
+/// Merge `over` into `under`, tables recursively, other values replaced.
+fn merge(under: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (under.get_mut(&k), v) {
+            (Some(toml::Value::Table(u)), toml::Value::Table(o)) => merge(u, o),
+            (_, v) => {
+                under.insert(k, v);
+            }
+        }
+    }
+}
+
 /// Set `a.b.c = value` in a table, creating intermediate tables.
 fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> std::result::Result<(), String> {
     let mut parts: Vec<&str> = key.split('.').collect();
@@ -251,17 +278,21 @@ impl LoadedScenario {
         Self::from_toml_with(&text, path, overrides)
     }
 
-    /// Parse scenario text, apply overrides, validate.
+    /// Parse scenario text, apply overrides, validate. A file may name another as its
+    /// `base` (relative to itself): it then holds only what differs from that one.
     pub fn from_toml_with(text: &str, path: &Path, overrides: &[(String, String)]) -> Result<Self> {
         let label = path.display().to_string();
-        let mut table: toml::Table = parse_toml(text, &label)?;
+        let raw: toml::Table = parse_toml(text, &label)?;
+        let plain = overrides.is_empty() && !raw.contains_key("base");
+        let mut table = with_base(raw, path, 0)?;
         for (key, value) in overrides {
             set_dotted(&mut table, key, parse_value(value)).map_err(|reason| Error::config(&label, key, reason))?;
         }
-        let scenario: Scenario = if overrides.is_empty() {
+        let scenario: Scenario = if plain {
+            // Straight from the text, so that errors carry line numbers.
             parse_toml(text, &label)?
         } else {
-            Scenario::deserialize(toml::Value::Table(table)).map_err(|e| Error::Parse { path: format!("{label} (with overrides)"), message: e.message().replace('\n', " ") })?
+            Scenario::deserialize(toml::Value::Table(table)).map_err(|e| Error::Parse { path: label.clone(), message: e.message().replace('\n', " ") })?
         };
         let loaded = Self { scenario, path: path.to_path_buf() };
         loaded.validate()?;

@@ -130,6 +130,9 @@ impl Sweep {
             return Err(bad("strategies", "empty: name at least one of nominal, adaptive, robust, sumo".into()));
         }
         let strategies = strategies.iter().map(|s| s.parse::<EgoStrategy>().map_err(|e| bad("strategies", e))).collect::<Result<Vec<_>>>()?;
+        if backend == Backend::Kinematic && strategies.contains(&EgoStrategy::Sumo) {
+            return Err(bad("strategies", "`sumo` hands the ego to SUMO's lane-change model and needs the SUMO backend".into()));
+        }
         if seeds.is_empty() {
             return Err(bad("seeds", "no seeds: give a count > 0 or a list".into()));
         }

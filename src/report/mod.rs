@@ -135,7 +135,7 @@ pub fn write(
     match plots::snapshots::choose(loaded, options.snapshot_seed, &mut w.warnings) {
         Some(mut choice) => {
             let path = out_dir.join("snapshots.png");
-            plots::snapshots::draw(summary, &mut choice, &path, &mut w.warnings)?;
+            plots::snapshots::draw(summary, &mut choice, &path)?;
             w.files.push(path);
         }
         None => {

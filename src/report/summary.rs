@@ -135,8 +135,6 @@ pub(crate) struct RunFacts {
     pub off_road: bool,
     /// Lane change distance (m) and time from the run's start (s).
     pub lane_change: Option<(f64, f64)>,
-    /// The run took decisions, so its start is known (else times count from 0).
-    pub start_known: bool,
     pub min_gap_m: Option<f64>,
     pub min_ttc_s: Option<f64>,
     pub mean_speed_mps: f64,
@@ -151,15 +149,12 @@ impl RunFacts {
         if r.status != RunStatus::Completed {
             return None;
         }
-        // The loop starts at the first decision; SUMO-driven egos take none.
-        let start_s = r.actions.first().map_or(0.0, |a| a.0);
         let l = &r.timing.latency;
         Some(Self {
             collided: o.collided,
             collided_geometry: o.collided_geometry,
             off_road: o.off_road_at_s.is_some(),
-            lane_change: o.lane_change.map(|lc| (lc.distance_m, lc.time_s - start_s)),
-            start_known: !r.actions.is_empty(),
+            lane_change: o.lane_change.map(|lc| (lc.distance_m, lc.time_s - o.start_time_s)),
             min_gap_m: m.min_gap_m,
             min_ttc_s: m.min_ttc_s,
             mean_speed_mps: m.mean_speed_mps,
@@ -195,9 +190,6 @@ pub struct Group {
     pub lane_change_distance_m: Option<Spread>,
     /// Time from the run's first decision to the completed lane change (s).
     pub lane_change_time_s: Option<Spread>,
-    /// Some of those times count from simulation time 0: their runs took no decision
-    /// (SUMO drove the ego), and records hold no other start time.
-    pub lane_change_time_from_zero: bool,
     /// Per-run minimum gap to any vehicle (m).
     pub min_gap_m: Option<Spread>,
     /// Per-run minimum time to collision (s).
@@ -239,9 +231,6 @@ impl Group {
             off_road: Rate::of(facts.iter().map(|f| f.off_road)),
             lane_change_distance_m: spread(|f| f.lane_change.map(|l| l.0)),
             lane_change_time_s: spread(|f| f.lane_change.map(|l| l.1)),
-            lane_change_time_from_zero: facts
-                .iter()
-                .any(|f| f.lane_change.is_some() && !f.start_known),
             min_gap_m: spread(|f| f.min_gap_m),
             min_ttc_s: spread(|f| f.min_ttc_s),
             mean_speed_mps: spread(|f| Some(f.mean_speed_mps)),

@@ -92,12 +92,6 @@ fn tables(summary: &Summary) -> Vec<Table> {
         }
         let (table, classified) = tables.last_mut().expect("a table was just started");
         table.rows.push(row(g, *classified));
-        if g.lane_change_time_from_zero {
-            table.notes.push(format!(
-                "{}: LC time counted from simulation time 0: runs without decisions (SUMO drove the ego) record no start time",
-                g.key.strategy
-            ));
-        }
         if g.completed < g.runs {
             let mut note = format!(
                 "{}: {} of {} runs completed",

@@ -140,15 +140,8 @@ impl SumoWorld {
         }
         let mut options = StartOptions::config(&setup.config).with_seed(setup.seed).with_args(setup.extra_args.iter().cloned());
         if let Some(flow) = &setup.flow {
-            // The flows need the lane count, which only the network knows: read it first.
-            let lanes = {
-                let mut probe = Sumo::start(&options)?;
-                let lanes = route_geometry(&probe, &setup.route)?.road.lanes;
-                probe.close()?;
-                lanes
-            };
             let routes = setup.work_dir.join("flow.rou.xml");
-            crate::experiment::record::write_atomic(&routes, flow_routes(flow, &setup.route, lanes).as_bytes())?;
+            crate::experiment::record::write_atomic(&routes, flow_route_file(&options, &setup.route, flow)?.as_bytes())?;
             options = options.with_routes(routes);
         }
         if let Some(dir) = &setup.outputs {
@@ -512,6 +505,15 @@ fn check_ego_type(sumo: &Sumo, type_id: &str, dims: &VehicleDims) -> Result<()> 
         ));
     }
     Ok(())
+}
+
+/// The route file of a flow on the network `options` loads: the flows need the lane
+/// count, which only the network knows, so SUMO is started once to read it.
+pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) -> Result<String> {
+    let mut probe = Sumo::start(options)?;
+    let lanes = route_geometry(&probe, route)?.road.lanes;
+    probe.close()?;
+    Ok(flow_routes(flow, route, lanes))
 }
 
 /// The route file of a flow: one flow per lane with exponential headways, drivers drawn

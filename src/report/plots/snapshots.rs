@@ -12,13 +12,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::{FONT, render, titled};
 use crate::Result;
 use crate::cosim::{TraceDecision, TraceRow};
-use crate::experiment::run::scenario_digest;
-use crate::experiment::{LoadedScenario, RunStatus};
+use crate::experiment::RunStatus;
 use crate::game::ZoneShape;
 use crate::geometry::{Obb, Road};
 use crate::model::VehicleDims;
 use crate::report::load::{Loaded, LoadedRun};
-use crate::report::summary::{GroupKey, Summary, strategy_rank, swept};
+use crate::report::summary::{GroupKey, Summary, strategy_rank};
 
 /// The strategies drawn, in column order.
 const STRATEGIES: [&str; 3] = ["nominal", "adaptive", "robust"];
@@ -107,31 +106,9 @@ pub(in crate::report) fn choose<'a>(
     None
 }
 
-/// The road of a run: the scenario file's, when it is still the file the run used.
-fn road_of(run: &LoadedRun, warnings: &mut Vec<String>) -> Road {
-    let r = &run.record;
-    let file = Path::new(&r.scenario.file);
-    let overrides: Vec<(String, String)> =
-        swept(r).map(|(k, v)| (k.clone(), v.to_string())).collect();
-    let road = match LoadedScenario::load(file) {
-        Ok(base) if scenario_digest(&base) == r.scenario.digest => {
-            LoadedScenario::load_with(file, &overrides)
-                .map_or(base.scenario.road, |s| s.scenario.road)
-        }
-        _ => {
-            warnings.push(format!("snapshots: the scenario file {} of {} is missing or changed; lanes drawn as the paper's road", file.display(), run.name()));
-            Road::paper()
-        }
-    };
-    if r.backend != "kinematic" {
-        warnings.push(format!(
-            "snapshots: records carry no road geometry and SUMO takes it from the network; lanes of {} drawn from its scenario's `road` ({} lanes of {} m)",
-            run.name(),
-            road.lanes,
-            road.lane_width
-        ));
-    }
-    road
+/// The road of a run, as its simulator had it.
+fn road_of(run: &LoadedRun) -> Road {
+    run.record.outcome.as_ref().map_or(Road::paper(), |o| o.road)
 }
 
 /// The convex polygon `obb (+) [-hx, hx] x [-hy, hy]` (a rectangle grown by an
@@ -188,13 +165,12 @@ pub(in crate::report) fn draw(
     summary: &Summary,
     choice: &mut Choice,
     dest: &Path,
-    warnings: &mut Vec<String>,
 ) -> Result<()> {
     choice.columns.sort_by(|a, b| {
         strategy_rank(&a.run.record.strategy).cmp(&strategy_rank(&b.run.record.strategy))
     });
     // The columns share scenario and parameters, so their road.
-    let road = road_of(choice.columns[0].run, warnings);
+    let road = road_of(choice.columns[0].run);
     let span = choice
         .columns
         .iter()

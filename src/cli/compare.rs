@@ -1,0 +1,59 @@
+//! `compare`: one scenario, every strategy, S seeds each; prints a table like the
+//! paper's table I and writes the report. With no arguments it runs the bundled
+//! default scenario (the paper's lane change in SUMO): the project's main job.
+
+use std::path::PathBuf;
+
+use crate::experiment::run::Backend;
+use crate::experiment::sweep::Sweep;
+use crate::report::{Options, VersionPolicy};
+
+/// Arguments of `compare`.
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Scenario file (default: the paper's Monte Carlo, paper-mc.toml).
+    #[arg(long, default_value_os_t = crate::cli::run::bundled_scenario("paper-mc.toml"))]
+    pub scenario: PathBuf,
+    /// Simulator.
+    #[arg(long, value_enum, default_value_t = Backend::Sumo)]
+    pub backend: Backend,
+    /// Strategies, comma-separated (default: all four; without `sumo` on the kinematic backend).
+    #[arg(long, value_delimiter = ',')]
+    pub strategies: Option<Vec<String>>,
+    /// Seeds per strategy (0 to S-1).
+    #[arg(long, default_value_t = 100)]
+    pub seeds: u64,
+    /// Override a scenario field for every run, e.g. `--set mismatch_scale=3` (repeatable).
+    #[arg(long = "set", value_name = "FIELD=VALUE", value_parser = crate::cli::run::parse_override)]
+    pub overrides: Vec<(String, String)>,
+    /// Folder for the runs and the report (default: out/compare/<scenario>-<backend>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once (default: the number of cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Seeds whose runs also write traces, for the snapshot and belief plots.
+    #[arg(long, value_delimiter = ',', default_value = "0")]
+    pub trace_seeds: Vec<u64>,
+}
+
+/// Run `compare`.
+pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
+    // Fixed overrides are axes with a single value: they appear in the record names and
+    // parameters, and a folder holding runs with other fixed values is refused.
+    let axes = args.overrides.iter().map(|(k, v)| crate::experiment::sweep::Axis { field: k.clone(), values: vec![v.clone()] }).collect();
+    let strategies = args.strategies.clone().unwrap_or_else(|| {
+        let all = ["nominal", "adaptive", "robust", "sumo"];
+        let n = if args.backend == Backend::Kinematic { 3 } else { 4 };
+        all[..n].iter().map(|s| s.to_string()).collect()
+    });
+    let sweep = Sweep::new(&args.scenario, args.backend, &strategies, (0..args.seeds).collect(), axes)?;
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("out/compare/{}-{}", sweep.base.scenario.name, args.backend.name())));
+    let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);
+    let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, false)?;
+    if code == 130 {
+        return Ok(code);
+    }
+    let report_code = crate::cli::report::report_on(&[out.join("runs")], &out.join("report"), &Options::default(), VersionPolicy::Refuse)?;
+    Ok(code.max(report_code))
+}
