@@ -47,7 +47,8 @@ fn a_corrupt_record_is_skipped_with_a_warning_and_exit_code_2() {
     let r = paper_run("adaptive", 0, 0.0, false).record;
     write_record(dir.path(), "good", &r);
     let bad = dir.path().join("bad.json");
-    std::fs::write(&bad, r#"{"record_format": 1, "seed": "x"}"#).unwrap();
+    let format = lanegame::experiment::record::RECORD_FORMAT;
+    std::fs::write(&bad, format!(r#"{{"record_format": {format}, "seed": "x"}}"#)).unwrap();
     let out = tempfile::tempdir().unwrap();
     let o = report(&[
         dir.path().to_str().unwrap(),
@@ -132,7 +133,7 @@ fn an_unknown_record_format_is_skipped_with_a_warning() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("newer.json: record format 7, but this lanegame reads format 1"),
+        stderr(&o).contains(&format!("newer.json: record format 7, but this lanegame reads format {}", lanegame::experiment::record::RECORD_FORMAT)),
         "{}",
         stderr(&o)
     );

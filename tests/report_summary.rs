@@ -327,7 +327,7 @@ fn bad_files_are_skipped_with_warnings_and_others_ignored_silently() {
         "{w}"
     );
     assert!(
-        w.contains("future.json: record format 99, but this lanegame reads format 1"),
+        w.contains(&format!("future.json: record format 99, but this lanegame reads format {}", lanegame::experiment::record::RECORD_FORMAT)),
         "{w}"
     );
     assert!(
@@ -338,26 +338,15 @@ fn bad_files_are_skipped_with_warnings_and_others_ignored_silently() {
 }
 
 #[test]
-fn lane_change_times_of_runs_without_decisions_count_from_zero_and_say_so() {
+fn lane_change_times_count_from_the_start_of_the_loop() {
+    // A flow run: the loop took the ego over at 120 s, the lane change was done at 126 s.
     let dir = tempfile::tempdir().unwrap();
-    let mut r = completed(
-        &paper_run("nominal", 0, 0.0, false).record,
-        0,
-        false,
-        false,
-        Some((180.0, 126.0)),
-    );
+    let mut r = completed(&paper_run("nominal", 0, 0.0, false).record, 0, false, false, Some((180.0, 126.0)));
     r.strategy = "sumo".into();
     r.actions.clear();
+    r.outcome.as_mut().unwrap().start_time_s = 120.0;
     write_record(dir.path(), "sumo-0", &r);
-    let s = report::summarise(
-        &report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap(),
-    );
+    let s = report::summarise(&report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap());
     let g = group(&s, "sumo");
-    assert_eq!(g.lane_change_time_s.unwrap().median, 126.0);
-    assert!(g.lane_change_time_from_zero);
-    assert!(
-        s.table_markdown()
-            .contains("sumo: LC time counted from simulation time 0")
-    );
+    assert_eq!(g.lane_change_time_s.unwrap().median, 6.0);
 }
