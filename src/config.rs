@@ -98,6 +98,11 @@ pub struct RewardConfig {
     /// out now, and count an unavoidable overshoot off the road as off-road (see
     /// [`crate::game::Reward::own_terms`]); `false` gives the paper's pointwise form.
     pub lateral_settling: bool,
+    /// The ego's planner counts a collision at the last prediction step when braking at
+    /// full deceleration from there could not keep its collision zone off a slower
+    /// vehicle ahead (see [`crate::game::reward::TerminalBraking`]); `false` gives the
+    /// paper's form. Predictions of other drivers never use it.
+    pub terminal_braking: bool,
     /// Reference speed `v_ref`, the legislated speed (km/h).
     pub v_ref_kmh: f64,
     /// Distance of the objective point ahead of the vehicle at decision time (m).
@@ -125,6 +130,7 @@ impl Default for RewardConfig {
             speed_factor_off_target: 0.01,
             v_ref_kmh: 70.0,
             lateral_settling: true,
+            terminal_braking: true,
             lookahead_m: 200.0,
             collision_scale_length: 1.1,
             collision_scale_width: 1.25,

@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use super::reward::{Objective, ObstacleZone, Reward, ZoneShape};
+use super::reward::{Interaction, Objective, ObstacleZone, OwnTerms, Reward, TerminalBraking, ZoneShape};
 use super::search::{visit, Model, Sequence, Trajectory};
 use crate::geometry::{Aabb, Vec2};
 use crate::model::{VehicleDims, VehicleState};
@@ -24,6 +24,16 @@ pub struct Agent {
     pub zones: ZoneShape,
     /// What it aims for.
     pub objective: Objective,
+}
+
+impl Agent {
+    /// The agent's own terms and its interaction with `obstacles` at a predicted state.
+    #[must_use]
+    pub fn stage(&self, reward: &Reward, state: &VehicleState, obstacles: &[ObstacleZone], terminal: Option<TerminalBraking>) -> (OwnTerms, Interaction) {
+        let c = self.zones.c_at(state);
+        let s = self.zones.s_of(&c);
+        (reward.own_terms(state, &c, &self.objective, &self.dims), reward.interaction(&c, &s, &s.aabb(), obstacles, terminal))
+    }
 }
 
 /// An optimal sequence with its value and the states it leads to.
@@ -59,12 +69,18 @@ pub fn predicted_track(zones: &ZoneShape, trajectory: &Trajectory, box_per_step:
 }
 
 /// The obstacles an agent can reach: tracks whose grown safe zone meets the agent's
-/// reach box (grown by its own safe-zone radius) at some step. Dropping the others
-/// changes no sequence's value: their indicators are zero for every sequence.
+/// reach box (grown by its own safe-zone radius, and at the last step stretched forward
+/// by `terminal_reach_m`, the most a terminal braking check can add) at some step.
+/// Dropping the others changes no sequence's value: their indicators are zero for every
+/// sequence.
 #[must_use]
-pub fn reachable_tracks<'t>(model: &Model, agent: &Agent, tracks: impl IntoIterator<Item = &'t Track>) -> Vec<&'t Track> {
+pub fn reachable_tracks<'t>(model: &Model, agent: &Agent, tracks: impl IntoIterator<Item = &'t Track>, terminal_reach_m: f64) -> Vec<&'t Track> {
     let r = agent.zones.s_radius();
-    let reach: Vec<Aabb> = model.reach(&agent.state, &agent.dims).iter().map(|b| b.grown(Vec2::new(r, r))).collect();
+    let mut reach: Vec<Aabb> = model.reach(&agent.state, &agent.dims).iter().map(|b| b.grown(Vec2::new(r, r))).collect();
+    if let Some(last) = reach.last_mut() {
+        last.centre.x += 0.5 * terminal_reach_m;
+        last.half.x += 0.5 * terminal_reach_m;
+    }
     tracks.into_iter().filter(|t| t.iter().zip(&reach).any(|(o, b)| b.intersects(&o.reach))).collect()
 }
 
@@ -77,7 +93,7 @@ pub(crate) fn zones_by_step(tracks: &[&Track], horizon: usize) -> Vec<Vec<Obstac
 /// the tracks' own; the value is the worst case over them).
 #[must_use]
 pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Track]) -> Plan {
-    let near = reachable_tracks(model, agent, tracks);
+    let near = reachable_tracks(model, agent, tracks, 0.0);
     let by_step = zones_by_step(&near, model.horizon);
     let mut best: Option<(Sequence, f64)> = None;
     visit(
@@ -85,10 +101,8 @@ pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Tr
         &agent.dims,
         &agent.state,
         &mut |j, s| {
-            let c = agent.zones.c_at(s);
-            let own = reward.own_terms(s, &c, &agent.objective, &agent.dims);
-            let sz = agent.zones.s_of(&c);
-            own.off_road + own.soft + reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]).worst
+            let (own, inter) = agent.stage(reward, s, &by_step[j], None);
+            own.off_road + own.soft + inter.worst
         },
         &mut |seq, v| {
             if best.is_none_or(|(_, b)| v > b) {

@@ -70,6 +70,8 @@ pub struct ObstacleZone {
     pub reach: Aabb,
     /// Weight of the pair's indicators: the probability of the level this zone predicts.
     pub weight: f64,
+    /// Speed along the road (m/s), for the terminal braking check.
+    pub v_x: f64,
 }
 
 impl ObstacleZone {
@@ -78,7 +80,37 @@ impl ObstacleZone {
     pub fn new(shape: &ZoneShape, state: &VehicleState, grow: Vec2, weight: f64) -> Self {
         let c = shape.c_at(state);
         let s = shape.s_of(&c);
-        Self { c, s, grow, reach: s.aabb().grown(grow), weight }
+        Self { c, s, grow, reach: s.aabb().grown(grow), weight, v_x: state.v * state.psi.cos() }
+    }
+}
+
+/// The terminal braking check of the last prediction step: would braking at `brake`
+/// from speed `v_x` still run the collision zone into an obstacle ahead that holds its
+/// speed? The relative distance closed while braking down to its speed is counted in
+/// the prediction model's own steps of `dt` (each step moves at the speed it starts
+/// with), so that a plan which brakes only at its last step is judged as its replanned
+/// successor will judge it; the check tests the collision zone moved forward by it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerminalBraking {
+    /// The agent's speed along the road (m/s).
+    pub v_x: f64,
+    /// Its largest deceleration (m/s^2, > 0).
+    pub brake: f64,
+    /// The prediction step (s, > 0).
+    pub dt: f64,
+}
+
+impl TerminalBraking {
+    /// How far the collision zone closes on an obstacle ahead at speed `v_o` (m).
+    #[must_use]
+    pub fn closing_m(&self, v_o: f64) -> f64 {
+        let mut dv = self.v_x - v_o;
+        let mut d = 0.0;
+        while dv > 0.0 {
+            d += dv * self.dt;
+            dv -= self.brake * self.dt;
+        }
+        d
     }
 }
 
@@ -87,6 +119,8 @@ impl ObstacleZone {
 pub struct Interaction {
     /// Weighted sum with every obstacle grown by its disturbance box (<= 0).
     pub worst: f64,
+    /// The collision-zone part of `worst` (<= 0).
+    pub worst_collision: f64,
     /// Weighted sum with no disturbance (<= 0, >= `worst`).
     pub nominal: f64,
 }
@@ -159,22 +193,34 @@ impl<'a> Reward<'a> {
     ///
     /// Each pair's indicator takes its own worst case (the Minkowski-sum test); as the
     /// safe zone contains the collision zone, a pair whose safe zones miss is skipped.
+    /// With `terminal`, a pair also counts as colliding when braking could not keep the
+    /// collision zone off an obstacle ahead ([`TerminalBraking`]).
     #[must_use]
-    pub fn interaction(&self, c: &Obb, s: &Obb, s_box: &Aabb, obstacles: &[ObstacleZone]) -> Interaction {
+    pub fn interaction(&self, c: &Obb, s: &Obb, s_box: &Aabb, obstacles: &[ObstacleZone], terminal: Option<TerminalBraking>) -> Interaction {
         let (wc, ws) = (self.cfg.w_collision, self.cfg.w_safe_zone);
         let mut out = Interaction::default();
         for o in obstacles {
-            if !s_box.intersects(&o.reach) || !intersects_obb_grown(s, &o.s, &o.grow) {
+            let braking = terminal.filter(|_| o.c.centre.x > c.centre.x).map(|t| t.closing_m(o.v_x)).filter(|&d| d > 0.0);
+            let hits = |grow: &Vec2| {
+                intersects_obb_grown(c, &o.c, grow) || braking.is_some_and(|d| intersects_obb_grown(&Obb { centre: c.centre + Vec2::new(d, 0.0), ..*c }, &o.c, grow))
+            };
+            let s_worst = s_box.intersects(&o.reach) && intersects_obb_grown(s, &o.s, &o.grow);
+            if !s_worst && braking.is_none() {
                 continue;
             }
             let grown = o.grow.x != 0.0 || o.grow.y != 0.0;
-            let c_worst = intersects_obb_grown(c, &o.c, &o.grow);
-            out.worst -= o.weight * (ws + if c_worst { wc } else { 0.0 });
+            let c_worst = hits(&o.grow);
+            let worst = f64::from(u8::from(s_worst)) * ws + if c_worst { wc } else { 0.0 };
+            out.worst -= o.weight * worst;
+            if c_worst {
+                out.worst_collision -= o.weight * wc;
+            }
             if !grown {
-                out.nominal -= o.weight * (ws + if c_worst { wc } else { 0.0 });
-            } else if intersects_obb_grown(s, &o.s, &Vec2::zeros()) {
-                let c_nom = c_worst && intersects_obb_grown(c, &o.c, &Vec2::zeros());
-                out.nominal -= o.weight * (ws + if c_nom { wc } else { 0.0 });
+                out.nominal -= o.weight * worst;
+            } else {
+                let s_nom = s_worst && intersects_obb_grown(s, &o.s, &Vec2::zeros());
+                let c_nom = c_worst && hits(&Vec2::zeros());
+                out.nominal -= o.weight * (f64::from(u8::from(s_nom)) * ws + if c_nom { wc } else { 0.0 });
             }
         }
         out
@@ -241,13 +287,39 @@ mod tests {
         // A car beside in the next lane: zones clear by 0.5 m (safe) nominally.
         let beside = VehicleState::new(0.0, 10.0, 0.0, 20.0);
         let clear = ObstacleZone::new(&z, &beside, Vec2::zeros(), 1.0);
-        assert_eq!(r.interaction(&c, &s, &sb, &[clear]), Interaction { worst: 0.0, nominal: 0.0 });
+        assert_eq!(r.interaction(&c, &s, &sb, &[clear], None), Interaction::default());
         // Grown by 0.6 m laterally: safe zones overlap in the worst case only.
         let grown = ObstacleZone::new(&z, &beside, Vec2::new(0.0, 0.6), 0.25);
-        assert_eq!(r.interaction(&c, &s, &sb, &[grown]), Interaction { worst: -0.25 * 1e4, nominal: 0.0 });
+        assert_eq!(r.interaction(&c, &s, &sb, &[grown], None), Interaction { worst: -0.25 * 1e4, worst_collision: 0.0, nominal: 0.0 });
         // Right on top, two pairs: each pair counts once, both zones overlap.
         let on_top = ObstacleZone::new(&z, &ego, Vec2::zeros(), 1.0);
-        let i = r.interaction(&c, &s, &sb, &[on_top, on_top]);
-        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), nominal: -2.0 * (1e6 + 1e4) });
+        let i = r.interaction(&c, &s, &sb, &[on_top, on_top], None);
+        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), worst_collision: -2e6, nominal: -2.0 * (1e6 + 1e4) });
+    }
+
+    #[test]
+    fn terminal_braking_flags_a_leader_that_braking_cannot_keep_clear() {
+        let (cfg, road, z) = setup();
+        let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
+        let ego = VehicleState::new(0.0, 6.0, 0.0, 33.0);
+        let c = z.c_at(&ego);
+        let s = z.s_of(&c);
+        let sb = s.aabb();
+        // A leader 14 m ahead at 27 m/s: the zones are clear now (9.5 m of safe zones,
+        // 5.5 m of collision zones), and braking at 5 m/s^2 in 0.5 s steps from 33 m/s
+        // closes (6 + 3.5 + 1) * 0.5 = 5.25 m: 14 - 5.25 = 8.75 m, still clear...
+        let leader = ObstacleZone::new(&z, &VehicleState::new(14.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
+        let brake = TerminalBraking { v_x: 33.0, brake: 5.0, dt: 0.5 };
+        assert!((brake.closing_m(27.0) - 5.25).abs() < 1e-12);
+        assert_eq!(r.interaction(&c, &s, &sb, &[leader], Some(brake)), Interaction::default());
+        // ...but 8 m ahead not: 8 - 5.25 < 5.5, a collision (and the safe zones meet).
+        let close = ObstacleZone::new(&z, &VehicleState::new(8.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
+        assert_eq!(r.interaction(&c, &s, &sb, &[close], None).worst, -1e4);
+        assert_eq!(r.interaction(&c, &s, &sb, &[close], Some(brake)).worst, -1e4 - 1e6);
+        // A faster leader, or one behind, is no concern of the check.
+        let fast = ObstacleZone::new(&z, &VehicleState::new(8.0, 6.0, 0.0, 34.0), Vec2::zeros(), 1.0);
+        assert_eq!(r.interaction(&c, &s, &sb, &[fast], Some(brake)).worst, -1e4);
+        let behind = ObstacleZone::new(&z, &VehicleState::new(-8.0, 6.0, 0.0, 20.0), Vec2::zeros(), 1.0);
+        assert_eq!(r.interaction(&c, &s, &sb, &[behind], Some(brake)).worst, -1e4);
     }
 }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{CoreConfig, DisturbanceConfig};
 use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, Track};
 use crate::game::search::{visit, Accumulate, Model, Sequence};
+use crate::game::reward::TerminalBraking;
 use crate::game::{Belief, Reward};
 use crate::geometry::{Road, Vec2};
 use crate::model::ActionKind;
@@ -82,8 +83,8 @@ pub struct Values {
     pub worst: f64,
     /// Expected reward with no disturbance.
     pub nominal: f64,
-    /// The safety part of `worst` (collision, off-road and safe-zone terms, <= 0).
-    pub safety_worst: f64,
+    /// The hazard part of `worst`: collision and off-road terms, without the safe zone (<= 0).
+    pub hazard_worst: f64,
 }
 
 impl Accumulate for Values {
@@ -91,7 +92,7 @@ impl Accumulate for Values {
         Values::default()
     }
     fn add_scaled(self, s: Self, k: f64) -> Self {
-        Values { worst: self.worst + k * s.worst, nominal: self.nominal + k * s.nominal, safety_worst: self.safety_worst + k * s.safety_worst }
+        Values { worst: self.worst + k * s.worst, nominal: self.nominal + k * s.nominal, hazard_worst: self.hazard_worst + k * s.hazard_worst }
     }
 }
 
@@ -99,18 +100,22 @@ impl Accumulate for Values {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Ranking {
-    /// Some sequence is safe in the worst case: maximise the worst-case value.
+    /// Some sequence neither collides nor leaves the road in the worst case: maximise the
+    /// worst-case value (ties: the nominal value).
     MaxMin,
-    /// Every sequence is unsafe in the worst case: among those with the smallest
-    /// worst-case safety penalty, take the best nominal value (DESIGN section 7).
-    LeastUnsafe,
+    /// Every sequence collides or leaves the road in the worst case, so the max-min barely
+    /// ranks them (DESIGN section 7): rank by the nominal expected value (ties: the worst
+    /// case), so that the ego still does the best it can. Ranking by the worst case there
+    /// makes the ego dodge disturbance boxes at any price: towards the road edge rather than
+    /// braking for a leader it would nominally stop behind.
+    NominalFallback,
 }
 
 impl Ranking {
     fn key(self, v: &Values) -> (f64, f64) {
         match self {
             Ranking::MaxMin => (v.worst, v.nominal),
-            Ranking::LeastUnsafe => (v.safety_worst, v.nominal),
+            Ranking::NominalFallback => (v.nominal, v.worst),
         }
     }
 
@@ -197,7 +202,7 @@ impl Planner {
     pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
         let model = &self.model;
         let leaves = self.evaluate(road, ego, neighbours, &forecasts);
-        let ranking = if leaves.iter().any(|(_, v)| v.safety_worst == 0.0) { Ranking::MaxMin } else { Ranking::LeastUnsafe };
+        let ranking = if leaves.iter().any(|(_, v)| v.hazard_worst == 0.0) { Ranking::MaxMin } else { Ranking::NominalFallback };
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];
@@ -239,7 +244,12 @@ impl Planner {
             })
             .filter(|t| t[0].weight > 0.0)
             .collect();
-        let near = reachable_tracks(model, ego, &tracks);
+        let braking = self.config.reward.terminal_braking && model.actions.max_decel() > 0.0;
+        // The terminal check can reach as far as braking from the fastest the ego can be
+        // behind a standing obstacle.
+        let v_top = model.limits.v_max.max(ego.state.v) + model.actions.max_accel() * model.dt * model.horizon as f64;
+        let terminal_reach = if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
+        let near = reachable_tracks(model, ego, &tracks, terminal_reach);
         let by_step = zones_by_step(&near, model.horizon);
 
         let mut leaves: Vec<(Sequence, Values)> = Vec::with_capacity(model.sequence_count());
@@ -248,14 +258,12 @@ impl Planner {
             &ego.dims,
             &ego.state,
             &mut |j, s| {
-                let c = ego.zones.c_at(s);
-                let sz = ego.zones.s_of(&c);
-                let own = reward.own_terms(s, &c, &ego.objective, &ego.dims);
-                let inter = reward.interaction(&c, &sz, &sz.aabb(), &by_step[j]);
+                let terminal = (braking && j + 1 == model.horizon).then(|| TerminalBraking { v_x: s.v * s.psi.cos(), brake: model.actions.max_decel(), dt: model.dt });
+                let (own, inter) = ego.stage(&reward, s, &by_step[j], terminal);
                 Values {
                     worst: own.soft + own.off_road + inter.worst,
                     nominal: own.soft + own.off_road + inter.nominal,
-                    safety_worst: own.off_road + inter.worst,
+                    hazard_worst: own.off_road + inter.worst_collision,
                 }
             },
             &mut |seq, v| leaves.push((*seq, v)),

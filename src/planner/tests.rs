@@ -60,21 +60,28 @@ fn nominal_ego_starts_the_lane_change_at_once_in_the_paper_scene() {
 }
 
 #[test]
-fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_least_unsafe_wins() {
+fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() {
     let cfg = CoreConfig::default();
     let road = Road::paper();
     let planner = Planner::new(cfg.clone());
     let v = 20.0;
     let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), v, 1);
-    // A car 3 m ahead at the same speed, robust boxes: every sequence is unsafe.
-    let others = vec![neighbour(&cfg, &road, "a", 3.0, 1, v, 1.0)];
+    // A slower car 12 m ahead: robust boxes make every sequence collide in the worst
+    // case; nominally, braking keeps the ego clear of it.
+    let mut slow = neighbour(&cfg, &road, "a", 12.0, 1, 15.0, 1.0);
+    slow.agent.objective.v_ref = 15.0;
+    let others = vec![slow];
     let d = planner.decide(Strategy::Robust, &road, &ego, &others);
-    assert_eq!(d.ranking, Ranking::LeastUnsafe);
-    assert!(d.values.safety_worst < 0.0);
-    // Among the least unsafe, the best nominal value: no first action does better.
+    assert_eq!(d.ranking, Ranking::NominalFallback);
+    assert!(d.values.hazard_worst < 0.0);
+    // The best nominal value: no first action does better.
     for v in &d.first_actions {
-        assert!(v.safety_worst < d.values.safety_worst || (v.safety_worst == d.values.safety_worst && v.nominal <= d.values.nominal));
+        assert!(v.hazard_worst < 0.0);
+        assert!(v.nominal <= d.values.nominal);
     }
+    // Nominally the chosen sequence stays clear: no collision-zone penalty (the safe
+    // zones may touch: at most 1e4 per step), where the worst case is a collision.
+    assert!(d.values.nominal > -1e5 && d.values.hazard_worst < 0.0, "{:?} {:?}", d.sequence.kinds(), d.values);
 }
 
 #[test]
@@ -116,9 +123,10 @@ proptest! {
         for ((vn, va), vr) in n.iter().zip(&a).zip(&r) {
             prop_assert_eq!(vn.0, va.0);
             prop_assert!(vr.1.worst <= va.1.worst && va.1.worst <= vn.1.worst);
-            prop_assert!(vr.1.safety_worst <= va.1.safety_worst && va.1.safety_worst <= vn.1.safety_worst);
+            prop_assert!(vr.1.hazard_worst <= va.1.hazard_worst && va.1.hazard_worst <= vn.1.hazard_worst);
             prop_assert_eq!(vn.1.nominal, vr.1.nominal);
             prop_assert_eq!(vn.1.worst, vn.1.nominal);
         }
     }
 }
+

@@ -184,6 +184,9 @@ pub struct Group {
     pub collision_geometry: Rate,
     /// Completed lane change.
     pub lane_change: Rate,
+    /// Completed lane change with no collision and staying on the road (what the paper's
+    /// lane-change rate appears to count: its nominal 78 % + 21 % collisions is 99 %).
+    pub clean_lane_change: Rate,
     /// The ego's body left the road.
     pub off_road: Rate,
     /// Distance to the completed lane change (m).
@@ -228,6 +231,7 @@ impl Group {
             collision: Rate::of(facts.iter().map(|f| f.collided)),
             collision_geometry: Rate::of(facts.iter().map(|f| f.collided_geometry)),
             lane_change: Rate::of(facts.iter().map(|f| f.lane_change.is_some())),
+            clean_lane_change: Rate::of(facts.iter().map(|f| f.lane_change.is_some() && !f.collided && !f.off_road)),
             off_road: Rate::of(facts.iter().map(|f| f.off_road)),
             lane_change_distance_m: spread(|f| f.lane_change.map(|l| l.0)),
             lane_change_time_s: spread(|f| f.lane_change.map(|l| l.1)),

@@ -67,6 +67,7 @@ fn tables(summary: &Summary) -> Vec<Table> {
                 "collision [95 % CI]",
                 "geom. collision",
                 "lane change [95 % CI]",
+                "LC, no collision [95 % CI]",
                 "off-road",
                 "LC distance m: median [q1, q3]",
                 "LC time s: median [q1, q3]",
@@ -126,6 +127,7 @@ fn row(g: &Group, classified: bool) -> Vec<String> {
         rate_ci(&g.collision),
         rate(&g.collision_geometry),
         rate_ci(&g.lane_change),
+        rate_ci(&g.clean_lane_change),
         rate(&g.off_road),
         quartiles(g.lane_change_distance_m.as_ref(), 1),
         quartiles(g.lane_change_time_s.as_ref(), 2),
@@ -261,7 +263,7 @@ impl Summary {
     pub fn table_markdown(&self) -> String {
         let mut s = String::from("# Report\n\n");
         s.push_str(&format!(
-            "{} run records. Rates are over completed runs, with 95 % Wilson score intervals in percent. Collision: the simulator's judge (SUMO's collision list; rectangle overlap in the kinematic backend); geom. collision: overlap of the true rectangles. Lane-change (LC) distance is travelled from the start; LC time is counted from the run's first decision. Min gap and min TTC: median over runs (smallest over runs). Latency: median of the per-run medians / largest per-run 99th percentile.\n\n",
+            "{} run records. Rates are over completed runs, with 95 % Wilson score intervals in percent. Collision: the simulator's judge (SUMO's collision list; rectangle overlap in the kinematic backend); geom. collision: overlap of the true rectangles. Lane change (LC): the ego's centre held within 0.5 m of the target lane's centre line for 1 s; \"LC, no collision\" also asks that the ego neither collided nor left the road (the paper's lane-change rate seems to count this: its nominal 78 % + 21 % collisions make 99 %). LC distance is travelled from the start; LC time is counted from the start of the run (the ego's insertion in `flow`). Min gap and min TTC: median over runs (smallest over runs). Latency: median of the per-run medians / largest per-run 99th percentile.\n\n",
             self.records
         ));
         if !self.skipped.is_empty() {
