@@ -73,7 +73,7 @@ fn decision(c: &mut Criterion) {
         for n in [3, 8, 16] {
             let neighbours = traffic(&cfg, &road, n);
             group.bench_with_input(BenchmarkId::new(format!("adaptive_N{horizon}"), n), &neighbours, |bn, ns| {
-                bn.iter(|| planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(ns)))
+                bn.iter(|| planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(ns)).unwrap())
             });
         }
     }
@@ -101,7 +101,7 @@ fn control_step(c: &mut Criterion) {
     c.bench_function("control_step/paper_N2", |bn| {
         bn.iter(|| {
             drivers.decide(black_box(&seen));
-            planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(&neighbours))
+            planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(&neighbours)).unwrap()
         })
     });
 }

@@ -255,7 +255,7 @@ impl<'a> Loop<'a> {
         let mut k: u64 = 0;
         let end = loop {
             let t = self.sim.time();
-            let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision) } else { None };
+            let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision)? } else { None };
             if self.setup.trace {
                 self.episode.trace.push(trace::row(t, &self.ego, self.held_kind, &sensing, &self.tracker, decision, &self.observed_actions));
             }
@@ -295,23 +295,23 @@ impl<'a> Loop<'a> {
     }
 
     /// One decision at time `t`; returns what the trace shows of it.
-    fn decide(&mut self, t: f64, sensing: &Sensing, index: u64) -> Option<TraceDecision> {
+    fn decide(&mut self, t: f64, sensing: &Sensing, index: u64) -> Result<Option<TraceDecision>> {
         let actions = self.planner.model.actions;
         match &self.setup.strategy {
-            EgoStrategy::Sumo => None,
+            EgoStrategy::Sumo => Ok(None),
             EgoStrategy::Fixed(seq) => {
-                let kind = seq[(index as usize).min(seq.len().saturating_sub(1))];
+                let kind = seq.get(index as usize).or(seq.last()).copied().unwrap_or(ActionKind::Maintain);
                 self.held = actions.get(kind);
                 self.held_kind = Some(kind);
                 self.episode.actions.push((t, kind));
-                None
+                Ok(None)
             }
             EgoStrategy::Planner(strategy) => {
                 self.update_beliefs(t, sensing);
                 let neighbours = self.neighbours(sensing);
                 let ego = self.ego_agent();
                 let started = Instant::now();
-                let d = self.planner.decide(*strategy, &self.road, &ego, &neighbours);
+                let d = self.planner.decide(*strategy, &self.road, &ego, &neighbours)?;
                 let latency_ms = started.elapsed().as_secs_f64() * 1e3;
                 self.episode.latency_ms.push(latency_ms);
                 for f in &d.forecasts {
@@ -321,7 +321,7 @@ impl<'a> Loop<'a> {
                 self.held = actions.get(d.action);
                 self.held_kind = Some(d.action);
                 self.episode.actions.push((t, d.action));
-                Some(TraceDecision::of(&d, latency_ms))
+                Ok(Some(TraceDecision::of(&d, latency_ms)))
             }
         }
     }

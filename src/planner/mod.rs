@@ -179,9 +179,17 @@ impl Planner {
         level0.into_iter().skip(1).zip(level1).collect()
     }
 
-    /// The ego's decision under `strategy`.
-    #[must_use]
-    pub fn decide(&self, strategy: Strategy, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Decision {
+    /// The ego's decision under `strategy`; an error for a state that cannot occur (a
+    /// NaN or infinite component, a negative speed, a belief outside [0, 1]).
+    pub fn decide(&self, strategy: Strategy, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> crate::Result<Decision> {
+        ego.state.validate("ego state")?;
+        for n in neighbours {
+            n.agent.state.validate(&format!("state of neighbour {}", n.id))?;
+            n.agent.dims.validate(&format!("size of neighbour {}", n.id))?;
+            if !(0.0..=1.0).contains(&n.belief.p0) {
+                return Err(crate::Error::invalid(format!("belief of neighbour {}", n.id), format!("P0 = {}, expected a probability", n.belief.p0)));
+            }
+        }
         let predictions = self.predict(road, ego, neighbours);
         let forecasts: Vec<Forecast> = neighbours
             .iter()
@@ -194,7 +202,7 @@ impl Planner {
                 box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief),
             })
             .collect();
-        self.decide_against(road, ego, neighbours, forecasts)
+        Ok(self.decide_against(road, ego, neighbours, forecasts))
     }
 
     /// The ego's max-min decision against given forecasts.

@@ -50,7 +50,7 @@ fn nominal_ego_starts_the_lane_change_at_once_in_the_paper_scene() {
     let road = Road::paper();
     let planner = Planner::new(cfg.clone());
     let (ego, others) = paper_scene(&cfg, &road, 1.0);
-    let d = planner.decide(Strategy::Nominal, &road, &ego, &others);
+    let d = planner.decide(Strategy::Nominal, &road, &ego, &others).unwrap();
     // The paper: "the AV chooses to steer left as soon as the simulation begins".
     assert!(matches!(d.action, ActionKind::SlightLeft | ActionKind::LeftAccelerate), "{:?}", d.sequence.kinds());
     assert_eq!(d.forecasts.len(), 3);
@@ -71,7 +71,7 @@ fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() 
     let mut slow = neighbour(&cfg, &road, "a", 12.0, 1, 15.0, 1.0);
     slow.agent.objective.v_ref = 15.0;
     let others = vec![slow];
-    let d = planner.decide(Strategy::Robust, &road, &ego, &others);
+    let d = planner.decide(Strategy::Robust, &road, &ego, &others).unwrap();
     assert_eq!(d.ranking, Ranking::NominalFallback);
     assert!(d.values.hazard_worst < 0.0);
     // The best nominal value: no first action does better.
@@ -90,9 +90,26 @@ fn decisions_are_deterministic() {
     let road = Road::paper();
     let planner = Planner::new(cfg.clone());
     let (ego, others) = paper_scene(&cfg, &road, 0.6);
-    let a = planner.decide(Strategy::Adaptive, &road, &ego, &others);
-    let b = planner.decide(Strategy::Adaptive, &road, &ego, &others);
+    let a = planner.decide(Strategy::Adaptive, &road, &ego, &others).unwrap();
+    let b = planner.decide(Strategy::Adaptive, &road, &ego, &others).unwrap();
     assert_eq!(a, b);
+}
+
+#[test]
+fn impossible_states_are_errors_not_panics() {
+    let cfg = CoreConfig::default();
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let (ego, mut others) = paper_scene(&cfg, &road, 0.5);
+    others[1].agent.state.x = f64::NAN;
+    let e = planner.decide(Strategy::Adaptive, &road, &ego, &others).unwrap_err().to_string();
+    assert!(e.contains("neighbour 3") && e.contains("non-finite"), "{e}");
+    others[1].agent.state.x = 30.0;
+    others[0].belief.p0 = 1.5;
+    assert!(planner.decide(Strategy::Adaptive, &road, &ego, &others).unwrap_err().to_string().contains("P0 = 1.5"));
+    let mut fast = ego;
+    fast.state.v = f64::INFINITY;
+    assert!(planner.decide(Strategy::Robust, &road, &fast, &[]).is_err());
 }
 
 proptest! {
