@@ -32,6 +32,9 @@ done
 #    lane-change model).
 "$L" compare --backend kinematic --out "$raw/paper-mc-kinematic" > /dev/null
 report "$raw/paper-mc-kinematic" results/paper-mc/kinematic
+# The kinematic backend stepped at SUMO's 0.1 s instead of the paper's 0.5 s.
+"$L" compare --backend kinematic --set kinematic_step_s=0.1 --out "$raw/paper-mc-kinematic-0.1s" > /dev/null
+report "$raw/paper-mc-kinematic-0.1s" results/paper-mc/kinematic-0.1s
 "$L" compare --backend sumo --out "$raw/paper-mc-sumo" > /dev/null
 report "$raw/paper-mc-sumo" results/paper-mc/sumo
 
