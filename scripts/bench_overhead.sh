@@ -10,6 +10,8 @@
 # Usage: scripts/bench_overhead.sh [DENSITY]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=lib/fastest.sh
+source "$root/scripts/lib/fastest.sh"
 density="${1:-1200}"
 runs="${RUNS:-3}"
 seed=7
@@ -25,27 +27,17 @@ config="$root/sumo_nets/motorway3/bare.sumocfg"
 
 "$lanegame" routes --scenario "$root/sumo_nets/scenarios/flow.toml" "${sets[@]}" --out "$work/flow.rou.xml" >/dev/null
 
-fastest() {
-  local best="" start end
-  for ((i = 0; i < runs; i++)); do
-    start="$(date +%s.%N)"
-    "$@" >"$work/last.txt"
-    end="$(date +%s.%N)"
-    best="$(awk -v a="$start" -v b="$end" -v best="$best" 'BEGIN { t = b - a; if (best == "" || t < best) best = t; printf "%.3f", best }')"
-  done
-  echo "$best"
-}
 
 bare() {
   "$lanegame" simulate --config "$config" --sumo-arg=--route-files --sumo-arg="$work/flow.rou.xml" --seed "$seed" --time "$1"
 }
 
 echo "bench: flow at $density veh/h/lane on motorway3, seed $seed, fastest of $runs runs"
-controlled_s="$(fastest "$lanegame" run --scenario "$root/sumo_nets/scenarios/flow.toml" "${sets[@]}" \
+controlled_s="$(fastest "$work/last.txt" "$lanegame" run --scenario "$root/sumo_nets/scenarios/flow.toml" "${sets[@]}" \
   --strategy adaptive --seed "$seed" --record "$work/record.json")"
 end_s="$(python3 -c "import json; r = json.load(open('$work/record.json')); print(r['outcome']['end_time_s'] if r['outcome'] else $warmup)")"
-bare_s="$(fastest bare "$end_s")"
-warm_s="$(fastest bare "$warmup")"
+bare_s="$(fastest "$work/last.txt" bare "$end_s")"
+warm_s="$(fastest "$work/last.txt" bare "$warmup")"
 python3 - "$work/record.json" "$controlled_s" "$bare_s" "$warm_s" "$end_s" <<'PY'
 import json, sys
 record, controlled, bare, warm, end = sys.argv[1], *map(float, sys.argv[2:])
@@ -54,7 +46,7 @@ lat = r["timing"]["latency"]
 print(f"controlled run (adaptive ego): {controlled:.3f} s wall for {end:.1f} s simulated ({r['status']}, ended {r['outcome']['end'] if r['outcome'] else '-'})")
 print(f"bare SUMO, same traffic:       {bare:.3f} s wall")
 print(f"ratio:                         {controlled / bare:.2f} (controlled / bare)")
-print(f"  of which the first {float(sys.argv[5]) if False else 190:.0f} s (no ego yet): {warm:.3f} s bare")
+print(f"  of which the warm-up (no ego yet): {warm:.3f} s bare")
 phase = (controlled - warm) / max(bare - warm, 1e-9)
 print(f"ratio with the ego in:         {phase:.2f} ({controlled - warm:.3f} s against {bare - warm:.3f} s)")
 print(f"decision latency:              median {lat['median_ms']:.3f} ms, p99 {lat['p99_ms']:.3f} ms over {lat['decisions']} decisions")

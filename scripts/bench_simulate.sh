@@ -8,6 +8,8 @@
 # Usage: scripts/bench_simulate.sh [CONFIG]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=lib/fastest.sh
+source "$root/scripts/lib/fastest.sh"
 config="${1:-$root/sumo_nets/motorway3/flow_1200.sumocfg}"
 runs="${RUNS:-3}"
 time_s=300
@@ -20,22 +22,9 @@ sumo="$root/.venv/bin/sumo"
 report="$(mktemp)"
 trap 'rm -f "$report"' EXIT
 
-# fastest <command...>: the smallest wall time in seconds of `runs` runs of the command.
-fastest() {
-  local best="" start end
-  for ((i = 0; i < runs; i++)); do
-    start="$(date +%s.%N)"
-    "$@" >"$report"
-    end="$(date +%s.%N)"
-    best="$(awk -v a="$start" -v b="$end" -v best="$best" \
-      'BEGIN { t = b - a; if (best == "" || t < best) best = t; printf "%.3f", best }')"
-  done
-  echo "$best"
-}
-
 echo "bench: $time_s s simulated of $config, seed $seed, fastest of $runs runs"
-sumo_s="$(fastest "$sumo" -c "$config" --end "$time_s" --seed "$seed")"
-lanegame_s="$(fastest "$lanegame" simulate --config "$config" --time "$time_s" --seed "$seed")"
+sumo_s="$(fastest "$report" "$sumo" -c "$config" --end "$time_s" --seed "$seed")"
+lanegame_s="$(fastest "$report" "$lanegame" simulate --config "$config" --time "$time_s" --seed "$seed")"
 sed 's/^/  lanegame: /' "$report"
 awk -v l="$lanegame_s" -v s="$sumo_s" 'BEGIN {
   printf "lanegame simulate: %.3f s\n", l
