@@ -87,3 +87,28 @@ fn two_shards_cover_the_grid_exactly_once() {
     let again = sweep(&out, &["--shard", "1/2", "--dry-run"]);
     assert!(String::from_utf8_lossy(&again.stderr).contains("0 to run"));
 }
+
+#[test]
+fn a_failing_run_is_recorded_and_the_sweep_goes_on_and_exits_non_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("failing");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
+    // `nope` passes the scenario checks (any name could be a route) but not SUMO.
+    let o = Command::new(env!("CARGO_BIN_EXE_lanegame"))
+        .args(["sweep", "--scenario", scenario.to_str().unwrap(), "--strategies", "nominal", "--seeds", "2", "--jobs", "2"])
+        .args(["--grid", "sumo.route=main,nope", "--grid", "duration_s=2.0", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("2 runs done, 2 failed"), "{stderr}");
+    let runs = records(&out.join("runs"));
+    assert_eq!(runs.len(), 4);
+    let failed: Vec<_> = runs.values().filter(|r| r["status"] == "failed").collect();
+    assert_eq!(failed.len(), 2);
+    for r in failed {
+        assert_eq!(r["parameters"]["sumo.route"], "nope");
+        assert!(r["error"].as_str().unwrap().contains("`nope` is not a route"), "{r}");
+        assert!(r["seed"].is_u64());
+    }
+}
