@@ -40,15 +40,6 @@ pub enum EgoStrategy {
     Fixed(Vec<ActionKind>),
 }
 
-impl EgoStrategy {
-    /// The four strategies a comparison runs.
-    pub const COMPARED: [EgoStrategy; 4] = [
-        EgoStrategy::Planner(Strategy::Nominal),
-        EgoStrategy::Planner(Strategy::Adaptive),
-        EgoStrategy::Planner(Strategy::Robust),
-        EgoStrategy::Sumo,
-    ];
-}
 
 impl fmt::Display for EgoStrategy {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -126,12 +126,6 @@ impl ActionSet {
         self.actions[kind.index()]
     }
 
-    /// The action at an index of [`ActionKind::ALL`].
-    #[must_use]
-    pub fn at(&self, index: usize) -> Action {
-        self.actions[index]
-    }
-
     /// Every action with its kind, in order.
     pub fn iter(&self) -> impl Iterator<Item = (ActionKind, Action)> + '_ {
         ActionKind::ALL.iter().map(|&k| (k, self.actions[k.index()]))

@@ -108,7 +108,7 @@ impl LevelKDrivers {
 
     /// True when the next [`advance`](Self::advance) starts a decision period.
     #[must_use]
-    pub fn deciding_now(&self) -> bool {
+    fn deciding_now(&self) -> bool {
         self.step_in_period == 0
     }
 
@@ -165,7 +165,7 @@ impl LevelKDrivers {
 pub fn steps_per_decision(decision_period: f64, step_length: f64) -> Result<u32> {
     let ratio = decision_period / step_length;
     let n = ratio.round();
-    if !(step_length > 0.0) || n < 1.0 || (ratio - n).abs() > 1e-6 {
+    if step_length.is_nan() || step_length <= 0.0 || n < 1.0 || (ratio - n).abs() > 1e-6 {
         return Err(Error::invalid(
             "simulation step length",
             format!("{step_length} s does not divide the decision period {decision_period} s into whole steps"),

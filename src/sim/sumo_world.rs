@@ -298,7 +298,7 @@ impl SumoWorld {
     fn after_step(&mut self) -> Result<()> {
         self.time_s = self.sumo.time_s()?;
         self.collisions = self.sumo.collisions()?;
-        self.arrived |= self.sumo.arrived_ids()?.iter().any(|id| *id == self.ego_id);
+        self.arrived |= self.sumo.arrived_ids()?.contains(&self.ego_id);
         self.context = self.sumo.context(&self.ego_id)?;
         if !self.ego_remote {
             if let Some(ego) = self.context.ego.clone() {
@@ -333,12 +333,6 @@ impl SumoWorld {
     /// Close SUMO now (also done on drop).
     pub fn close(mut self) -> Result<()> {
         self.sumo.close()
-    }
-
-    /// The road frame.
-    #[must_use]
-    pub fn frame(&self) -> &RoadFrame {
-        &self.frame
     }
 }
 
