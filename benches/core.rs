@@ -1,8 +1,10 @@
 //! Benchmarks of the decision core: one overlap test, one level-0 policy, one full
-//! ego decision at several neighbour counts and horizons, and one whole control step
-//! of the paper's four-vehicle scenario (every vehicle decides).
+//! ego decision at several neighbour counts and horizons (the paper's form on its road,
+//! and the motorway mode of the flow scenarios), and one whole control step of the
+//! paper's four-vehicle scenario (every vehicle decides).
 //!
-//! Run with `cargo bench --bench core`.
+//! Run with `cargo bench --bench core`; `scripts/bench_cost.sh` runs the decision group
+//! and plots its cost growth into `results/cost-growth/`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -62,19 +64,47 @@ fn policy(c: &mut Criterion) {
     c.bench_function("policy/level0_paper_N2", |bn| bn.iter(|| level0(&model, &reward, black_box(&agents), 0)));
 }
 
+/// The motorway mode of `flow.toml`: 3.5 m lanes, 120 km/h, the paper's lateral
+/// acceleration, both safe-distance rules on.
+fn motorway(horizon: usize) -> CoreConfig {
+    let mut c = config(horizon);
+    c.vehicle.v_min_kmh = 0.0;
+    c.vehicle.v_max_kmh = 120.0;
+    c.reward.v_ref_kmh = 120.0;
+    c.actions.steer_nom = 0.00427;
+    c.actions.steer_max = 0.00594;
+    c.safety.safe_distance_ahead = true;
+    c.safety.cut_in = true;
+    c
+}
+
+/// One adaptive ego decision: the paper's form on its road at N = 2, 3 (3, 8, 16
+/// neighbours), and the motorway mode at N = 2, 3, 4 (3, 8, 16, 32 neighbours, spread
+/// like traffic at 1.6 times the paper's speeds and spacing).
 fn decision(c: &mut Criterion) {
-    let road = Road::paper();
     let mut group = c.benchmark_group("decision");
-    group.sample_size(20);
-    for horizon in [2, 3] {
-        let cfg = config(horizon);
-        let planner = Planner::new(cfg.clone());
-        let ego = agent(&cfg, &road, 5.0, 1, 19.4, 2);
-        for n in [3, 8, 16] {
-            let neighbours = traffic(&cfg, &road, n);
-            group.bench_with_input(BenchmarkId::new(format!("adaptive_N{horizon}"), n), &neighbours, |bn, ns| {
-                bn.iter(|| planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(ns)).unwrap())
-            });
+    group.sample_size(10);
+    let paper = Road::paper();
+    let lanes35 = Road { lanes: 3, lane_width: 3.5 };
+    let cases = [("paper", paper, 1.0, vec![2, 3], vec![3, 8, 16]), ("motorway", lanes35, 1.6, vec![2, 3, 4], vec![3, 8, 16, 32])];
+    for (mode, road, scale, horizons, counts) in cases {
+        for horizon in horizons {
+            let cfg = if mode == "paper" { config(horizon) } else { motorway(horizon) };
+            let planner = Planner::new(cfg.clone());
+            let ego = agent(&cfg, &road, 5.0, 1, 19.4 * scale, 2);
+            for &n in &counts {
+                let neighbours: Vec<Neighbour> = traffic(&cfg, &road, n)
+                    .into_iter()
+                    .map(|mut nb| {
+                        nb.agent.state.x = 5.0 + (nb.agent.state.x - 5.0) * scale;
+                        nb.agent.state.v *= scale;
+                        nb
+                    })
+                    .collect();
+                group.bench_with_input(BenchmarkId::new(format!("{mode}_adaptive_N{horizon}"), n), &neighbours, |bn, ns| {
+                    bn.iter(|| planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(ns)).unwrap())
+                });
+            }
         }
     }
     group.finish();

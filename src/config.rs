@@ -7,6 +7,7 @@
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::game::safety::{GapRule, SafeGaps};
 use crate::geometry::Vec2;
 use crate::model::{ActionSet, ActionSetConfig, SpeedLimits, VehicleDims};
 use crate::{Error, Result};
@@ -30,6 +31,8 @@ pub struct CoreConfig {
     pub belief: BeliefConfig,
     /// Disturbance sets of the robust decision.
     pub disturbance: DisturbanceConfig,
+    /// Safe-distance rules of the ego's planner, beyond the paper (all off by default).
+    pub safety: SafetyConfig,
 }
 
 /// Decision period, horizon and discount (DESIGN section 2).
@@ -202,6 +205,51 @@ impl DisturbanceConfig {
     }
 }
 
+/// The ego planner's safe-distance rules in the style of RSS (DESIGN section 10; see
+/// [`crate::game::safety`]). Off by default, the paper's form; `flow` scenarios turn
+/// them on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SafetyConfig {
+    /// Keep, at every prediction step, the distance needed to stop behind a vehicle ahead
+    /// that brakes at `leader_brake_mps2`, braking at the action set's largest
+    /// deceleration after `reaction_s`.
+    pub safe_distance_ahead: bool,
+    /// Do not move in front of a vehicle of another lane closer than it needs with
+    /// `follower_reaction_s` and `follower_brake_mps2`.
+    pub cut_in: bool,
+    /// The ego's reaction time in the rule ahead (s).
+    pub reaction_s: f64,
+    /// Hardest braking assumed of a vehicle ahead (m/s^2).
+    pub leader_brake_mps2: f64,
+    /// Reaction time assumed of a follower the ego cuts in front of (s).
+    pub follower_reaction_s: f64,
+    /// Comfortable braking of that follower, and of the ego in front of it (m/s^2).
+    pub follower_brake_mps2: f64,
+    /// Gap kept on top of either rule's distance (m).
+    pub min_gap_m: f64,
+    /// Margin beside the ego's collision zone within which a vehicle is in its path (m).
+    pub lateral_margin_m: f64,
+    /// Penalty per metre short of a safe distance.
+    pub w_shortfall: f64,
+}
+
+impl Default for SafetyConfig {
+    fn default() -> Self {
+        Self {
+            safe_distance_ahead: false,
+            cut_in: false,
+            reaction_s: 0.5,
+            leader_brake_mps2: 5.5,
+            follower_reaction_s: 0.5,
+            follower_brake_mps2: 3.0,
+            min_gap_m: 2.0,
+            lateral_margin_m: 0.5,
+            w_shortfall: 1e4,
+        }
+    }
+}
+
 /// Checks a value against a predicate and names the field when it fails.
 struct Checker<'a> {
     path: &'a str,
@@ -222,6 +270,42 @@ impl Checker<'_> {
 
     fn non_negative(&self, field: &str, value: f64) -> Result<()> {
         self.check(field, value, value >= 0.0, "a finite number >= 0")
+    }
+}
+
+impl SafetyConfig {
+    fn validate(&self, c: &Checker) -> Result<()> {
+        c.check("safety.reaction_s", self.reaction_s, (0.0..=5.0).contains(&self.reaction_s), "a time in [0, 5] s")?;
+        c.check("safety.follower_reaction_s", self.follower_reaction_s, (0.0..=5.0).contains(&self.follower_reaction_s), "a time in [0, 5] s")?;
+        for (f, x) in [("safety.leader_brake_mps2", self.leader_brake_mps2), ("safety.follower_brake_mps2", self.follower_brake_mps2)] {
+            c.check(f, x, x >= 0.5 && x <= 15.0, "a deceleration in [0.5, 15] m/s^2")?;
+        }
+        c.check("safety.min_gap_m", self.min_gap_m, (0.0..=50.0).contains(&self.min_gap_m), "a distance in [0, 50] m")?;
+        c.check("safety.lateral_margin_m", self.lateral_margin_m, (0.0..=2.0).contains(&self.lateral_margin_m), "a distance in [0, 2] m")?;
+        c.non_negative("safety.w_shortfall", self.w_shortfall)
+    }
+
+    /// Both rules with this configuration's parameters, whether switched on or not, for an
+    /// ego whose largest deceleration is `ego_brake` (m/s^2, > 0).
+    #[must_use]
+    pub fn both_rules(&self, ego_brake: f64) -> SafeGaps {
+        SafeGaps {
+            ahead: Some(GapRule { reaction_s: self.reaction_s, rear_brake: ego_brake, front_brake: self.leader_brake_mps2 }),
+            cut_in: Some(GapRule { reaction_s: self.follower_reaction_s, rear_brake: self.follower_brake_mps2, front_brake: self.follower_brake_mps2 }),
+            min_gap_m: self.min_gap_m,
+            lateral_margin_m: self.lateral_margin_m,
+            w_shortfall: self.w_shortfall,
+        }
+    }
+
+    /// The rules that are on, as the reward evaluates them, for an ego whose largest
+    /// deceleration is `ego_brake` (m/s^2); `None` when both are off or the ego cannot brake.
+    #[must_use]
+    pub fn gaps(&self, ego_brake: f64) -> Option<SafeGaps> {
+        let both = self.both_rules(ego_brake);
+        let ahead = both.ahead.filter(|_| self.safe_distance_ahead && ego_brake > 0.0);
+        let cut_in = both.cut_in.filter(|_| self.cut_in);
+        (ahead.is_some() || cut_in.is_some()).then_some(SafeGaps { ahead, cut_in, ..both })
     }
 }
 
@@ -282,7 +366,7 @@ impl CoreConfig {
         for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
             c.non_negative(f, x)?;
         }
-        Ok(())
+        self.safety.validate(&c)
     }
 
     /// The configuration as TOML text (for `--print-config`).

@@ -15,7 +15,7 @@ use crate::planner::Planner;
 use crate::game::Level;
 use crate::sim::kinematic::KinematicWorld;
 use crate::sim::levelk::{EgoAsSeen, LevelKSpec};
-use crate::sim::sumo_world::{FlowTraffic, Started, SumoDriverStart, SumoSetup, SumoWorld};
+use crate::sim::sumo_world::{FlowTraffic, SafeInsertion, Started, SumoDriverStart, SumoSetup, SumoWorld};
 use crate::sim::LaneStart;
 use crate::{Error, Result};
 
@@ -206,6 +206,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         insert_lane: 1,
         insert_timeout_s: f.insert_timeout_s,
         end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
+        safe_insertion: f.safe_insertion.then(|| SafeInsertion { rules: s.core.safety.both_rules(s.core.actions.decel_max), v_max: s.core.vehicle.v_max_kmh / 3.6 }),
     });
     let (level_k, sumo_drivers) = match s.kind {
         ScenarioKind::Paper => (Some(level_k(loaded, seed)), vec![]),

@@ -158,6 +158,11 @@ pub struct FlowSetup {
     /// Longest wait for a free spot to insert the ego (s).
     #[serde(default = "defaults::insert_timeout")]
     pub insert_timeout_s: f64,
+    /// Insert the ego only where the safe-distance rules of `[core.safety]` hold towards
+    /// the vehicles ahead and behind, at the speed of the one ahead (beyond the paper;
+    /// `false`: a 1 s headway each side at the neighbours' mean speed).
+    #[serde(default = "defaults::safe_insertion")]
+    pub safe_insertion: bool,
 }
 
 mod defaults {
@@ -199,6 +204,28 @@ mod defaults {
     pub fn insert_timeout() -> f64 {
         30.0
     }
+    pub fn safe_insertion() -> bool {
+        true
+    }
+}
+
+/// What a `flow` scenario's `[core]` holds unless the scenario says otherwise: the
+/// motorway mode beyond the paper (DESIGN section 10, README "Choices"). Paper scenarios
+/// keep the paper's form, every extension off.
+pub const FLOW_CORE_DEFAULTS: &str = "\
+[core.safety]
+safe_distance_ahead = true
+cut_in = true
+";
+
+/// The table with the defaults of its kind underneath (see [`FLOW_CORE_DEFAULTS`]).
+fn with_kind_defaults(table: toml::Table) -> toml::Table {
+    if table.get("kind").and_then(toml::Value::as_str) != Some("flow") {
+        return table;
+    }
+    let mut under: toml::Table = toml::from_str(FLOW_CORE_DEFAULTS).expect("the flow defaults are valid TOML");
+    merge(&mut under, table);
+    under
 }
 
 /// A value given on the command line: TOML if it parses as one, else a string.
@@ -288,12 +315,12 @@ impl LoadedScenario {
         for (key, value) in overrides {
             set_dotted(&mut table, key, parse_value(value)).map_err(|reason| Error::config(&label, key, reason))?;
         }
-        let scenario: Scenario = if plain {
-            // Straight from the text, so that errors carry line numbers.
-            parse_toml(text, &label)?
-        } else {
-            Scenario::deserialize(toml::Value::Table(table)).map_err(|e| Error::Parse { path: label.clone(), message: e.message().replace('\n', " ") })?
-        };
+        if plain {
+            // Straight from the text first, so that errors carry line numbers.
+            let _: Scenario = parse_toml(text, &label)?;
+        }
+        let table = with_kind_defaults(table);
+        let scenario = Scenario::deserialize(toml::Value::Table(table)).map_err(|e| Error::Parse { path: label.clone(), message: e.message().replace('\n', " ") })?;
         let loaded = Self { scenario, path: path.to_path_buf() };
         loaded.validate()?;
         Ok(loaded)

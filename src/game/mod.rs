@@ -4,6 +4,7 @@
 pub mod belief;
 pub mod policy;
 pub mod reward;
+pub mod safety;
 pub mod search;
 
 pub use belief::{Belief, BeliefTracker, Level};

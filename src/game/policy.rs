@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use super::reward::{Interaction, Objective, ObstacleZone, OwnTerms, Reward, TerminalBraking, ZoneShape};
+use super::reward::{EgoChecks, Interaction, Objective, ObstacleZone, OwnTerms, Reward, ZoneShape};
 use super::search::{visit, Model, Sequence, Trajectory};
 use crate::geometry::{Aabb, Vec2};
 use crate::model::{VehicleDims, VehicleState};
@@ -29,10 +29,10 @@ pub struct Agent {
 impl Agent {
     /// The agent's own terms and its interaction with `obstacles` at a predicted state.
     #[must_use]
-    pub fn stage(&self, reward: &Reward, state: &VehicleState, obstacles: &[ObstacleZone], terminal: Option<TerminalBraking>) -> (OwnTerms, Interaction) {
+    pub fn stage(&self, reward: &Reward, state: &VehicleState, obstacles: &[ObstacleZone], checks: &EgoChecks) -> (OwnTerms, Interaction) {
         let c = self.zones.c_at(state);
         let s = self.zones.s_of(&c);
-        (reward.own_terms(state, &c, &self.objective, &self.dims), reward.interaction(&c, &s, &s.aabb(), obstacles, terminal))
+        (reward.own_terms(state, &c, &self.objective, &self.dims), reward.interaction(&c, &s, &s.aabb(), obstacles, checks))
     }
 }
 
@@ -68,18 +68,36 @@ pub fn predicted_track(zones: &ZoneShape, trajectory: &Trajectory, box_per_step:
         .collect()
 }
 
+/// How far beyond its own reach an agent's checks look along the road (m, >= 0).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReachPad {
+    /// Ahead, at every step (the safe-distance rule ahead).
+    pub ahead_m: f64,
+    /// Behind, at every step (the cut-in rule).
+    pub behind_m: f64,
+    /// Ahead, at the last step only (the terminal braking check).
+    pub terminal_ahead_m: f64,
+}
+
+/// Stretch a box along the road by `behind` backwards and `ahead` forwards.
+fn stretch(b: &mut Aabb, behind: f64, ahead: f64) {
+    b.centre.x += 0.5 * (ahead - behind);
+    b.half.x += 0.5 * (ahead + behind);
+}
+
 /// The obstacles an agent can reach: tracks whose grown safe zone meets the agent's
-/// reach box (grown by its own safe-zone radius, and at the last step stretched forward
-/// by `terminal_reach_m`, the most a terminal braking check can add) at some step.
-/// Dropping the others changes no sequence's value: their indicators are zero for every
-/// sequence.
+/// reach box (grown by its own safe-zone radius, and stretched along the road by `pad`,
+/// the most its checks can add) at some step. Dropping the others changes no sequence's
+/// value: their terms are zero for every sequence.
 #[must_use]
-pub fn reachable_tracks<'t>(model: &Model, agent: &Agent, tracks: impl IntoIterator<Item = &'t Track>, terminal_reach_m: f64) -> Vec<&'t Track> {
+pub fn reachable_tracks<'t>(model: &Model, agent: &Agent, tracks: impl IntoIterator<Item = &'t Track>, pad: ReachPad) -> Vec<&'t Track> {
     let r = agent.zones.s_radius();
     let mut reach: Vec<Aabb> = model.reach(&agent.state, &agent.dims).iter().map(|b| b.grown(Vec2::new(r, r))).collect();
+    for b in &mut reach {
+        stretch(b, pad.behind_m, pad.ahead_m);
+    }
     if let Some(last) = reach.last_mut() {
-        last.centre.x += 0.5 * terminal_reach_m;
-        last.half.x += 0.5 * terminal_reach_m;
+        stretch(last, 0.0, pad.terminal_ahead_m);
     }
     tracks.into_iter().filter(|t| t.iter().zip(&reach).any(|(o, b)| b.intersects(&o.reach))).collect()
 }
@@ -93,15 +111,16 @@ pub(crate) fn zones_by_step(tracks: &[&Track], horizon: usize) -> Vec<Vec<Obstac
 /// the tracks' own; the value is the worst case over them).
 #[must_use]
 pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Track]) -> Plan {
-    let near = reachable_tracks(model, agent, tracks, 0.0);
+    let near = reachable_tracks(model, agent, tracks, ReachPad::default());
     let by_step = zones_by_step(&near, model.horizon);
     let mut best: Option<(Sequence, f64)> = None;
+    let none = EgoChecks::default();
     visit(
         model,
         &agent.dims,
         &agent.state,
         &mut |j, s| {
-            let (own, inter) = agent.stage(reward, s, &by_step[j], None);
+            let (own, inter) = agent.stage(reward, s, &by_step[j], &none);
             own.off_road + own.soft + inter.worst
         },
         &mut |seq, v| {

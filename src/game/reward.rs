@@ -5,6 +5,7 @@
 //! zone overlaps), summed over obstacles with one indicator per pair and weighted by
 //! the obstacle's probability, so that the expectation over each neighbour's level is exact.
 
+use super::safety::{GapObstacle, SafeGaps};
 use crate::config::RewardConfig;
 use crate::geometry::{intersects_obb_grown, Aabb, Obb, Road, Vec2};
 use crate::model::{slip_angle, ActionSet, VehicleDims, VehicleState};
@@ -70,17 +71,19 @@ pub struct ObstacleZone {
     pub reach: Aabb,
     /// Weight of the pair's indicators: the probability of the level this zone predicts.
     pub weight: f64,
-    /// Speed along the road (m/s), for the terminal braking check.
-    pub v_x: f64,
+    /// What the terminal braking check and the safe-distance rules need of it.
+    pub gap: GapObstacle,
 }
 
 impl ObstacleZone {
-    /// The zones of a vehicle of shape `shape` at `state`, grown by `grow`, weighted by `weight`.
+    /// The zones of a vehicle of shape `shape` at `state`, grown by `grow`, weighted by
+    /// `weight`; not guarded by the cut-in rule.
     #[must_use]
     pub fn new(shape: &ZoneShape, state: &VehicleState, grow: Vec2, weight: f64) -> Self {
         let c = shape.c_at(state);
         let s = shape.s_of(&c);
-        Self { c, s, grow, reach: s.aabb().grown(grow), weight, v_x: state.v * state.psi.cos() }
+        let gap = GapObstacle { c_box: c.aabb(), v_x: state.v * state.psi.cos(), cut_in_guarded: false };
+        Self { c, s, grow, reach: s.aabb().grown(grow), weight, gap }
     }
 }
 
@@ -101,17 +104,36 @@ pub struct TerminalBraking {
 }
 
 impl TerminalBraking {
-    /// How far the collision zone closes on an obstacle ahead at speed `v_o` (m).
+    /// How far the collision zone closes on an obstacle ahead at speed `v_o` (m): the
+    /// speed difference `dv` falls by `brake dt` a step, and each of the `n = ceil(dv /
+    /// (brake dt))` steps with a positive difference closes `dv_k dt` (closed form, so
+    /// that no speed makes it loop).
     #[must_use]
     pub fn closing_m(&self, v_o: f64) -> f64 {
-        let mut dv = self.v_x - v_o;
-        let mut d = 0.0;
-        while dv > 0.0 {
-            d += dv * self.dt;
-            dv -= self.brake * self.dt;
+        let dv = self.v_x - v_o;
+        let per_step = self.brake * self.dt;
+        if !(dv > 0.0) || !(per_step > 0.0) {
+            return 0.0;
         }
-        d
+        let n = (dv / per_step).ceil();
+        self.dt * n * (dv - per_step * (n - 1.0) / 2.0)
     }
+}
+
+/// The checks only the ego's planner makes at a predicted state (none for predictions
+/// of other drivers, which keep the paper's form).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EgoChecks {
+    /// The terminal braking check, at the last prediction step.
+    pub terminal: Option<TerminalBraking>,
+    /// The safe-distance rules, at every prediction step.
+    pub gaps: Option<SafeGaps>,
+    /// The ego's speed along the road at the state (m/s).
+    pub v_x: f64,
+    /// How far across the road the ego would still drift if it straightened out now
+    /// ([`Reward::settled_y`] minus `y`, m): the safe-distance rules look at every vehicle
+    /// the ego's collision zone overlaps laterally anywhere on the way there.
+    pub settle_dy: f64,
 }
 
 /// The interaction terms at one step: worst case over the disturbance, and nominal.
@@ -123,6 +145,8 @@ pub struct Interaction {
     pub worst_collision: f64,
     /// Weighted sum with no disturbance (<= 0, >= `worst`).
     pub nominal: f64,
+    /// The safe-distance part of `worst` (<= 0).
+    pub worst_shortfall: f64,
 }
 
 /// The agent's own terms at one step.
@@ -193,14 +217,29 @@ impl<'a> Reward<'a> {
     ///
     /// Each pair's indicator takes its own worst case (the Minkowski-sum test); as the
     /// safe zone contains the collision zone, a pair whose safe zones miss is skipped.
-    /// With `terminal`, a pair also counts as colliding when braking could not keep the
-    /// collision zone off an obstacle ahead ([`TerminalBraking`]).
+    /// With `checks.terminal`, a pair also counts as colliding when braking could not keep
+    /// the collision zone off an obstacle ahead ([`TerminalBraking`]); with `checks.gaps`,
+    /// each metre short of a safe distance costs its weight ([`SafeGaps`]).
     #[must_use]
-    pub fn interaction(&self, c: &Obb, s: &Obb, s_box: &Aabb, obstacles: &[ObstacleZone], terminal: Option<TerminalBraking>) -> Interaction {
+    pub fn interaction(&self, c: &Obb, s: &Obb, s_box: &Aabb, obstacles: &[ObstacleZone], checks: &EgoChecks) -> Interaction {
         let (wc, ws) = (self.cfg.w_collision, self.cfg.w_safe_zone);
         let mut out = Interaction::default();
+        let c_box = checks.gaps.map(|_| {
+            let b = c.aabb();
+            let dy = 0.5 * checks.settle_dy;
+            Aabb { centre: b.centre + Vec2::new(0.0, dy), half: b.half + Vec2::new(0.0, dy.abs()) }
+        });
         for o in obstacles {
-            let braking = terminal.filter(|_| o.c.centre.x > c.centre.x).map(|t| t.closing_m(o.v_x)).filter(|&d| d > 0.0);
+            if let (Some(g), Some(e)) = (checks.gaps, c_box.as_ref()) {
+                let worst = g.shortfall(e, checks.v_x, &o.gap, o.grow.x, o.grow.y);
+                if worst > 0.0 {
+                    let nominal = if o.grow.x != 0.0 || o.grow.y != 0.0 { g.shortfall(e, checks.v_x, &o.gap, 0.0, 0.0) } else { worst };
+                    out.worst -= o.weight * g.w_shortfall * worst;
+                    out.worst_shortfall -= o.weight * g.w_shortfall * worst;
+                    out.nominal -= o.weight * g.w_shortfall * nominal;
+                }
+            }
+            let braking = checks.terminal.filter(|_| o.c.centre.x > c.centre.x).map(|t| t.closing_m(o.gap.v_x)).filter(|&d| d > 0.0);
             let hits = |grow: &Vec2| {
                 intersects_obb_grown(c, &o.c, grow) || braking.is_some_and(|d| intersects_obb_grown(&Obb { centre: c.centre + Vec2::new(d, 0.0), ..*c }, &o.c, grow))
             };
@@ -287,14 +326,14 @@ mod tests {
         // A car beside in the next lane: zones clear by 0.5 m (safe) nominally.
         let beside = VehicleState::new(0.0, 10.0, 0.0, 20.0);
         let clear = ObstacleZone::new(&z, &beside, Vec2::zeros(), 1.0);
-        assert_eq!(r.interaction(&c, &s, &sb, &[clear], None), Interaction::default());
+        assert_eq!(r.interaction(&c, &s, &sb, &[clear], &EgoChecks::default()), Interaction::default());
         // Grown by 0.6 m laterally: safe zones overlap in the worst case only.
         let grown = ObstacleZone::new(&z, &beside, Vec2::new(0.0, 0.6), 0.25);
-        assert_eq!(r.interaction(&c, &s, &sb, &[grown], None), Interaction { worst: -0.25 * 1e4, worst_collision: 0.0, nominal: 0.0 });
+        assert_eq!(r.interaction(&c, &s, &sb, &[grown], &EgoChecks::default()), Interaction { worst: -0.25 * 1e4, nominal: 0.0, ..Interaction::default() });
         // Right on top, two pairs: each pair counts once, both zones overlap.
         let on_top = ObstacleZone::new(&z, &ego, Vec2::zeros(), 1.0);
-        let i = r.interaction(&c, &s, &sb, &[on_top, on_top], None);
-        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), worst_collision: -2e6, nominal: -2.0 * (1e6 + 1e4) });
+        let i = r.interaction(&c, &s, &sb, &[on_top, on_top], &EgoChecks::default());
+        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), worst_collision: -2e6, nominal: -2.0 * (1e6 + 1e4), worst_shortfall: 0.0 });
     }
 
     #[test]
@@ -311,15 +350,68 @@ mod tests {
         let leader = ObstacleZone::new(&z, &VehicleState::new(14.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
         let brake = TerminalBraking { v_x: 33.0, brake: 5.0, dt: 0.5 };
         assert!((brake.closing_m(27.0) - 5.25).abs() < 1e-12);
-        assert_eq!(r.interaction(&c, &s, &sb, &[leader], Some(brake)), Interaction::default());
+        assert_eq!(r.interaction(&c, &s, &sb, &[leader], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }), Interaction::default());
         // ...but 8 m ahead not: 8 - 5.25 < 5.5, a collision (and the safe zones meet).
         let close = ObstacleZone::new(&z, &VehicleState::new(8.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
-        assert_eq!(r.interaction(&c, &s, &sb, &[close], None).worst, -1e4);
-        assert_eq!(r.interaction(&c, &s, &sb, &[close], Some(brake)).worst, -1e4 - 1e6);
+        assert_eq!(r.interaction(&c, &s, &sb, &[close], &EgoChecks::default()).worst, -1e4);
+        assert_eq!(r.interaction(&c, &s, &sb, &[close], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }).worst, -1e4 - 1e6);
         // A faster leader, or one behind, is no concern of the check.
         let fast = ObstacleZone::new(&z, &VehicleState::new(8.0, 6.0, 0.0, 34.0), Vec2::zeros(), 1.0);
-        assert_eq!(r.interaction(&c, &s, &sb, &[fast], Some(brake)).worst, -1e4);
+        assert_eq!(r.interaction(&c, &s, &sb, &[fast], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }).worst, -1e4);
         let behind = ObstacleZone::new(&z, &VehicleState::new(-8.0, 6.0, 0.0, 20.0), Vec2::zeros(), 1.0);
-        assert_eq!(r.interaction(&c, &s, &sb, &[behind], Some(brake)).worst, -1e4);
+        assert_eq!(r.interaction(&c, &s, &sb, &[behind], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }).worst, -1e4);
+    }
+
+    #[test]
+    fn closing_distance_is_the_stepwise_sum_in_closed_form_and_bounded() {
+        let stepwise = |t: &TerminalBraking, v_o: f64| {
+            let (mut dv, mut d) = (t.v_x - v_o, 0.0);
+            while dv > 0.0 {
+                d += dv * t.dt;
+                dv -= t.brake * t.dt;
+            }
+            d
+        };
+        for (v, v_o, b, dt) in [(33.0, 27.0, 5.0, 0.5), (30.0, 0.0, 5.0, 0.5), (20.0, 15.0, 2.5, 0.5), (25.0, 24.99, 5.0, 0.1), (10.0, 20.0, 5.0, 0.5)] {
+            let t = TerminalBraking { v_x: v, brake: b, dt };
+            assert!((t.closing_m(v_o) - stepwise(&t, v_o)).abs() < 1e-9, "{v} {v_o} {b} {dt}");
+        }
+        // Speeds no configuration reaches end at once, with no NaN.
+        let huge = TerminalBraking { v_x: 1e300, brake: 5.0, dt: 0.5 };
+        assert!(huge.closing_m(0.0) > 1e300);
+        assert_eq!(TerminalBraking { v_x: f64::NAN, brake: 5.0, dt: 0.5 }.closing_m(0.0), 0.0);
+    }
+
+    #[test]
+    fn safe_gaps_cost_their_shortfall_worst_case_and_nominal() {
+        use crate::game::safety::{GapRule, SafeGaps};
+        let (cfg, _, z) = setup();
+        let road = Road { lanes: 3, lane_width: 3.5 };
+        let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
+        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4 };
+        let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);
+        let c = z.c_at(&ego);
+        let s = z.s_of(&c);
+        let checks = EgoChecks { gaps: Some(gaps), v_x: 30.0, ..EgoChecks::default() };
+        // A leader at 30 m/s whose zone starts 20 m ahead of the ego's: it needs 30 + 2 m
+        // (see safety.rs), 12 m short: -1.2e5, weighted by the level's probability 0.5.
+        // Grown by 1 m along the road, the worst case is 13 m short.
+        let leader = ObstacleZone::new(&z, &VehicleState::new(25.5, 5.25, 0.0, 30.0), Vec2::new(1.0, 0.0), 0.5);
+        let i = r.interaction(&c, &s, &s.aabb(), &[leader], &checks);
+        assert!((i.nominal + 0.5 * 1.2e5).abs() < 1e-6, "{i:?}");
+        assert!((i.worst + 0.5 * 1.3e5).abs() < 1e-6, "{i:?}");
+        assert_eq!(i.worst_shortfall, i.worst);
+        assert_eq!(i.worst_collision, 0.0);
+        // A car centred in the next lane is not a leader (its zone is 1 m beside the ego's,
+        // more than the 0.5 m margin), unless the ego would drift towards it: 1.1 m of
+        // settling drift brings it within the margin, 0.4 m does not.
+        let beside = ObstacleZone::new(&z, &VehicleState::new(25.5, 8.75, 0.0, 30.0), Vec2::zeros(), 1.0);
+        assert_eq!(r.interaction(&c, &s, &s.aabb(), &[beside], &checks), Interaction::default());
+        let drifting = EgoChecks { settle_dy: 1.1, ..checks };
+        assert_eq!(r.interaction(&c, &s, &s.aabb(), &[beside], &EgoChecks { settle_dy: 0.4, ..checks }), Interaction::default());
+        assert!((r.interaction(&c, &s, &s.aabb(), &[beside], &drifting).nominal + 1.2e5).abs() < 1e-6);
+        // Drifting away from it changes nothing.
+        let away = EgoChecks { settle_dy: -1.1, ..checks };
+        assert_eq!(r.interaction(&c, &s, &s.aabb(), &[beside], &away), Interaction::default());
     }
 }

@@ -6,9 +6,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{CoreConfig, DisturbanceConfig};
-use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, Track};
+use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, ReachPad, Track};
+use crate::game::reward::{EgoChecks, TerminalBraking};
 use crate::game::search::{visit, Accumulate, Model, Sequence};
-use crate::game::reward::TerminalBraking;
 use crate::game::{Belief, Reward};
 use crate::geometry::{Road, Vec2};
 use crate::model::ActionKind;
@@ -241,23 +241,37 @@ impl Planner {
     pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> Vec<(Sequence, Values)> {
         let reward = self.reward(road);
         let model = &self.model;
+        let ego_lane = road.lane_of(ego.state.y);
+        // The cut-in rule guards every vehicle but one already behind the ego in its lane
+        // while the ego is settled there (within 0.5 m of the lane centre).
+        let settled = (ego.state.y - road.lane_centre(ego_lane)).abs() <= 0.5;
         let tracks: Vec<Track> = forecasts
             .iter()
             .zip(neighbours)
             .flat_map(|(f, n)| {
+                let guarded = !(settled && road.lane_of(n.agent.state.y) == ego_lane);
                 [
                     predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step, f.belief.p0),
                     predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step, f.belief.p1()),
                 ]
+                .map(|mut t| {
+                    t.iter_mut().for_each(|z| z.gap.cut_in_guarded = guarded);
+                    t
+                })
             })
             .filter(|t| t[0].weight > 0.0)
             .collect();
         let braking = self.config.reward.terminal_braking && model.actions.max_decel() > 0.0;
-        // The terminal check can reach as far as braking from the fastest the ego can be
-        // behind a standing obstacle.
+        let gaps = self.config.safety.gaps(model.actions.max_decel());
+        // The checks can reach as far as braking from the fastest the ego can be behind
+        // a standing obstacle, and the cut-in rule as far back as the fastest follower
+        // needs behind the slowest the ego can be.
         let v_top = model.limits.v_max.max(ego.state.v) + model.actions.max_accel() * model.dt * model.horizon as f64;
-        let terminal_reach = if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
-        let near = reachable_tracks(model, ego, &tracks, terminal_reach);
+        let v_low = (ego.state.v - model.actions.max_decel() * model.dt * model.horizon as f64).max(0.0);
+        let v_other = tracks.iter().flatten().map(|z| z.gap.v_x).fold(0.0, f64::max);
+        let terminal_ahead_m = if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
+        let (ahead_m, behind_m) = gaps.map_or((0.0, 0.0), |g| g.reach(v_low, v_top, v_other));
+        let near = reachable_tracks(model, ego, &tracks, ReachPad { ahead_m, behind_m, terminal_ahead_m });
         let by_step = zones_by_step(&near, model.horizon);
 
         let mut leaves: Vec<(Sequence, Values)> = Vec::with_capacity(model.sequence_count());
@@ -266,8 +280,10 @@ impl Planner {
             &ego.dims,
             &ego.state,
             &mut |j, s| {
-                let terminal = (braking && j + 1 == model.horizon).then(|| TerminalBraking { v_x: s.v * s.psi.cos(), brake: model.actions.max_decel(), dt: model.dt });
-                let (own, inter) = ego.stage(&reward, s, &by_step[j], terminal);
+                let v_x = s.v * s.psi.cos();
+                let terminal = (braking && j + 1 == model.horizon).then(|| TerminalBraking { v_x, brake: model.actions.max_decel(), dt: model.dt });
+                let settle_dy = reward.settled_y(s, &ego.dims) - s.y;
+                let (own, inter) = ego.stage(&reward, s, &by_step[j], &EgoChecks { terminal, gaps, v_x, settle_dy });
                 Values {
                     worst: own.soft + own.off_road + inter.worst,
                     nominal: own.soft + own.off_road + inter.nominal,

@@ -116,13 +116,15 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// Growing the disturbance sets (nominal, adaptive, robust) never raises the
-    /// worst-case value of any sequence, and the nominal value does not depend on them.
+    /// worst-case value of any sequence, and the nominal value does not depend on them,
+    /// with the safe-distance rules on or off.
     #[test]
     fn robust_is_never_less_conservative_than_adaptive_nor_adaptive_than_nominal(
         cars in prop::collection::vec((-25.0..35.0f64, 0u32..3, 15.0..24.0f64, 0.0..1.0f64), 1..5),
         ego_lane in 0u32..3,
+        rules in 0u8..4,
     ) {
-        let cfg = CoreConfig::default();
+        let cfg = with_rules(CoreConfig::default(), rules & 1 != 0, rules & 2 != 0);
         let road = Road::paper();
         let planner = Planner::new(cfg.clone());
         let ego = agent(&cfg, &road, 0.0, road.lane_centre(ego_lane), 19.4, 2);
@@ -147,3 +149,87 @@ proptest! {
     }
 }
 
+
+/// The motorway: three 3.5 m lanes; the ego at 30 m/s in the middle lane, to reach the left.
+fn motorway() -> (CoreConfig, Road) {
+    let mut cfg = CoreConfig::default();
+    cfg.vehicle.v_min_kmh = 0.0;
+    cfg.vehicle.v_max_kmh = 120.0;
+    cfg.reward.v_ref_kmh = 120.0;
+    cfg.actions.steer_nom = 0.00427;
+    cfg.actions.steer_max = 0.00594;
+    (cfg, Road { lanes: 3, lane_width: 3.5 })
+}
+
+fn with_rules(mut cfg: CoreConfig, ahead: bool, cut_in: bool) -> CoreConfig {
+    cfg.safety.safe_distance_ahead = ahead;
+    cfg.safety.cut_in = cut_in;
+    cfg
+}
+
+/// A leader 20 m ahead (bumper to bumper) at 25 m/s, the ego at 30 m/s: far from a
+/// collision within the 1 s horizon, so the paper's planner keeps its speed (progress
+/// pays); with the rule ahead, which asks for 15 + 90 - 52 + 2 = 55 m, it brakes hard.
+#[test]
+fn the_rule_ahead_brakes_for_a_slower_leader_the_paper_form_does_not() {
+    let (cfg, road) = motorway();
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 30.0, 1);
+    let leader = vec![neighbour(&cfg, &road, "l", 25.0, 1, 25.0, 0.0)];
+    let brakes = |k: ActionKind| matches!(k, ActionKind::Decelerate | ActionKind::MaxDecelerate);
+    let paper = Planner::new(cfg.clone()).decide(Strategy::Nominal, &road, &ego, &leader).unwrap();
+    assert!(!brakes(paper.action), "{:?}", paper.sequence.kinds());
+    let rss = Planner::new(with_rules(cfg, true, false)).decide(Strategy::Nominal, &road, &ego, &leader).unwrap();
+    assert_eq!(rss.action, ActionKind::MaxDecelerate, "{:?}", rss.sequence.kinds());
+    assert!(rss.values.nominal < -1e5, "{:?}", rss.values);
+}
+
+/// A follower in the target lane 15 m behind the ego (bumper to bumper), 6 m/s faster:
+/// the paper's planner steers for the target lane at once, bringing its collision zone
+/// within the 0.5 m margin of the follower's path within the horizon; with the cut-in
+/// rule (the follower needs 36 + (36^2 - 30^2) / 6 + 2 = 104 m) the ego may edge
+/// towards the lane line but keeps out of that path.
+#[test]
+fn the_cut_in_rule_waits_for_a_fast_follower_in_the_target_lane() {
+    let (cfg, road) = motorway();
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 30.0, 2);
+    let follower = vec![neighbour(&cfg, &road, "f", -20.0, 2, 36.0, 0.0)];
+    // Where the follower's path begins: its collision zone's right edge less the margin.
+    let path_edge = road.lane_centre(2) - ego.zones.c_half.y - cfg.safety.lateral_margin_m;
+    let reaches_path = |p: &Planner, d: &Decision| {
+        d.trajectory.iter().any(|s| p.reward(&road).settled_y(s, &ego.dims).max(s.y) + ego.zones.c_half.y > path_edge)
+    };
+    let paper = Planner::new(cfg.clone());
+    let d = paper.decide(Strategy::Nominal, &road, &ego, &follower).unwrap();
+    assert!(reaches_path(&paper, &d), "{:?} {:?}", d.sequence.kinds(), d.trajectory);
+    let rss = Planner::new(with_rules(cfg.clone(), false, true));
+    let d = rss.decide(Strategy::Nominal, &road, &ego, &follower).unwrap();
+    assert!(!reaches_path(&rss, &d), "{:?} {:?}", d.sequence.kinds(), d.trajectory);
+    assert_eq!(d.values.nominal, d.values.worst);
+    // Without the follower the same planner heads into the lane.
+    let d = rss.decide(Strategy::Nominal, &road, &ego, &[]).unwrap();
+    assert!(reaches_path(&rss, &d), "{:?} {:?}", d.sequence.kinds(), d.trajectory);
+}
+
+/// The cut-in rule leaves alone a follower that is behind the ego in its own lane while
+/// the ego is settled there: that one is the follower's to keep its distance.
+#[test]
+fn the_cut_in_rule_ignores_the_follower_in_the_ego_lane() {
+    let (cfg, road) = motorway();
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 30.0, 1);
+    let tailgater = vec![neighbour(&cfg, &road, "t", -8.0, 1, 32.0, 0.0)];
+    let off = Planner::new(cfg.clone()).decide(Strategy::Nominal, &road, &ego, &tailgater).unwrap();
+    let on = Planner::new(with_rules(cfg, false, true)).decide(Strategy::Nominal, &road, &ego, &tailgater).unwrap();
+    assert_eq!(on.values, off.values);
+    assert_eq!(on.sequence, off.sequence);
+}
+
+/// With both rules off (the paper scenarios' default) the decision is the paper's form.
+#[test]
+fn rules_off_give_the_paper_decision_exactly() {
+    let cfg = CoreConfig::default();
+    let road = Road::paper();
+    let (ego, others) = paper_scene(&cfg, &road, 0.7);
+    let paper = Planner::new(cfg.clone()).decide(Strategy::Adaptive, &road, &ego, &others).unwrap();
+    let explicit = Planner::new(with_rules(cfg, false, false)).decide(Strategy::Adaptive, &road, &ego, &others).unwrap();
+    assert_eq!(paper, explicit);
+}

@@ -15,6 +15,7 @@ use std::path::PathBuf;
 use super::levelk::{EgoAsSeen, LevelKDrivers, LevelKSpec};
 use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOptions, Sumo, VehicleReading};
 use super::{Collision, CollisionSource, EgoPresence, LaneStart, Observed, Sensing, Simulator, StepReport};
+use crate::game::safety::SafeGaps;
 use crate::game::Level;
 use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
 use crate::model::{VehicleDims, VehicleState};
@@ -59,6 +60,20 @@ pub struct FlowTraffic {
     pub insert_timeout_s: f64,
     /// Until when the flows insert vehicles (s).
     pub end_s: f64,
+    /// With `Some`, the ego is inserted only where both safe-distance rules hold at the
+    /// speed of the vehicle ahead (at most `v_max`), counting every vehicle whose body
+    /// reaches into the lane; with `None`, where a 1 s headway (at least 10 m) is free on
+    /// each side of the lane's centre-line vehicles, at their mean speed.
+    pub safe_insertion: Option<SafeInsertion>,
+}
+
+/// The safe-distance rules a flow insertion respects (see [`FlowTraffic::safe_insertion`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeInsertion {
+    /// The rules (both on).
+    pub rules: SafeGaps,
+    /// The ego's top speed (m/s).
+    pub v_max: f64,
 }
 
 /// Everything the SUMO backend needs to set a scenario up.
@@ -258,14 +273,19 @@ impl SumoWorld {
         }
     }
 
-    /// The middle of the gap in the insertion lane nearest the insertion point that is
-    /// long enough for the ego with a 1 s headway (at least 10 m) each side.
+    /// The point nearest the insertion point in a gap of the insertion lane that is long
+    /// enough for the ego (see [`FlowTraffic::safe_insertion`]), within 150 m of it.
     fn find_gap(&self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
+        let centre = self.road.lane_centre(flow.insert_lane);
         let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
         for id in self.sumo.vehicle_ids()? {
             let r = self.sumo.vehicle(&id)?;
             if let Some(o) = self.observe(&r, String::new()) {
-                if self.road.lane_of(o.state.y) == flow.insert_lane && (o.state.x - flow.insert_x_m).abs() < 300.0 {
+                let inside = match &flow.safe_insertion {
+                    Some(safe) => (o.state.y - centre).abs() < 0.5 * (o.dims.width + self.ego_dims.width) + safe.rules.lateral_margin_m,
+                    None => self.road.lane_of(o.state.y) == flow.insert_lane,
+                };
+                if inside && (o.state.x - flow.insert_x_m).abs() < 300.0 {
                     in_lane.push((o.state.x, o.state.v, o.dims.length));
                 }
             }
@@ -277,18 +297,31 @@ impl SumoWorld {
         let mut best: Option<(f64, VehicleState)> = None;
         for w in bounded.windows(2) {
             let (behind, ahead) = (w[0], w[1]);
-            let speeds: Vec<f64> = [behind.1, ahead.1].into_iter().filter(|v| v.is_finite()).collect();
-            let v = if speeds.is_empty() { 25.0 } else { speeds.iter().sum::<f64>() / speeds.len() as f64 };
-            let clearance = (v * 1.0).max(10.0);
-            let lo_x = behind.0 + 0.5 * behind.2 + clearance + 0.5 * self.ego_dims.length;
-            let hi_x = ahead.0 - 0.5 * ahead.2 - clearance - 0.5 * self.ego_dims.length;
+            let (v, room_behind, room_ahead) = match &flow.safe_insertion {
+                Some(safe) => {
+                    let v = [ahead.1, behind.1].into_iter().find(|v| v.is_finite()).unwrap_or(safe.v_max).min(safe.v_max);
+                    let r = &safe.rules;
+                    let need = |rule: Option<crate::game::safety::GapRule>, rear: f64, front: f64| rule.map_or(0.0, |g| g.required(rear, front)) + r.min_gap_m;
+                    let behind_need = if behind.1.is_finite() { need(r.cut_in, behind.1, v) } else { 0.0 };
+                    let ahead_need = if ahead.1.is_finite() { need(r.ahead, v, ahead.1) } else { 0.0 };
+                    (v, behind_need, ahead_need)
+                }
+                None => {
+                    let speeds: Vec<f64> = [behind.1, ahead.1].into_iter().filter(|v| v.is_finite()).collect();
+                    let v = if speeds.is_empty() { 25.0 } else { speeds.iter().sum::<f64>() / speeds.len() as f64 };
+                    let clearance = (v * 1.0).max(10.0);
+                    (v, clearance, clearance)
+                }
+            };
+            let lo_x = behind.0 + 0.5 * behind.2 + room_behind + 0.5 * self.ego_dims.length;
+            let hi_x = ahead.0 - 0.5 * ahead.2 - room_ahead - 0.5 * self.ego_dims.length;
             if lo_x > hi_x {
                 continue;
             }
             let x = flow.insert_x_m.clamp(lo_x, hi_x);
             let off = (x - flow.insert_x_m).abs();
             if off < 150.0 && best.is_none_or(|(b, _)| off < b) {
-                best = Some((off, VehicleState::new(x, self.road.lane_centre(flow.insert_lane), 0.0, v)));
+                best = Some((off, VehicleState::new(x, centre, 0.0, v)));
             }
         }
         Ok(best.map(|(_, s)| s))

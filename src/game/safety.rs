@@ -1,0 +1,193 @@
+//! Safe longitudinal distances for the ego's planner, in the style of
+//! Responsibility-Sensitive Safety (Shalev-Shwartz, Shammah, Shashua 2017): beyond the
+//! paper, for motorway traffic (DESIGN section 10).
+//!
+//! Two rules, each a switch under `[core.safety]`:
+//!
+//! - **ahead**: at every prediction step the ego keeps, to every vehicle ahead that its
+//!   collision zone overlaps laterally, the distance it needs to stop behind that vehicle
+//!   if the vehicle brakes hard now and the ego brakes only after its reaction time;
+//! - **cut-in**: the ego does not move in front of a vehicle of another lane (or while it
+//!   is itself between lanes) closer than that vehicle needs, with its reaction time and a
+//!   comfortable braking, to settle behind the ego braking comfortably too.
+//!
+//! A shortfall is not a collision: it costs `w_shortfall` per metre, so that of two
+//! plans that both fall short the one that brakes more or cuts in less ranks higher, and
+//! the max-min over the disturbance takes the worst case of the gap like every other term.
+
+use crate::geometry::Aabb;
+
+/// The RSS distance rule between a rear and a front vehicle on one lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GapRule {
+    /// Time before the rear vehicle starts to brake (s, >= 0).
+    pub reaction_s: f64,
+    /// Deceleration of the rear vehicle once it brakes (m/s^2, > 0).
+    pub rear_brake: f64,
+    /// Deceleration of the front vehicle, from now (m/s^2, > 0).
+    pub front_brake: f64,
+}
+
+impl GapRule {
+    /// The gap the rear vehicle at `v_rear` needs behind the front one at `v_front` (m):
+    /// `v_r rho + v_r^2 / (2 b_r) - v_f^2 / (2 b_f)`, at least 0 (the rear vehicle keeps its
+    /// speed through the reaction time; negative speeds count as 0).
+    #[must_use]
+    pub fn required(&self, v_rear: f64, v_front: f64) -> f64 {
+        let (vr, vf) = (v_rear.max(0.0), v_front.max(0.0));
+        (vr * self.reaction_s + vr * vr / (2.0 * self.rear_brake) - vf * vf / (2.0 * self.front_brake)).max(0.0)
+    }
+}
+
+/// The safe-distance conditions of one ego plan, as the reward evaluates them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeGaps {
+    /// The rule towards vehicles ahead (the ego is the rear vehicle), if on.
+    pub ahead: Option<GapRule>,
+    /// The rule towards vehicles the ego cuts in front of (the ego is the front vehicle), if on.
+    pub cut_in: Option<GapRule>,
+    /// Gap kept on top of the rule's distance, also at standstill (m).
+    pub min_gap_m: f64,
+    /// Lateral margin on each side of the ego's collision zone within which a vehicle
+    /// counts as in its path (m).
+    pub lateral_margin_m: f64,
+    /// Penalty per metre of shortfall (> 0).
+    pub w_shortfall: f64,
+}
+
+/// One obstacle as the safe-distance rules see it at one prediction step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GapObstacle {
+    /// Axis-aligned box around its collision zone (not grown).
+    pub c_box: Aabb,
+    /// Its speed along the road (m/s).
+    pub v_x: f64,
+    /// Whether the cut-in rule protects it (it is not behind the ego in the ego's lane).
+    pub cut_in_guarded: bool,
+}
+
+impl SafeGaps {
+    /// The shortfall in metres of the ego (collision zone box `ego`, speed `v_ego` along
+    /// the road) against one obstacle whose position is uncertain by `grow` (half-extents):
+    /// the largest over the box, i.e. the gap measured from the obstacle moved towards the
+    /// ego. Zero when the two do not overlap laterally or the relevant rule is off.
+    #[must_use]
+    pub fn shortfall(&self, ego: &Aabb, v_ego: f64, o: &GapObstacle, grow_x: f64, grow_y: f64) -> f64 {
+        let lateral = (o.c_box.centre.y - ego.centre.y).abs() < o.c_box.half.y + ego.half.y + self.lateral_margin_m + grow_y;
+        if !lateral {
+            return 0.0;
+        }
+        let (need, gap) = if o.c_box.centre.x > ego.centre.x {
+            let Some(rule) = self.ahead else { return 0.0 };
+            let gap = (o.c_box.centre.x - o.c_box.half.x - grow_x) - (ego.centre.x + ego.half.x);
+            (rule.required(v_ego, o.v_x), gap)
+        } else {
+            let Some(rule) = self.cut_in.filter(|_| o.cut_in_guarded) else { return 0.0 };
+            let gap = (ego.centre.x - ego.half.x) - (o.c_box.centre.x + o.c_box.half.x + grow_x);
+            (rule.required(o.v_x, v_ego), gap)
+        };
+        (need + self.min_gap_m - gap.max(0.0)).max(0.0)
+    }
+
+    /// How far ahead of and behind the ego an obstacle can matter (m): the most the rules
+    /// can ask for when the ego is at most `v_ego_max` and at least `v_ego_min` fast and
+    /// the obstacles are at most `v_other_max` fast, so that culling obstacles beyond it
+    /// changes no value.
+    #[must_use]
+    pub fn reach(&self, v_ego_min: f64, v_ego_max: f64, v_other_max: f64) -> (f64, f64) {
+        let ahead = self.ahead.map_or(0.0, |r| r.required(v_ego_max, 0.0) + self.min_gap_m);
+        let behind = self.cut_in.map_or(0.0, |r| r.required(v_other_max, v_ego_min) + self.min_gap_m);
+        (ahead, behind)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Vec2;
+
+    fn rules() -> SafeGaps {
+        SafeGaps {
+            ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }),
+            cut_in: Some(GapRule { reaction_s: 1.0, rear_brake: 3.0, front_brake: 3.0 }),
+            min_gap_m: 2.0,
+            lateral_margin_m: 0.5,
+            w_shortfall: 1e4,
+        }
+    }
+
+    fn zone(x: f64, y: f64) -> Aabb {
+        // A 5.5 m x 2.5 m collision zone (5 m x 2 m car scaled by 1.1 and 1.25).
+        Aabb { centre: Vec2::new(x, y), half: Vec2::new(2.75, 1.25) }
+    }
+
+    #[test]
+    fn the_rss_distance_by_hand() {
+        let ahead = rules().ahead.unwrap();
+        // Both at 30 m/s: 30 * 0.5 + 900 / 10 - 900 / 12 = 15 + 90 - 75 = 30 m.
+        assert!((ahead.required(30.0, 30.0) - 30.0).abs() < 1e-12);
+        // A leader at 20 m/s: 15 + 90 - 400 / 12 = 71.667 m.
+        assert!((ahead.required(30.0, 20.0) - (105.0 - 400.0 / 12.0)).abs() < 1e-12);
+        // A much faster leader needs nothing (not a negative distance).
+        assert_eq!(ahead.required(10.0, 40.0), 0.0);
+        // Cut-in with equal comfortable braking: the reaction time's worth of distance,
+        // plus the difference of the braking distances: a follower at 36 m/s behind an
+        // ego at 30 m/s needs 36 + (1296 - 900) / 6 = 102 m.
+        let cut = rules().cut_in.unwrap();
+        assert!((cut.required(30.0, 30.0) - 30.0).abs() < 1e-12);
+        assert!((cut.required(36.0, 30.0) - 102.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shortfall_ahead_counts_lateral_overlap_and_the_worst_case_gap() {
+        let g = rules();
+        let ego = zone(0.0, 5.25);
+        // A leader in the same lane at 30 m/s, both collision zones 20 m apart (centres
+        // 25.5 m): needs 30 + 2 m, short by 12 m.
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false };
+        assert!((g.shortfall(&ego, 30.0, &leader, 0.0, 0.0) - 12.0).abs() < 1e-12);
+        // Its position uncertain by 3 m along the road: the worst case is 3 m closer.
+        assert!((g.shortfall(&ego, 30.0, &leader, 3.0, 0.0) - 15.0).abs() < 1e-12);
+        // The same car centred in the next lane (3.5 m over) is not in the ego's path
+        // (1.25 + 1.25 + 0.5 < 3.5)...
+        let beside = GapObstacle { c_box: zone(25.5, 8.75), ..leader };
+        assert_eq!(g.shortfall(&ego, 30.0, &beside, 0.0, 0.0), 0.0);
+        // ...unless the disturbance box can move it 0.5 m or more across.
+        assert_eq!(g.shortfall(&ego, 30.0, &beside, 0.0, 0.49), 0.0);
+        assert!((g.shortfall(&ego, 30.0, &beside, 0.0, 0.51) - 12.0).abs() < 1e-12);
+        // Far enough: 32 m between the zones is exactly enough.
+        let far = GapObstacle { c_box: zone(37.5, 5.25), ..leader };
+        assert_eq!(g.shortfall(&ego, 30.0, &far, 0.0, 0.0), 0.0);
+        // Overlapping zones count the full distance (a negative gap counts as 0).
+        let on_top = GapObstacle { c_box: zone(1.0, 5.25), ..leader };
+        assert!((g.shortfall(&ego, 30.0, &on_top, 0.0, 0.0) - 32.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shortfall_behind_only_for_guarded_followers() {
+        let g = rules();
+        let ego = zone(0.0, 5.25);
+        // A follower at 36 m/s whose zone ends 50 m behind the ego's: needs 102 + 2 m.
+        let follower = GapObstacle { c_box: zone(-55.5, 5.25), v_x: 36.0, cut_in_guarded: true };
+        assert!((g.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 54.0).abs() < 1e-12);
+        // The follower that was already behind the ego in its lane is its own concern.
+        let own = GapObstacle { cut_in_guarded: false, ..follower };
+        assert_eq!(g.shortfall(&ego, 30.0, &own, 0.0, 0.0), 0.0);
+        // Each rule is its own switch.
+        let no_cut_in = SafeGaps { cut_in: None, ..g };
+        assert_eq!(no_cut_in.shortfall(&ego, 30.0, &follower, 0.0, 0.0), 0.0);
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: true };
+        let no_ahead = SafeGaps { ahead: None, ..g };
+        assert_eq!(no_ahead.shortfall(&ego, 30.0, &leader, 0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn reach_bounds_what_the_rules_can_ask() {
+        let g = rules();
+        let (ahead, behind) = g.reach(20.0, 35.0, 40.0);
+        // Ahead: 35 * 0.5 + 35^2 / 10 + 2 against a standing leader.
+        assert!((ahead - (17.5 + 122.5 + 2.0)).abs() < 1e-12);
+        // Behind: a follower at 40 m/s behind the slowest ego: 40 + (1600 - 400) / 6 + 2.
+        assert!((behind - 242.0).abs() < 1e-12);
+    }
+}
