@@ -62,7 +62,7 @@ pub struct FlowTraffic {
     pub end_s: f64,
     /// With `Some`, the ego is inserted only where both safe-distance rules hold at the
     /// speed of the vehicle ahead (at most `v_max`), counting every vehicle whose body
-    /// reaches into the lane; with `None`, where a 1 s headway (at least 10 m) is free on
+    /// reaches into the lane, where it will be when the ego is placed a step later; with `None`, where a 1 s headway (at least 10 m) is free on
     /// each side of the lane's centre-line vehicles, at their mean speed.
     pub safe_insertion: Option<SafeInsertion>,
 }
@@ -277,6 +277,7 @@ impl SumoWorld {
     /// enough for the ego (see [`FlowTraffic::safe_insertion`]), within 150 m of it.
     fn find_gap(&self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
         let centre = self.road.lane_centre(flow.insert_lane);
+        let step = self.sumo.step_length_s();
         let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
         for id in self.sumo.vehicle_ids()? {
             let r = self.sumo.vehicle(&id)?;
@@ -286,7 +287,9 @@ impl SumoWorld {
                     None => self.road.lane_of(o.state.y) == flow.insert_lane,
                 };
                 if inside && (o.state.x - flow.insert_x_m).abs() < 300.0 {
-                    in_lane.push((o.state.x, o.state.v, o.dims.length));
+                    // The ego is placed at the end of the coming step: where will they be?
+                    let ahead_by = if flow.safe_insertion.is_some() { o.state.v * step } else { 0.0 };
+                    in_lane.push((o.state.x + ahead_by, o.state.v, o.dims.length));
                 }
             }
         }

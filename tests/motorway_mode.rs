@@ -1,0 +1,82 @@
+//! The motorway mode beyond the paper (README "The motorway mode"): flow scenarios turn
+//! the safe-distance rules on unless they say otherwise, paper scenarios keep the
+//! paper's form, and in real SUMO flows the ego is inserted only where both rules hold.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use lanegame::config::SafetyConfig;
+use lanegame::cosim::EgoStrategy;
+use lanegame::experiment::run::{run, scenario_digest, Backend, RunRequest};
+use lanegame::experiment::{LoadedScenario, RunStatus};
+use lanegame::planner::Strategy;
+
+fn scenario_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name)
+}
+
+fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
+    let o: Vec<(String, String)> = overrides.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    LoadedScenario::load_with(&scenario_path(name), &o).unwrap()
+}
+
+#[test]
+fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_form() {
+    for name in ["flow.toml", "flow-curved.toml"] {
+        let s = load(name, &[]).scenario;
+        assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in, "{name}");
+        assert!(s.flow.as_ref().unwrap().safe_insertion, "{name}");
+    }
+    for name in ["paper.toml", "paper-mc.toml", "paper-sumo.toml"] {
+        assert_eq!(load(name, &[]).scenario.core.safety, SafetyConfig::default(), "{name}");
+    }
+    assert!(!SafetyConfig::default().safe_distance_ahead && !SafetyConfig::default().cut_in);
+    // A flow scenario written from scratch, with no [core] at all, gets the mode too...
+    let text = "version = 1\nname = \"mine\"\nkind = \"flow\"\n[flow]\ndensity_veh_h_lane = 800\ninsert_x_m = 500\nsection_m = 500\n[sumo]\nconfig = \"../motorway3/bare.sumocfg\"\n";
+    let mine = LoadedScenario::from_toml(text, &scenario_path("mine.toml")).unwrap().scenario;
+    assert!(mine.core.safety.safe_distance_ahead && mine.core.safety.cut_in);
+    // ...and a switch it sets, in the file or on the command line, is its own.
+    let off = LoadedScenario::from_toml(&format!("{text}[core.safety]\ncut_in = false\n"), &scenario_path("mine.toml")).unwrap().scenario;
+    assert!(off.core.safety.safe_distance_ahead && !off.core.safety.cut_in);
+    let s = load("flow.toml", &[("core.safety.safe_distance_ahead", "false"), ("flow.safe_insertion", "false")]).scenario;
+    assert!(!s.core.safety.safe_distance_ahead && s.core.safety.cut_in && !s.flow.unwrap().safe_insertion);
+}
+
+/// In dense traffic, the vehicles just ahead of and behind the freshly inserted ego in
+/// its lane are at least as far as the rules ask (the follower's need at the ego's
+/// speed, the ego's need behind the leader), up to the distance one 0.1 s step moves.
+#[test]
+fn the_ego_is_inserted_where_both_rules_hold() {
+    let mut checked = 0;
+    for seed in 0..4 {
+        let scenario = load("flow.toml", &[("flow.density_veh_h_lane", "1600"), ("duration_s", "0.2")]);
+        let rules = scenario.scenario.core.safety.both_rules(scenario.scenario.core.actions.decel_max);
+        let req = RunRequest {
+            base_digest: scenario_digest(&scenario),
+            scenario,
+            parameters: BTreeMap::new(),
+            strategy: EgoStrategy::Planner(Strategy::Adaptive),
+            seed,
+            backend: Backend::Sumo,
+            trace: true,
+            sumo_outputs: None,
+        };
+        let out = run(&req).unwrap();
+        assert_eq!(out.record.status, RunStatus::Completed, "seed {seed}");
+        let first = &out.trace[0];
+        let ego = &first.ego;
+        // The bundled vehicle types are 5 m x 2 m, the ego's too.
+        let in_lane = first.neighbours.iter().filter(|n| (n.state.y - ego.y).abs() < 0.5 * (n.width_m + 2.0) + rules.lateral_margin_m);
+        let leader = in_lane.clone().filter(|n| n.state.x > ego.x).min_by(|a, b| a.state.x.total_cmp(&b.state.x));
+        let follower = in_lane.filter(|n| n.state.x <= ego.x).max_by(|a, b| a.state.x.total_cmp(&b.state.x));
+        for (n, ahead) in [(leader, true), (follower, false)] {
+            let Some(n) = n else { continue };
+            let s = &n.state;
+            let gap = (s.x - ego.x).abs() - 0.5 * (n.length_m + 5.0);
+            let need = if ahead { rules.ahead.unwrap().required(ego.v, s.v) } else { rules.cut_in.unwrap().required(s.v, ego.v) } + rules.min_gap_m;
+            assert!(gap >= need - s.v.max(ego.v) * 0.1, "seed {seed}: {} at gap {gap:.2} m needs {need:.2} m", n.id);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 4, "only {checked} vehicles next to the ego in its lane over 4 seeds");
+}
