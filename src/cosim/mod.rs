@@ -7,6 +7,7 @@
 //! neighbour's last action, updates the beliefs, predicts, and decides.
 
 pub mod metrics;
+pub mod taxonomy;
 mod trace;
 
 use std::collections::BTreeMap;
@@ -17,6 +18,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 pub use metrics::{LaneChange, Latency, Measures};
+pub use taxonomy::{CollisionKind, CollisionPhase, EgoCollision, GapSample};
 pub use trace::{TraceDecision, TraceForecast, TraceNeighbour, TraceRow};
 
 use crate::game::belief::PredictedFirst;
@@ -28,6 +30,7 @@ use crate::sim::levelk::steps_per_decision;
 use crate::sim::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator};
 use crate::{Error, Result};
 use metrics::{LaneChangeWatch, MeasureAccumulator};
+use taxonomy::Taxonomy;
 
 /// How the ego is driven.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -132,6 +135,8 @@ pub struct Outcome {
     pub collided_geometry: bool,
     /// Every collision, first occurrence per pair and judge.
     pub collisions: Vec<Collision>,
+    /// Those of them involving the ego, classified (see [`taxonomy`]), in the same order.
+    pub ego_collisions: Vec<EgoCollision>,
     /// When the ego's body first left the paved road, if it did (s).
     pub off_road_at_s: Option<f64>,
 }
@@ -194,6 +199,7 @@ struct Loop<'a> {
     watch: LaneChangeWatch,
     measures: MeasureAccumulator,
     collisions: Vec<Collision>,
+    taxonomy: Taxonomy,
     judge_saw_ego_collide: bool,
     off_road_at_s: Option<f64>,
     episode: Episode,
@@ -211,7 +217,7 @@ impl<'a> Loop<'a> {
         let ego = first.ego.as_ref().ok_or_else(|| Error::invalid("ego", format!("`{}` is not in the simulation at the start of the run", setup.ego_id)))?;
         let start = ego.state;
         start.validate("ego start state")?;
-        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road, end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], off_road_at_s: None };
+        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road, end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], ego_collisions: vec![], off_road_at_s: None };
         let episode = Episode { outcome, measures: Measures::default(), actions: vec![], beliefs: BTreeMap::new(), latency_ms: vec![], trace: vec![] };
         Ok(Self {
             road,
@@ -227,6 +233,7 @@ impl<'a> Loop<'a> {
             watch: LaneChangeWatch::new(road, setup.target_lane, start.x),
             measures: MeasureAccumulator::default(),
             collisions: vec![],
+            taxonomy: Taxonomy::new(&setup.ego_id, planner.config.dims(), &road, &start, sim.time(), dt),
             judge_saw_ego_collide: false,
             off_road_at_s: None,
             episode,
@@ -243,6 +250,7 @@ impl<'a> Loop<'a> {
         }
         let mut sensing = self.sim.sense()?;
         self.watch.observe(t0, &self.ego);
+        self.taxonomy.observe(t0, &self.ego, &sensing.neighbours);
         let mut k: u64 = 0;
         let end = loop {
             let t = self.sim.time();
@@ -396,12 +404,14 @@ impl<'a> Loop<'a> {
                 });
             }
         }
+        self.taxonomy.observe(now, &self.ego, neighbours);
     }
 
     /// Keep the first occurrence of each pair per judge.
     fn record_collision(&mut self, c: Collision) {
         let same = |o: &Collision| o.source == c.source && ((o.a == c.a && o.b == c.b) || (o.a == c.b && o.b == c.a));
         if !self.collisions.iter().any(same) {
+            self.taxonomy.collided(&c);
             self.collisions.push(c);
         }
     }
@@ -415,6 +425,7 @@ impl<'a> Loop<'a> {
         o.collided_geometry = self.collisions.iter().any(|c| c.source == CollisionSource::Geometry && c.involves(ego));
         o.collided = self.judge_saw_ego_collide;
         o.collisions = self.collisions;
+        o.ego_collisions = self.taxonomy.finish(o.lane_change.as_ref());
         o.off_road_at_s = self.off_road_at_s;
         self.episode.measures = self.measures.summary();
         Ok(self.episode)

@@ -13,7 +13,7 @@ use crate::model::ActionKind;
 use crate::{Error, Result};
 
 /// Version of the record layout; bumped when fields change meaning.
-pub const RECORD_FORMAT: u32 = 2;
+pub const RECORD_FORMAT: u32 = 3;
 
 /// Which scenario a record came from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,10 @@
 //! not records (no `record_format`, e.g. a sweep manifest) are ignored silently; traces
 //! (`*.trace.jsonl`) are read later, next to their records. A file that is not valid
 //! JSON, a record of another format, or a record that does not parse is skipped with a
-//! warning naming it, and so is a second record of a run already read.
+//! warning naming it, and so is a second record of a run already read. Records of an
+//! older format are refused rather than read with parts missing: format 3 added the
+//! classified ego collisions (`outcome.ego_collisions`), which every report table of
+//! collisions uses.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -220,8 +223,14 @@ fn read_candidate(path: &Path) -> Candidate {
         return Candidate::NotRecord;
     };
     if format.as_u64() != Some(u64::from(RECORD_FORMAT)) {
+        let older = format.as_u64().is_some_and(|f| f < u64::from(RECORD_FORMAT));
+        let hint = if older {
+            " (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)"
+        } else {
+            ""
+        };
         return Candidate::Bad(format!(
-            "record format {format}, but this lanegame reads format {RECORD_FORMAT}"
+            "record format {format}, but this lanegame reads format {RECORD_FORMAT}{hint}"
         ));
     }
     match serde_json::from_str::<RunRecord>(&text) {
