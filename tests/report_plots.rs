@@ -6,12 +6,13 @@ mod report_common;
 use std::path::Path;
 
 use lanegame::report::{self, Options, VersionPolicy};
-use report_common::{paper_run, png_size, report, stderr, write_record, write_trace};
+use report_common::{ego_collision, paper_run, png_size, report, stderr, write_record, write_trace};
 
 /// Runs of the paper scenario at mismatch 1 and 3 for seeds 0 to 2 and every planner
 /// strategy; traces only of seed 1 (nominal, robust) and seed 2 (all three) at mismatch
 /// 3. Neighbour 1 is labelled aggressive and the others cautious, each with an update,
-/// so that the classifier has both classes.
+/// so that the classifier has both classes. Nominal seed 0 ran into its leader, robust
+/// seed 1 had a side contact (by the kinematic judge).
 fn folder() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     for mismatch in [1.0, 3.0] {
@@ -27,6 +28,16 @@ fn folder() -> tempfile::TempDir {
                     };
                     b.updates = b.updates.max(1);
                 }
+                use lanegame::cosim::{CollisionKind, CollisionPhase};
+                let collision = match (strategy, seed) {
+                    ("nominal", 0) => Some(CollisionKind::EgoIntoLeader),
+                    ("robust", 1) => Some(CollisionKind::SideContact),
+                    _ => None,
+                };
+                out.record.outcome.as_mut().unwrap().ego_collisions = collision
+                    .map(|k| ego_collision(5.0, k, CollisionPhase::During, 3.0, 1.0, lanegame::sim::CollisionSource::Geometry))
+                    .into_iter()
+                    .collect();
                 let name = format!("paper-m{mismatch}-{strategy}-seed{seed}");
                 write_record(dir.path(), &name, &out.record);
                 if traced {
@@ -53,6 +64,8 @@ fn every_plot_is_a_png_of_its_size() {
         ("rates_vs_mismatch_scale.png", (1400, 960)),
         // Two parameter sets side by side.
         ("lane_change_distance.png", (2 * 640, 500 + 66)),
+        // The same panels and a legend as wide as `ego into leader` needs.
+        ("collision_kinds.png", (2 * 640 + 56 + 9 * 15, 500 + 66)),
         ("belief_paper-m1-adaptive-seed0.png", (1400, 640)),
         // Seed 1 is the smallest with two traced strategies: two columns, five instants.
         ("snapshots.png", (2 * 600, 5 * 210 + 66)),

@@ -6,7 +6,7 @@ mod report_common;
 use lanegame::cosim::BeliefHistory;
 use lanegame::experiment::RunStatus;
 use lanegame::report::{self, Group, Options, Summary, VersionPolicy};
-use report_common::{completed, not_completed, paper_run, write_record};
+use report_common::{completed, ego_collision, not_completed, paper_run, write_record};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-4
@@ -349,4 +349,98 @@ fn lane_change_times_count_from_the_start_of_the_loop() {
     let s = report::summarise(&report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap());
     let g = group(&s, "sumo");
     assert_eq!(g.lane_change_time_s.unwrap().median, 6.0);
+}
+
+/// Nominal: three runs with, by the kinematic judge (geometry), a side contact during
+/// the lane change (1 m/s across) then a rear-end before it (4 m/s along); a rear-end
+/// during (6 m/s); none. A SUMO-judged entry in a kinematic record is not the judge's
+/// and is left out. Robust: a follower into the ego after the lane change (2 m/s) and
+/// a contact at insertion (0.5 m/s).
+#[test]
+fn ego_collisions_are_counted_per_kind_and_phase_with_median_speeds() {
+    use lanegame::cosim::CollisionKind::{AtInsertion, EgoIntoLeader, FollowerIntoEgo, SideContact};
+    use lanegame::cosim::CollisionPhase::{After, Before, During};
+    use lanegame::sim::CollisionSource::{Geometry, Sumo};
+    let dir = tempfile::tempdir().unwrap();
+    let runs = [
+        (
+            "nominal",
+            vec![
+                ego_collision(5.0, EgoIntoLeader, Before, 4.0, 0.0, Geometry),
+                ego_collision(3.0, SideContact, During, -1.0, 1.0, Geometry),
+                ego_collision(3.1, SideContact, During, 0.0, 9.0, Sumo),
+            ],
+        ),
+        ("nominal", vec![ego_collision(6.0, EgoIntoLeader, During, 6.0, 0.0, Geometry)]),
+        ("nominal", vec![]),
+        ("robust", vec![ego_collision(9.0, FollowerIntoEgo, After, 2.0, 0.0, Geometry)]),
+        ("robust", vec![ego_collision(0.5, AtInsertion, Before, 0.5, 0.0, Geometry)]),
+    ];
+    let base = |strategy: &str| paper_run(strategy, 0, 0.0, false).record;
+    let (nominal, robust) = (base("nominal"), base("robust"));
+    for (seed, (strategy, collisions)) in runs.into_iter().enumerate() {
+        let template = if strategy == "nominal" { &nominal } else { &robust };
+        let mut r = completed(template, seed as u64, !collisions.is_empty(), !collisions.is_empty(), None);
+        r.outcome.as_mut().unwrap().ego_collisions = collisions;
+        write_record(dir.path(), &format!("{strategy}-{seed}"), &r);
+    }
+    let loaded = report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap();
+    let s = report::summarise(&loaded);
+    let n = &group(&s, "nominal").ego_collisions;
+    assert_eq!(n.collisions, 3);
+    let k = n.kind(EgoIntoLeader);
+    assert_eq!((k.count, k.before, k.during, k.after), (2, 1, 1, 0));
+    assert_eq!(k.median_closing_speed_mps, Some(5.0));
+    assert_eq!(n.kind(SideContact).count, 1);
+    assert_eq!(n.telling_median(SideContact), Some(1.0));
+    assert_eq!([n.phase(Before), n.phase(During), n.phase(After)], [1, 2, 0]);
+    let r = &group(&s, "robust").ego_collisions;
+    assert_eq!((r.collisions, r.kind(FollowerIntoEgo).count, r.kind(AtInsertion).count), (2, 1, 1));
+    assert_eq!([r.phase(Before), r.phase(During), r.phase(After)], [1, 0, 1]);
+
+    let md = s.table_markdown();
+    assert!(md.contains("| scenario | strategy | ego collisions | ego into leader | follower into ego | side contact | at insertion | before LC | during LC | after LC |"), "{md}");
+    assert!(md.contains("| paper v1, kinematic, mismatch_scale = 0.0 | nominal | 3 | 2 (5.0) | 0 | 1 (1.0) | 0 | 1 | 2 | 0 |"), "{md}");
+    assert!(md.contains("| paper v1, kinematic, mismatch_scale = 0.0 | robust | 2 | 0 | 1 (2.0) | 0 | 1 (0.5) | 1 | 0 | 1 |"), "{md}");
+
+    let out = tempfile::tempdir().unwrap();
+    let written = report::write(&s, &loaded, out.path(), &Options::default()).unwrap();
+    assert!(written.files.contains(&out.path().join("collision_kinds.png")), "{written:?}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    let nominal_json = json["groups"].as_array().unwrap().iter().find(|g| g["key"]["strategy"] == "nominal").unwrap();
+    let c = &nominal_json["ego_collisions"];
+    assert_eq!(c["collisions"], 3);
+    assert_eq!(c["by_kind"][0]["kind"], "ego_into_leader");
+    assert_eq!(c["by_kind"][0]["count"], 2);
+    assert_eq!(c["by_phase"][1], serde_json::json!({"phase": "during", "count": 2}));
+
+    let mut csv = csv::Reader::from_path(out.path().join("runs.csv")).unwrap();
+    let header = csv.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    let seed = |k: &str| rows.iter().find(|r| r[col("seed")] == *k).unwrap();
+    // The first by time, not by order of recording.
+    assert_eq!((&seed("0")[col("first_collision_kind")], &seed("0")[col("first_collision_phase")]), ("side_contact", "during"));
+    assert_eq!(&seed("0")[col("first_collision_lateral_closing_speed_mps")], "1");
+    assert_eq!(&seed("2")[col("first_collision_kind")], "");
+    assert_eq!(&seed("3")[col("first_collision_kind")], "follower_into_ego");
+}
+
+/// A record of format 2 (before the collision taxonomy) is refused with a hint, not
+/// read with its ego collisions missing.
+#[test]
+fn records_of_an_older_format_are_skipped_saying_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = paper_run("nominal", 0, 0.0, false).record;
+    write_record(dir.path(), "new", &r);
+    let mut old = serde_json::to_value(&r).unwrap();
+    old["record_format"] = serde_json::json!(2);
+    old["outcome"].as_object_mut().unwrap().remove("ego_collisions");
+    std::fs::write(dir.path().join("old.json"), old.to_string()).unwrap();
+    let loaded = report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap();
+    assert_eq!(loaded.runs.len(), 1);
+    let w = loaded.warnings.join("\n");
+    assert!(w.contains("old.json: record format 2, but this lanegame reads format 3 (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)"), "{w}");
+    // Nor does the record type read it, so a resumed sweep runs it again.
+    assert!(lanegame::experiment::RunRecord::read(&dir.path().join("old.json")).is_err());
 }

@@ -16,6 +16,7 @@
 //! # Ok::<(), lanegame::Error>(())
 //! ```
 
+mod collisions;
 mod load;
 mod plots;
 pub mod stats;
@@ -24,6 +25,7 @@ mod tables;
 
 use std::path::{Path, PathBuf};
 
+pub use collisions::{CollisionCounts, KindCount, PhaseCount};
 pub use load::{Loaded, LoadedRun, VersionPolicy, load};
 pub use summary::{
     Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, level0_truth, neighbour_scores,
@@ -113,6 +115,12 @@ pub fn write(
         let path = out_dir.join(plots::rates::file_name(param));
         plots::rates::draw(summary, param, &path)?;
         w.files.push(path);
+    }
+    let path = out_dir.join("collision_kinds.png");
+    if plots::kinds::draw(summary, &path)? {
+        w.files.push(path);
+    } else {
+        w.notes.push("no ego collision: no collision_kinds.png".into());
     }
     let path = out_dir.join("lane_change_distance.png");
     if plots::distance::draw(summary, loaded, &path)? {

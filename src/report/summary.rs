@@ -11,12 +11,13 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use serde::Serialize;
 
+use super::collisions::CollisionCounts;
 use super::load::{Loaded, LoadedRun};
 use super::stats::{Classifier, Rate, Scored, Spread, roc_curve};
 use crate::experiment::{RunRecord, RunStatus};
 
 /// Version of the `summary.json` layout.
-pub const SUMMARY_FORMAT: u32 = 1;
+pub const SUMMARY_FORMAT: u32 = 2;
 
 /// What identifies a group of runs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -189,6 +190,8 @@ pub struct Group {
     pub clean_lane_change: Rate,
     /// The ego's body left the road.
     pub off_road: Rate,
+    /// The ego's collisions by the judge per kind and phase (see [`CollisionCounts`]).
+    pub ego_collisions: CollisionCounts,
     /// Distance to the completed lane change (m).
     pub lane_change_distance_m: Option<Spread>,
     /// Time from the run's first decision to the completed lane change (s).
@@ -233,6 +236,7 @@ impl Group {
             lane_change: Rate::of(facts.iter().map(|f| f.lane_change.is_some())),
             clean_lane_change: Rate::of(facts.iter().map(|f| f.lane_change.is_some() && !f.collided && !f.off_road)),
             off_road: Rate::of(facts.iter().map(|f| f.off_road)),
+            ego_collisions: CollisionCounts::of(runs.iter().map(|r| &r.record)),
             lane_change_distance_m: spread(|f| f.lane_change.map(|l| l.0)),
             lane_change_time_s: spread(|f| f.lane_change.map(|l| l.1)),
             min_gap_m: spread(|f| f.min_gap_m),

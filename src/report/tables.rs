@@ -4,9 +4,11 @@
 
 use std::collections::BTreeSet;
 
+use super::collisions;
 use super::load::Loaded;
 use super::stats::{Rate, Spread};
 use super::summary::{Group, RunFacts, Summary, swept, value_label};
+use crate::cosim::{CollisionKind, CollisionPhase};
 use crate::experiment::RunStatus;
 use crate::{Error, Result};
 
@@ -182,6 +184,50 @@ fn classifier_table(summary: &Summary) -> Option<Table> {
     })
 }
 
+/// The collision taxonomy table: the ego's collisions by the judge per kind and phase,
+/// a row per group; `None` when no run collided.
+fn collision_table(summary: &Summary) -> Option<Table> {
+    let groups = &summary.groups;
+    if groups.iter().all(|g| g.ego_collisions.collisions == 0) {
+        return None;
+    }
+    let kinds: Vec<CollisionKind> = CollisionKind::ALL
+        .into_iter()
+        .filter(|&k| k != CollisionKind::Unknown || groups.iter().any(|g| g.ego_collisions.kind(k).count > 0))
+        .collect();
+    let mut header = vec!["scenario".to_string(), "strategy".into(), "ego collisions".into()];
+    header.extend(kinds.iter().map(|k| k.label()));
+    header.extend(CollisionPhase::ALL.map(|p| format!("{} LC", p.name())));
+    let rows = groups
+        .iter()
+        .map(|g| {
+            let c = &g.ego_collisions;
+            let mut cells = vec![summary.block_label(&g.key), g.key.strategy.clone(), c.collisions.to_string()];
+            cells.extend(kinds.iter().map(|&k| match (c.kind(k).count, c.telling_median(k)) {
+                (0, _) => "0".to_string(),
+                (n, Some(v)) => format!("{n} ({v:.1})"),
+                (n, None) => n.to_string(),
+            }));
+            cells.extend(CollisionPhase::ALL.map(|p| c.phase(p).to_string()));
+            cells
+        })
+        .collect();
+    let notes = vec![
+        format!(
+            "Every ego collision of a completed run by the simulator's judge (first per pair of vehicles; SUMO's list, or rectangle overlap in the kinematic backend), classified from the states at the last step before contact. Kinds: at insertion, less than {} s after the start of the run; otherwise, with the two bodies overlapping across the road by at least {} m, ego into leader or follower into ego by whose centre is ahead; otherwise side contact. In brackets: the median closing speed then, m/s (along the road; across it for side contact). Phase of the lane change (LC): before, the ego's centre not yet {} m off its start lane's centre line; during, from then until the lane change settled; after, from then on.",
+            crate::cosim::taxonomy::AT_INSERTION_S,
+            crate::cosim::taxonomy::LATERAL_OVERLAP_MIN_M,
+            crate::cosim::taxonomy::LANE_DEPARTURE_M
+        ),
+    ];
+    Some(Table {
+        title: "Ego collisions by kind and by lane-change phase".into(),
+        header,
+        rows,
+        notes,
+    })
+}
+
 fn markdown_table(t: &Table) -> String {
     let line = |cells: &[String]| {
         format!(
@@ -253,6 +299,7 @@ fn text_table(t: &Table) -> String {
 impl Summary {
     fn all_tables(&self) -> Vec<Table> {
         let mut all = tables(self);
+        all.extend(collision_table(self));
         all.extend(classifier_table(self));
         all
     }
@@ -312,6 +359,11 @@ pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
         "mean_speed_mps",
         "latency_median_ms",
         "latency_p99_ms",
+        "first_collision_kind",
+        "first_collision_phase",
+        "first_collision_other",
+        "first_collision_closing_speed_mps",
+        "first_collision_lateral_closing_speed_mps",
     ]);
     let csv_err = |e: csv::Error| Error::invalid("runs.csv", e.to_string());
     w.write_record(&header).map_err(csv_err)?;
@@ -350,6 +402,14 @@ pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
             num(f.map(|f| f.mean_speed_mps)),
             num(f.and_then(|f| f.latency_ms.map(|l| l.0))),
             num(f.and_then(|f| f.latency_ms.map(|l| l.1))),
+        ]);
+        let first = collisions::first(r);
+        cells.extend([
+            first.map_or_else(String::new, |e| e.kind.name().to_string()),
+            first.map_or_else(String::new, |e| e.phase.name().to_string()),
+            first.map_or_else(String::new, |e| e.other.clone()),
+            num(first.and_then(|e| e.closing_speed_mps)),
+            num(first.and_then(|e| e.lateral_closing_speed_mps)),
         ]);
         w.write_record(&cells).map_err(csv_err)?;
     }

@@ -112,3 +112,29 @@ pub fn png_size(path: &Path) -> (u32, u32) {
     let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
     (be(16), be(20))
 }
+
+/// An ego collision of `kind` in `phase` at `time_s`, closing at `along` and `across` m/s.
+pub fn ego_collision(
+    time_s: f64,
+    kind: lanegame::cosim::CollisionKind,
+    phase: lanegame::cosim::CollisionPhase,
+    along: f64,
+    across: f64,
+    source: lanegame::sim::CollisionSource,
+) -> lanegame::cosim::EgoCollision {
+    lanegame::cosim::EgoCollision {
+        time_s,
+        other: format!("v{time_s}"),
+        source,
+        sumo_collider: None,
+        kind,
+        phase,
+        state_time_s: Some(time_s - 0.1),
+        closing_speed_mps: Some(along),
+        lateral_closing_speed_mps: Some(across),
+        gap_m: Some(0.1),
+        lateral_overlap_m: Some(1.0),
+        ttc_s: None,
+        history: vec![],
+    }
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{FONT, Slots, jitter, render, strategy_colour, titled};
+use super::{jitter, panel_grid, render, strategy_chart, strategy_colour, titled};
 use crate::Result;
 use crate::report::load::Loaded;
 use crate::report::stats::Spread;
@@ -55,8 +55,7 @@ pub(in crate::report) fn draw(summary: &Summary, loaded: &Loaded, dest: &Path) -
         return Ok(false);
     };
     let y_range = range.min.min(0.0)..(range.max * 1.08).max(1.0);
-    let cols = panels.len().min(3);
-    let rows = panels.len().div_ceil(cols);
+    let (rows, cols) = panel_grid(panels.len());
     let size = (640 * cols as u32, 500 * rows as u32 + 66);
     render(dest, size, |root| {
         let body = titled(
@@ -69,24 +68,13 @@ pub(in crate::report) fn draw(summary: &Summary, loaded: &Loaded, dest: &Path) -
                 .iter()
                 .map(|c| format!("{} ({}/{})", c.key.strategy, c.distances.len(), c.completed))
                 .collect();
-            let mut chart = ChartBuilder::on(area)
-                .caption(summary.block_label(&columns[0].key), (FONT, 17))
-                .margin(12)
-                .x_label_area_size(62)
-                .y_label_area_size(64)
-                .build_cartesian_2d(Slots(columns.len()), y_range.clone())?;
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .light_line_style(TRANSPARENT)
-                .y_label_formatter(&|v| format!("{v:.0}"))
-                .x_labels(columns.len())
-                .x_label_formatter(&|v| labels.get(v.round() as usize).cloned().unwrap_or_default())
-                .x_desc("strategy (lane changes / completed runs)")
-                .y_desc("lane-change distance (m)")
-                .label_style((FONT, 14))
-                .axis_desc_style((FONT, 15))
-                .draw()?;
+            let mut chart = strategy_chart(
+                area,
+                &summary.block_label(&columns[0].key),
+                &labels,
+                y_range.clone(),
+                ("strategy (lane changes / completed runs)", "lane-change distance (m)"),
+            )?;
             for (i, c) in columns.iter().enumerate() {
                 let x = i as f64;
                 let colour = strategy_colour(&c.key.strategy);

@@ -3,6 +3,7 @@
 
 pub(super) mod belief;
 pub(super) mod distance;
+pub(super) mod kinds;
 pub(super) mod rates;
 pub(super) mod roc;
 pub(super) mod snapshots;
@@ -12,6 +13,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -163,6 +165,42 @@ impl Ranged for Slots {
     fn range(&self) -> Range<f64> {
         -0.5..self.0 as f64 - 0.5
     }
+}
+
+/// Rows and columns of a grid of `n` panels: at most three a row.
+pub(super) fn panel_grid(n: usize) -> (usize, usize) {
+    let cols = n.clamp(1, 3);
+    (n.div_ceil(cols), cols)
+}
+
+/// A chart in one panel with a slot per strategy on x, labelled `labels`, and
+/// `y_range` on y: the mesh drawn, ready for the series.
+pub(super) fn strategy_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    labels: &'a [String],
+    y_range: Range<f64>,
+    (x_desc, y_desc): (&str, &str),
+) -> std::result::Result<ChartContext<'a, BitMapBackend<'b>, Cartesian2d<Slots, RangedCoordf64>>, Box<dyn std::error::Error>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 17))
+        .margin(12)
+        .x_label_area_size(62)
+        .y_label_area_size(64)
+        .build_cartesian_2d(Slots(labels.len()), y_range)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .light_line_style(TRANSPARENT)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .x_labels(labels.len())
+        .x_label_formatter(&|v| labels.get(v.round() as usize).cloned().unwrap_or_default())
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .draw()?;
+    Ok(chart)
 }
 
 /// The line width of series `i` of `n`: from 7 px for the first down to 2 px for the
