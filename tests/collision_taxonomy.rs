@@ -68,6 +68,8 @@ fn ego_steered_into_vehicle_4_alongside_is_side_contact_during() {
     let e = by(&k, CollisionSource::Geometry, "4");
     assert_eq!((e.kind, e.phase), (CollisionKind::SideContact, CollisionPhase::During), "{e:?}");
     assert!(e.lateral_closing_speed_mps.unwrap() > 0.0 && e.lateral_overlap_m.unwrap() < 0.3, "{e:?}");
+    // The ego's own move: its speed across the road is the closing speed across.
+    assert!((e.ego_lateral_speed_mps.unwrap() - e.lateral_closing_speed_mps.unwrap()).abs() < 0.5, "{e:?}");
     let s = staged(vec![ActionKind::LeftAccelerate], Backend::Sumo);
     for source in [CollisionSource::Sumo, CollisionSource::Geometry] {
         let e = by(&s, source, "4");

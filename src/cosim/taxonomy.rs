@@ -152,6 +152,9 @@ pub struct EgoCollision {
     pub closing_speed_mps: Option<f64>,
     /// Closing speed across the road then (m/s, positive closing).
     pub lateral_closing_speed_mps: Option<f64>,
+    /// The ego's own speed across the road then (m/s, left positive): with the closing
+    /// speed across, whose lateral move it was.
+    pub ego_lateral_speed_mps: Option<f64>,
     /// Bumper-to-bumper gap along the road then (m; negative alongside).
     pub gap_m: Option<f64>,
     /// Overlap of the two bodies' extents across the road then (m; negative: clearance).
@@ -176,6 +179,8 @@ pub struct Relation {
     pub closing_speed_mps: f64,
     /// Closing speed across the road (m/s, positive closing).
     pub lateral_closing_speed_mps: f64,
+    /// The ego's speed across the road (m/s, left positive).
+    pub ego_lateral_speed_mps: f64,
     /// Gap over closing speed when both are positive (s).
     pub ttc_s: Option<f64>,
 }
@@ -193,7 +198,7 @@ impl Relation {
         let closing_speed_mps = if other_ahead { ex - ox } else { ox - ex };
         let lateral_closing_speed_mps = if other.y > ego.y { ey - oy } else { oy - ey };
         let ttc_s = (gap_m > 0.0 && closing_speed_mps > 0.0).then(|| gap_m / closing_speed_mps);
-        Self { other_ahead, gap_m, lateral_overlap_m, closing_speed_mps, lateral_closing_speed_mps, ttc_s }
+        Self { other_ahead, gap_m, lateral_overlap_m, closing_speed_mps, lateral_closing_speed_mps, ego_lateral_speed_mps: ey, ttc_s }
     }
 
     /// The kind of a contact `since_start_s` after the start of the loop, from the
@@ -364,6 +369,7 @@ impl Taxonomy {
             state_time_s: state.map(|s| s.time_s),
             closing_speed_mps: rel.map(|r| r.closing_speed_mps),
             lateral_closing_speed_mps: rel.map(|r| r.lateral_closing_speed_mps),
+            ego_lateral_speed_mps: rel.map(|r| r.ego_lateral_speed_mps),
             gap_m: rel.map(|r| r.gap_m),
             lateral_overlap_m: rel.map(|r| r.lateral_overlap_m),
             ttc_s: rel.and_then(|r| r.ttc_s),
@@ -432,9 +438,11 @@ mod tests {
         // The other is ahead and faster: opening along the road.
         assert!(close(r.closing_speed_mps, 20.0 * 0.1f64.cos() - 25.0));
         assert_eq!(kind_at(5.0, &r), CollisionKind::SideContact);
-        // The other moving right into an ego on its right: closing across too.
+        assert!(close(r.ego_lateral_speed_mps, 20.0 * 0.1f64.sin()));
+        // The other moving right into an ego on its right: closing across too, the ego
+        // not moving across.
         let r = rel((0.0, 6.0, 0.0, 20.0), (0.0, 8.5, -0.1, 20.0));
-        assert!(close(r.lateral_closing_speed_mps, 20.0 * 0.1f64.sin()));
+        assert!(close(r.lateral_closing_speed_mps, 20.0 * 0.1f64.sin()) && r.ego_lateral_speed_mps == 0.0);
     }
 
     #[test]

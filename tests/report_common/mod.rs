@@ -132,6 +132,7 @@ pub fn ego_collision(
         state_time_s: Some(time_s - 0.1),
         closing_speed_mps: Some(along),
         lateral_closing_speed_mps: Some(across),
+        ego_lateral_speed_mps: Some(0.0),
         gap_m: Some(0.1),
         lateral_overlap_m: Some(1.0),
         ttc_s: None,
