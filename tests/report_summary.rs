@@ -441,6 +441,13 @@ fn records_of_an_older_format_are_skipped_saying_why() {
     assert_eq!(loaded.runs.len(), 1);
     let w = loaded.warnings.join("\n");
     assert!(w.contains("old.json: record format 2, but this lanegame reads format 3 (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)"), "{w}");
-    // Nor does the record type read it, so a resumed sweep runs it again.
-    assert!(lanegame::experiment::RunRecord::read(&dir.path().join("old.json")).is_err());
+    // Nor does the record type read it, whatever its status, so a resumed sweep runs it
+    // again.
+    let read = |name: &str| lanegame::experiment::RunRecord::read(&dir.path().join(name));
+    assert!(read("old.json").unwrap_err().to_string().contains("record format 2, but this lanegame reads format 3"));
+    let mut waited = serde_json::to_value(not_completed(&r, 1, RunStatus::EgoNotInserted { waited_s: 30.0 })).unwrap();
+    waited["record_format"] = serde_json::json!(2);
+    std::fs::write(dir.path().join("old-waited.json"), waited.to_string()).unwrap();
+    assert!(read("old-waited.json").is_err());
+    assert!(read("new.json").is_ok());
 }

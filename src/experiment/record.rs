@@ -102,10 +102,17 @@ impl RunRecord {
         write_atomic(path, self.to_json().as_bytes())
     }
 
-    /// Read a record.
+    /// Read a record; one of another [`RECORD_FORMAT`] is an error (so that a resumed
+    /// sweep runs it again, whatever its status).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        serde_json::from_str(&text).map_err(|e| Error::Parse { path: path.display().to_string(), message: e.to_string() })
+        let parse = |message: String| Error::Parse { path: path.display().to_string(), message };
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| parse(e.to_string()))?;
+        match value.get("record_format").and_then(serde_json::Value::as_u64) {
+            Some(f) if f == u64::from(RECORD_FORMAT) => serde_json::from_value(value).map_err(|e| parse(e.to_string())),
+            Some(f) => Err(parse(format!("record format {f}, but this lanegame reads format {RECORD_FORMAT}"))),
+            None => Err(parse("no `record_format`: not a run record".into())),
+        }
     }
 }
 
