@@ -66,6 +66,8 @@ fn every_plot_is_a_png_of_its_size() {
         ("lane_change_distance.png", (2 * 640, 500 + 66)),
         // The same panels and a legend as wide as `ego into leader` needs.
         ("collision_kinds.png", (2 * 640 + 56 + 9 * 15, 500 + 66)),
+        // Its legend as wide as `during the lane change` needs.
+        ("collision_phases.png", (2 * 640 + 56 + 9 * 22, 500 + 66)),
         ("belief_paper-m1-adaptive-seed0.png", (1400, 640)),
         // Seed 1 is the smallest with two traced strategies: two columns, five instants.
         ("snapshots.png", (2 * 600, 5 * 210 + 66)),

@@ -405,7 +405,9 @@ fn ego_collisions_are_counted_per_kind_and_phase_with_median_speeds() {
 
     let out = tempfile::tempdir().unwrap();
     let written = report::write(&s, &loaded, out.path(), &Options::default()).unwrap();
-    assert!(written.files.contains(&out.path().join("collision_kinds.png")), "{written:?}");
+    for f in ["collision_kinds.png", "collision_phases.png"] {
+        assert!(written.files.contains(&out.path().join(f)), "{f}: {written:?}");
+    }
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
     let nominal_json = json["groups"].as_array().unwrap().iter().find(|g| g["key"]["strategy"] == "nominal").unwrap();
     let c = &nominal_json["ego_collisions"];

@@ -116,11 +116,21 @@ pub fn write(
         plots::rates::draw(summary, param, &path)?;
         w.files.push(path);
     }
-    let path = out_dir.join("collision_kinds.png");
-    if plots::kinds::draw(summary, &path)? {
-        w.files.push(path);
-    } else {
-        w.notes.push("no ego collision: no collision_kinds.png".into());
+    let collision_plots = [
+        ("collision_kinds.png", plots::collisions::draw_kinds as fn(&Summary, &Path) -> Result<bool>),
+        ("collision_phases.png", plots::collisions::draw_phases),
+    ];
+    let mut undrawn = vec![];
+    for (name, draw) in collision_plots {
+        let path = out_dir.join(name);
+        if draw(summary, &path)? {
+            w.files.push(path);
+        } else {
+            undrawn.push(name);
+        }
+    }
+    if !undrawn.is_empty() {
+        w.notes.push(format!("no ego collision: no {}", undrawn.join(" or ")));
     }
     let path = out_dir.join("lane_change_distance.png");
     if plots::distance::draw(summary, loaded, &path)? {

@@ -2,8 +2,8 @@
 //! (`src/report/DejaVuSans.LICENSE`), each written atomically.
 
 pub(super) mod belief;
+pub(super) mod collisions;
 pub(super) mod distance;
-pub(super) mod kinds;
 pub(super) mod rates;
 pub(super) mod roc;
 pub(super) mod snapshots;
