@@ -15,8 +15,9 @@
 //!   [`LATERAL_OVERLAP_MIN_M`] (one was behind the other), the one whose centre is ahead
 //!   decides: [`CollisionKind::EgoIntoLeader`] or [`CollisionKind::FollowerIntoEgo`];
 //!   otherwise (side by side or diagonal, the contact came from a lateral move of either)
-//!   [`CollisionKind::SideContact`]. [`CollisionKind::Unknown`] when the other vehicle
-//!   was never seen before the contact.
+//!   [`CollisionKind::SideContact`]. A vehicle first seen in the contact's own step (one
+//!   just inserted) is classified from that step; [`CollisionKind::Unknown`] when it was
+//!   not seen even then (the ego left the simulation in that step).
 //! - **phase**: [`CollisionPhase::After`] at or after the time the completed lane change
 //!   settled (`LaneChange::time_s`: the start of its 1 s hold); otherwise
 //!   [`CollisionPhase::During`] once the ego's centre has been more than
@@ -66,7 +67,7 @@ pub enum CollisionKind {
     SideContact,
     /// Within [`AT_INSERTION_S`] of the start of the loop.
     AtInsertion,
-    /// The other vehicle was never seen before the contact.
+    /// The other vehicle was not seen at or before the contact.
     Unknown,
 }
 
@@ -539,8 +540,12 @@ mod tests {
         tax.observe(100.5, &start, &[obs("A", 4.0, 6.0, 0.0, 20.0)]);
         tax.collided(&c(103.0, "B"));
         tax.observe(103.0, &start, &[]);
+        // First seen in the contact's own step (just inserted, 3 m ahead): from that step.
+        tax.collided(&c(103.5, "C"));
+        tax.observe(103.5, &start, &[obs("C", 3.0, 6.0, 0.0, 15.0)]);
         let all = tax.finish(None);
-        assert_eq!(all.iter().map(|e| e.kind).collect::<Vec<_>>(), [CollisionKind::AtInsertion, CollisionKind::Unknown]);
-        assert!(all[1].closing_speed_mps.is_none() && all[1].history.is_empty());
+        assert_eq!(all.iter().map(|e| e.kind).collect::<Vec<_>>(), [CollisionKind::AtInsertion, CollisionKind::Unknown, CollisionKind::EgoIntoLeader]);
+        assert!(all[1].closing_speed_mps.is_none() && all[1].state_time_s.is_none() && all[1].history.is_empty());
+        assert_eq!((all[2].state_time_s, all[2].closing_speed_mps, all[2].gap_m), (Some(103.5), Some(5.0), Some(-2.0)));
     }
 }
