@@ -16,6 +16,7 @@
 //! # Ok::<(), lanegame::Error>(())
 //! ```
 
+mod collisions;
 mod load;
 mod plots;
 pub mod stats;
@@ -24,6 +25,7 @@ mod tables;
 
 use std::path::{Path, PathBuf};
 
+pub use collisions::{CollisionCounts, KindCount, PhaseCount};
 pub use load::{Loaded, LoadedRun, VersionPolicy, load};
 pub use summary::{
     Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, level0_truth, neighbour_scores,
@@ -113,6 +115,22 @@ pub fn write(
         let path = out_dir.join(plots::rates::file_name(param));
         plots::rates::draw(summary, param, &path)?;
         w.files.push(path);
+    }
+    let collision_plots = [
+        ("collision_kinds.png", plots::collisions::draw_kinds as fn(&Summary, &Path) -> Result<bool>),
+        ("collision_phases.png", plots::collisions::draw_phases),
+    ];
+    let mut undrawn = vec![];
+    for (name, draw) in collision_plots {
+        let path = out_dir.join(name);
+        if draw(summary, &path)? {
+            w.files.push(path);
+        } else {
+            undrawn.push(name);
+        }
+    }
+    if !undrawn.is_empty() {
+        w.notes.push(format!("no ego collision: no {}", undrawn.join(" or ")));
     }
     let path = out_dir.join("lane_change_distance.png");
     if plots::distance::draw(summary, loaded, &path)? {
