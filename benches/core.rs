@@ -65,7 +65,7 @@ fn policy(c: &mut Criterion) {
 }
 
 /// The motorway mode of `flow.toml`: 3.5 m lanes, 120 km/h, the paper's lateral
-/// acceleration, both safe-distance rules on.
+/// acceleration, the safe-distance rules and the lateral reaction on.
 fn motorway(horizon: usize) -> CoreConfig {
     let mut c = config(horizon);
     c.vehicle.v_min_kmh = 0.0;
@@ -75,6 +75,7 @@ fn motorway(horizon: usize) -> CoreConfig {
     c.actions.steer_max = 0.00594;
     c.safety.safe_distance_ahead = true;
     c.safety.cut_in = true;
+    c.safety.lateral_reaction = true;
     c
 }
 

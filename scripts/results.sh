@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
-# results/. About 15 minutes on 2 cores. Every step is resumable: run it again after an
+# results/. About 70 minutes on 2 cores with the default seed counts (FLOW_SEEDS=100,
+# SIDE_SEEDS=30, ABLATION_SEEDS=60; the issue's targets ask for FLOW_SEEDS=200). Every step is resumable: run it again after an
 # interruption and only missing runs are done.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 scripts/setup.sh
-cargo build --release --quiet
-L=target/release/lanegame
+[ -n "${LANEGAME:-}" ] || cargo build --release --quiet
+L="${LANEGAME:-target/release/lanegame}"  # LANEGAME: a frozen copy while you keep building
 S=sumo_nets/scenarios
 raw=out/results
 
@@ -43,10 +44,44 @@ report "$raw/paper-mc-sumo" results/paper-mc/sumo
   --seeds 100 --grid mismatch_scale=0,1,2,4,8 --out "$raw/mismatch-kinematic"
 report "$raw/mismatch-kinematic" results/mismatch-kinematic
 
-# 4. Density sweep on the realistic motorway with all four strategies, and the classifier
-#    of SUMO drivers (aggressive against cautious vehicle types).
-"$L" sweep --scenario "$S/flow.toml" --strategies nominal,adaptive,robust,sumo --seeds 20 \
-  --grid flow.density_veh_h_lane=400,800,1200,1600 --trace-seeds 0 --out "$raw/flow-density"
-report "$raw/flow-density" results/flow-density
+# 4. The motorway (flow.toml, in the motorway mode: README "The motorway mode") at four
+#    densities: adaptive and SUMO's own lane-change model on FLOW_SEEDS seeds each,
+#    nominal and robust on SIDE_SEEDS; with the collision taxonomy and the classifier.
+FLOW_SEEDS="${FLOW_SEEDS:-100}"
+SIDE_SEEDS="${SIDE_SEEDS:-30}"
+ABLATION_SEEDS="${ABLATION_SEEDS:-60}"
+densities=flow.density_veh_h_lane=400,800,1200,1600
+"$L" sweep --scenario "$S/flow.toml" --strategies adaptive,sumo --seeds "$FLOW_SEEDS" \
+  --grid "$densities" --trace-seeds 0 --out "$raw/flow-density"
+"$L" sweep --scenario "$S/flow.toml" --strategies nominal,robust --seeds "$SIDE_SEEDS" \
+  --grid "$densities" --out "$raw/flow-density-side"
+rm -rf results/flow-density
+"$L" report "$raw/flow-density/runs" "$raw/flow-density-side/runs" --out results/flow-density > /dev/null
+
+# 5. Ablation of the motorway mode at 1600 veh/h/lane, adaptive, ABLATION_SEEDS seeds:
+#    all on, each switch off, all off (the paper's form in flows), and all on with N = 3.
+ablation() { # ablation <name> [FIELD=VALUE ...]
+  local name="$1"
+  shift
+  local grid=(--grid flow.density_veh_h_lane=1600)
+  for kv in "$@"; do grid+=(--grid "$kv"); done
+  "$L" sweep --scenario "$S/flow.toml" --strategies adaptive --seeds "$ABLATION_SEEDS" "${grid[@]}" \
+    --out "$raw/ablation/$name"
+}
+ablation all-on
+ablation ahead-off core.safety.safe_distance_ahead=false
+ablation cut-in-off core.safety.cut_in=false
+ablation lateral-reaction-off core.safety.lateral_reaction=false
+ablation insertion-off flow.safe_insertion=false
+ablation all-off core.safety.safe_distance_ahead=false core.safety.cut_in=false \
+  core.safety.lateral_reaction=false flow.safe_insertion=false
+ablation horizon-3 core.timing.horizon=3
+rm -rf results/motorway/ablation
+"$L" report "$raw/ablation" --out results/motorway/ablation > /dev/null
+
+# 6. The curved net (flow-curved.toml), adaptive and SUMO's model at 1200 veh/h/lane.
+"$L" sweep --scenario "$S/flow-curved.toml" --strategies adaptive,sumo --seeds "$SIDE_SEEDS" \
+  --grid flow.density_veh_h_lane=1200 --out "$raw/flow-curved"
+report "$raw/flow-curved" results/motorway/curved
 
 echo "results: regenerated under results/ (raw records in $raw/)"

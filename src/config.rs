@@ -218,7 +218,11 @@ pub struct SafetyConfig {
     /// Do not move in front of a vehicle of another lane closer than it needs with
     /// `follower_reaction_s` and `follower_brake_mps2`.
     pub cut_in: bool,
-    /// The ego's reaction time in the rule ahead (s).
+    /// The ego's planner takes its settling position (README "Choices", lateral settling)
+    /// as if it kept its heading for `reaction_s` before straightening out, as RSS's
+    /// lateral rule does: it sees earlier that a lateral move cannot be undone in time.
+    pub lateral_reaction: bool,
+    /// The ego's reaction time in the rule ahead and in `lateral_reaction` (s).
     pub reaction_s: f64,
     /// Hardest braking assumed of a vehicle ahead (m/s^2).
     pub leader_brake_mps2: f64,
@@ -239,6 +243,7 @@ impl Default for SafetyConfig {
         Self {
             safe_distance_ahead: false,
             cut_in: false,
+            lateral_reaction: false,
             reaction_s: 0.5,
             leader_brake_mps2: 5.5,
             follower_reaction_s: 0.5,

@@ -24,13 +24,14 @@ fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
 fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_form() {
     for name in ["flow.toml", "flow-curved.toml"] {
         let s = load(name, &[]).scenario;
-        assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in, "{name}");
+        assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in && s.core.safety.lateral_reaction, "{name}");
         assert!(s.flow.as_ref().unwrap().safe_insertion, "{name}");
     }
     for name in ["paper.toml", "paper-mc.toml", "paper-sumo.toml"] {
         assert_eq!(load(name, &[]).scenario.core.safety, SafetyConfig::default(), "{name}");
     }
-    assert!(!SafetyConfig::default().safe_distance_ahead && !SafetyConfig::default().cut_in);
+    let paper = SafetyConfig::default();
+    assert!(!paper.safe_distance_ahead && !paper.cut_in && !paper.lateral_reaction);
     // A flow scenario written from scratch, with no [core] at all, gets the mode too...
     let text = "version = 1\nname = \"mine\"\nkind = \"flow\"\n[flow]\ndensity_veh_h_lane = 800\ninsert_x_m = 500\nsection_m = 500\n[sumo]\nconfig = \"../motorway3/bare.sumocfg\"\n";
     let mine = LoadedScenario::from_toml(text, &scenario_path("mine.toml")).unwrap().scenario;

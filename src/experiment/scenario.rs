@@ -216,6 +216,7 @@ pub const FLOW_CORE_DEFAULTS: &str = "\
 [core.safety]
 safe_distance_ahead = true
 cut_in = true
+lateral_reaction = true
 ";
 
 /// The table with the defaults of its kind underneath (see [`FLOW_CORE_DEFAULTS`]).

@@ -167,25 +167,29 @@ pub struct Reward<'a> {
     pub road: &'a Road,
     /// Largest steering angle of the action set (rad), for the settling position.
     pub max_steer: f64,
+    /// Time the vehicle keeps its heading before it starts to straighten out, in the
+    /// settling position (s; 0 in the paper's form and for predictions of others).
+    pub settle_reaction_s: f64,
 }
 
 impl<'a> Reward<'a> {
     /// The reward of a configuration on a road, for an action set.
     #[must_use]
     pub fn new(cfg: &'a RewardConfig, road: &'a Road, actions: &ActionSet) -> Self {
-        Self { cfg, road, max_steer: actions.max_steer() }
+        Self { cfg, road, max_steer: actions.max_steer(), settle_reaction_s: 0.0 }
     }
 
     /// Where the vehicle's centre would settle laterally if it steered back to the road
-    /// direction at full lock now: heading falls at most at `v sin(beta_max) / l_r`, so
-    /// it drifts on by `psi |psi| l_r / (2 sin(beta_max))` (small angles), whatever its speed.
+    /// direction at full lock after `settle_reaction_s`: heading falls at most at
+    /// `v sin(beta_max) / l_r`, so it drifts on by `v sin(psi) rho + psi |psi| l_r / (2
+    /// sin(beta_max))` (small angles; the second term whatever its speed).
     #[must_use]
     pub fn settled_y(&self, state: &VehicleState, dims: &VehicleDims) -> f64 {
         let sin_beta = slip_angle(dims, self.max_steer).sin();
         if !self.cfg.lateral_settling || sin_beta <= 0.0 {
             return state.y;
         }
-        state.y + state.psi * state.psi.abs() * dims.l_r / (2.0 * sin_beta)
+        state.y + state.v * state.psi.sin() * self.settle_reaction_s + state.psi * state.psi.abs() * dims.l_r / (2.0 * sin_beta)
     }
 
     /// The agent's own weighted features at `state` (phi2, phi4, phi5, phi6).
@@ -413,5 +417,21 @@ mod tests {
         // Drifting away from it changes nothing.
         let away = EgoChecks { settle_dy: -1.1, ..checks };
         assert_eq!(r.interaction(&c, &s, &s.aabb(), &[beside], &away), Interaction::default());
+    }
+
+    #[test]
+    fn settling_with_a_reaction_time_drifts_on_at_the_current_heading_first() {
+        let (cfg, road, _) = setup();
+        let dims = VehicleDims::paper();
+        let mut r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
+        let s = VehicleState::new(0.0, 6.0, 0.02, 30.0);
+        let plain = r.settled_y(&s, &dims);
+        r.settle_reaction_s = 0.5;
+        // 0.5 s more at 30 m/s and 0.02 rad: 30 sin(0.02) 0.5 = 0.29999 m further.
+        assert!((r.settled_y(&s, &dims) - plain - 30.0 * 0.02f64.sin() * 0.5).abs() < 1e-12);
+        // Heading right, the drift is to the right; straight, there is none.
+        let right = VehicleState { psi: -0.02, ..s };
+        assert!(r.settled_y(&right, &dims) < 6.0);
+        assert_eq!(r.settled_y(&VehicleState { psi: 0.0, ..s }, &dims), 6.0);
     }
 }

@@ -239,7 +239,8 @@ impl Planner {
     /// The values of every ego sequence against the forecasts, in action order.
     #[must_use]
     pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> Vec<(Sequence, Values)> {
-        let reward = self.reward(road);
+        let safety = &self.config.safety;
+        let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
         let model = &self.model;
         let ego_lane = road.lane_of(ego.state.y);
         // The cut-in rule guards every vehicle but one already behind the ego in its lane
