@@ -9,7 +9,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 netconvert="$root/.venv/bin/netconvert"
 
-nets=(highway3 motorway3 curved3)
+nets=(highway3 motorway3 motorway160 curved3)
 # Vehicles per hour per lane.
 densities=(400 800 1200 1800)
 flow_end_s=3600

@@ -79,9 +79,12 @@ ablation horizon-3 core.timing.horizon=3
 rm -rf results/motorway/ablation
 "$L" report "$raw/ablation" --out results/motorway/ablation > /dev/null
 
-# 6. The curved net (flow-curved.toml), adaptive and SUMO's model at 1200 veh/h/lane.
-"$L" sweep --scenario "$S/flow-curved.toml" --strategies adaptive,sumo --seeds "$SIDE_SEEDS" \
-  --grid flow.density_veh_h_lane=1200 --out "$raw/flow-curved"
-report "$raw/flow-curved" results/motorway/curved
+# 6. The curved net (flow-curved.toml) and a 160 km/h limit (flow-160.toml), adaptive and
+#    SUMO's model at 1200 veh/h/lane.
+for net in curved 160; do
+  "$L" sweep --scenario "$S/flow-$net.toml" --strategies adaptive,sumo --seeds "$SIDE_SEEDS" \
+    --grid flow.density_veh_h_lane=1200 --out "$raw/flow-$net"
+  report "$raw/flow-$net" "results/motorway/$net"
+done
 
 echo "results: regenerated under results/ (raw records in $raw/)"

@@ -283,7 +283,7 @@ impl SafetyConfig {
         c.check("safety.reaction_s", self.reaction_s, (0.0..=5.0).contains(&self.reaction_s), "a time in [0, 5] s")?;
         c.check("safety.follower_reaction_s", self.follower_reaction_s, (0.0..=5.0).contains(&self.follower_reaction_s), "a time in [0, 5] s")?;
         for (f, x) in [("safety.leader_brake_mps2", self.leader_brake_mps2), ("safety.follower_brake_mps2", self.follower_brake_mps2)] {
-            c.check(f, x, x >= 0.5 && x <= 15.0, "a deceleration in [0.5, 15] m/s^2")?;
+            c.check(f, x, (0.5..=15.0).contains(&x), "a deceleration in [0.5, 15] m/s^2")?;
         }
         c.check("safety.min_gap_m", self.min_gap_m, (0.0..=50.0).contains(&self.min_gap_m), "a distance in [0, 50] m")?;
         c.check("safety.lateral_margin_m", self.lateral_margin_m, (0.0..=2.0).contains(&self.lateral_margin_m), "a distance in [0, 2] m")?;

@@ -74,7 +74,7 @@ fn road_frame_of_every_network_matches_sumo_lanes() {
     use lanegame::sim::sumo::{StartOptions, Sumo};
     use lanegame::sim::sumo_world::route_geometry;
     let _g = lock();
-    for net in ["highway3", "motorway3", "curved3"] {
+    for net in ["highway3", "motorway3", "motorway160", "curved3"] {
         let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sumo_nets/{net}/bare.sumocfg"));
         let mut sumo = Sumo::start(&StartOptions::config(&cfg)).unwrap();
         let g = route_geometry(&sumo, "main").unwrap();

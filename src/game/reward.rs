@@ -112,7 +112,7 @@ impl TerminalBraking {
     pub fn closing_m(&self, v_o: f64) -> f64 {
         let dv = self.v_x - v_o;
         let per_step = self.brake * self.dt;
-        if !(dv > 0.0) || !(per_step > 0.0) {
+        if dv.is_nan() || per_step.is_nan() || dv <= 0.0 || per_step <= 0.0 {
             return 0.0;
         }
         let n = (dv / per_step).ceil();
