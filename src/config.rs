@@ -212,18 +212,43 @@ impl Checker<'_> {
         if value.is_finite() && ok {
             Ok(())
         } else {
-            Err(Error::config(self.path, field, format!("{value} is out of range, expected {expected}")))
+            Err(Error::config(self.path, field, format!("{} is out of range, expected {expected}", show(value))))
         }
     }
 
-    fn positive(&self, field: &str, value: f64) -> Result<()> {
-        self.check(field, value, value > 0.0, "a finite number > 0")
+    /// `value` in the closed interval `[lo, hi]` of `unit` (empty for a pure number).
+    fn within(&self, field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+        self.check(field, value, (lo..=hi).contains(&value), &range_text(lo, hi, unit))
     }
 
-    fn non_negative(&self, field: &str, value: f64) -> Result<()> {
-        self.check(field, value, value >= 0.0, "a finite number >= 0")
+    /// `value` in `(0, hi]` of `unit`.
+    fn positive_up_to(&self, field: &str, value: f64, hi: f64, unit: &str) -> Result<()> {
+        self.check(field, value, value > 0.0 && value <= hi, &format!("a number in (0, {hi}]{}", unit_suffix(unit)))
     }
 }
+
+/// A number as a message shows it: plainly, or in exponent form when very large or small
+/// (`1e308`, not 309 digits).
+#[must_use]
+pub fn show(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
+}
+
+/// `a number in [lo, hi] unit`, the range as error messages and the README name it.
+pub fn range_text(lo: f64, hi: f64, unit: &str) -> String {
+    format!("a number in [{lo}, {hi}]{}", unit_suffix(unit))
+}
+
+fn unit_suffix(unit: &str) -> String {
+    if unit.is_empty() { String::new() } else { format!(" {unit}") }
+}
+
+/// Highest speed of any speed field (km/h): motorway traffic with margin.
+pub const MAX_SPEED_KMH: f64 = 300.0;
+/// Decision periods the planner accepts (s).
+pub const DECISION_PERIOD_S: (f64, f64) = (0.05, 5.0);
+/// Highest reward weight: far above the defaults (1e6), far below overflow.
+const MAX_WEIGHT: f64 = 1e9;
 
 impl CoreConfig {
     /// Parse and validate a configuration from TOML text; `path` names it in errors.
@@ -233,28 +258,38 @@ impl CoreConfig {
         Ok(config)
     }
 
-    /// Check every field; `path` names the source in the error.
+    /// Check every field against its plausible range (listed in the README) and the
+    /// fields against each other; `path` names the source in the error.
     pub fn validate(&self, path: &str) -> Result<()> {
         let c = Checker { path };
         let t = &self.timing;
-        c.positive("timing.decision_period_s", t.decision_period_s)?;
+        c.within("timing.decision_period_s", t.decision_period_s, DECISION_PERIOD_S.0, DECISION_PERIOD_S.1, "s")?;
         if !(1..=MAX_HORIZON).contains(&t.horizon) {
             return Err(Error::config(path, "timing.horizon", format!("{} is out of range, expected 1 to {MAX_HORIZON}", t.horizon)));
         }
-        c.check("timing.discount", t.discount, (0.0..=1.0).contains(&t.discount), "a number in [0, 1]")?;
+        c.within("timing.discount", t.discount, 0.0, 1.0, "")?;
 
         let v = &self.vehicle;
-        for (f, x) in [("vehicle.length_m", v.length_m), ("vehicle.width_m", v.width_m), ("vehicle.l_r_m", v.l_r_m), ("vehicle.l_f_m", v.l_f_m)] {
-            c.positive(f, x)?;
-        }
-        c.non_negative("vehicle.v_min_kmh", v.v_min_kmh)?;
-        c.check("vehicle.v_max_kmh", v.v_max_kmh, v.v_max_kmh > v.v_min_kmh, &format!("a finite number > vehicle.v_min_kmh ({})", v.v_min_kmh))?;
+        c.within("vehicle.length_m", v.length_m, 0.5, 30.0, "m")?;
+        c.within("vehicle.width_m", v.width_m, 0.5, 5.0, "m")?;
+        c.within("vehicle.l_r_m", v.l_r_m, 0.1, 20.0, "m")?;
+        c.within("vehicle.l_f_m", v.l_f_m, 0.1, 20.0, "m")?;
+        c.within("vehicle.v_min_kmh", v.v_min_kmh, 0.0, MAX_SPEED_KMH, "km/h")?;
+        c.check(
+            "vehicle.v_max_kmh",
+            v.v_max_kmh,
+            v.v_max_kmh > v.v_min_kmh && v.v_max_kmh <= MAX_SPEED_KMH,
+            &format!("a number in (vehicle.v_min_kmh = {}, {MAX_SPEED_KMH}] km/h", v.v_min_kmh),
+        )?;
 
         let a = &self.actions;
-        for (f, x) in [("actions.accel_nom", a.accel_nom), ("actions.accel_max", a.accel_max), ("actions.decel_nom", a.decel_nom), ("actions.decel_max", a.decel_max), ("actions.steer_nom", a.steer_nom)] {
-            c.non_negative(f, x)?;
-        }
+        c.within("actions.accel_max", a.accel_max, 0.0, 20.0, "m/s^2")?;
+        c.within("actions.accel_nom", a.accel_nom, 0.0, a.accel_max, "m/s^2 (at most actions.accel_max)")?;
+        // Braking must be possible: the terminal braking check counts down to a stop.
+        c.within("actions.decel_max", a.decel_max, 0.1, 20.0, "m/s^2")?;
+        c.within("actions.decel_nom", a.decel_nom, 0.0, a.decel_max, "m/s^2 (at most actions.decel_max)")?;
         c.check("actions.steer_max", a.steer_max, a.steer_max > 0.0 && a.steer_max < std::f64::consts::FRAC_PI_2, "an angle in (0, pi/2) rad")?;
+        c.within("actions.steer_nom", a.steer_nom, 0.0, a.steer_max, "rad (at most actions.steer_max)")?;
 
         let r = &self.reward;
         for (f, x) in [
@@ -265,22 +300,22 @@ impl CoreConfig {
             ("reward.w_target_lateral", r.w_target_lateral),
             ("reward.w_lane_centre", r.w_lane_centre),
             ("reward.w_speed", r.w_speed),
-            ("reward.speed_factor_off_target", r.speed_factor_off_target),
-            ("reward.safe_margin_long_m", r.safe_margin_long_m),
-            ("reward.safe_margin_side_m", r.safe_margin_side_m),
         ] {
-            c.non_negative(f, x)?;
+            c.within(f, x, 0.0, MAX_WEIGHT, "")?;
         }
-        c.positive("reward.lookahead_m", r.lookahead_m)?;
-        c.non_negative("reward.v_ref_kmh", r.v_ref_kmh)?;
-        c.positive("reward.collision_scale_length", r.collision_scale_length)?;
-        c.positive("reward.collision_scale_width", r.collision_scale_width)?;
+        c.within("reward.speed_factor_off_target", r.speed_factor_off_target, 0.0, 10.0, "")?;
+        c.within("reward.safe_margin_long_m", r.safe_margin_long_m, 0.0, 100.0, "m")?;
+        c.within("reward.safe_margin_side_m", r.safe_margin_side_m, 0.0, 100.0, "m")?;
+        c.within("reward.lookahead_m", r.lookahead_m, 1.0, 10_000.0, "m")?;
+        c.within("reward.v_ref_kmh", r.v_ref_kmh, 0.0, MAX_SPEED_KMH, "km/h")?;
+        c.within("reward.collision_scale_length", r.collision_scale_length, 1.0, 10.0, "")?;
+        c.within("reward.collision_scale_width", r.collision_scale_width, 1.0, 10.0, "")?;
 
-        c.positive("belief.delta_p", self.belief.delta_p)?;
+        c.positive_up_to("belief.delta_p", self.belief.delta_p, 10.0, "")?;
 
         let d = &self.disturbance;
         for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
-            c.non_negative(f, x)?;
+            c.within(f, x, 0.0, 50.0, "m")?;
         }
         Ok(())
     }
@@ -315,8 +350,19 @@ impl CoreConfig {
 pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &str) -> Result<T> {
     toml::from_str(text).map_err(|e| {
         let at = e.span().map(|s| format!("line {}: ", text[..s.start.min(text.len())].matches('\n').count() + 1)).unwrap_or_default();
-        Error::Parse { path: path.to_string(), message: format!("{at}{}", e.message().replace('\n', " ")) }
+        Error::Parse { path: path.to_string(), message: format!("{at}{}", plain_message(e.message())) }
     })
+}
+
+/// A deserializer's message on one line, with Rust type names said in words
+/// (`expected usize` becomes `expected a whole number >= 0`).
+#[must_use]
+pub fn plain_message(message: &str) -> String {
+    let mut m = message.replace('\n', " ");
+    for (rust, words) in [("u64", "a whole number >= 0"), ("u32", "a whole number >= 0"), ("usize", "a whole number >= 0"), ("f64", "a number")] {
+        m = m.replace(&format!("expected {rust}"), &format!("expected {words}"));
+    }
+    m
 }
 
 #[cfg(test)]
@@ -344,12 +390,32 @@ mod tests {
 
     #[test]
     fn bad_values_are_rejected_with_the_field_and_range() {
-        assert_eq!(err("[vehicle]\nv_min_kmh = 95.0\n"), "bad.toml: field `vehicle.v_max_kmh`: 90 is out of range, expected a finite number > vehicle.v_min_kmh (95)");
+        assert_eq!(err("[vehicle]\nv_min_kmh = 95.0\n"), "bad.toml: field `vehicle.v_max_kmh`: 90 is out of range, expected a number in (vehicle.v_min_kmh = 95, 300] km/h");
         assert!(err("[timing]\ndiscount = 1.5\n").contains("`timing.discount`: 1.5 is out of range, expected a number in [0, 1]"));
         assert!(err("[timing]\nhorizon = 0\n").contains("`timing.horizon`: 0 is out of range, expected 1 to 4"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
+    }
+
+    #[test]
+    fn implausible_values_and_contradictions_are_rejected_with_the_range() {
+        assert!(err("[vehicle]\nv_max_kmh = 1e308\n").contains("`vehicle.v_max_kmh`: 1e308 is out of range, expected a number in (vehicle.v_min_kmh = 50, 300] km/h"));
+        assert!(err("[timing]\ndecision_period_s = 1e-9\n").contains("`timing.decision_period_s`: 1e-9 is out of range, expected a number in [0.05, 5] s"));
+        assert!(err("[timing]\ndecision_period_s = 1e308\n").contains("[0.05, 5] s"));
+        assert!(err("[actions]\nsteer_nom = 0.02\n").contains("`actions.steer_nom`: 0.02 is out of range, expected a number in [0, 0.017453292519943295] rad (at most actions.steer_max)"));
+        assert!(err("[actions]\ndecel_max = 0.0\n").contains("`actions.decel_max`: 0 is out of range, expected a number in [0.1, 20] m/s^2"));
+        assert!(err("[actions]\naccel_nom = 5.0\n").contains("at most actions.accel_max"));
+        assert!(err("[reward]\nw_speed = 1e300\n").contains("`reward.w_speed`"));
+        assert!(err("[vehicle]\nlength_m = 1e5\n").contains("[0.5, 30] m"));
+        // The motorway speeds someone runs on a 160 km/h net are accepted.
+        CoreConfig::from_toml("[vehicle]\nv_min_kmh = 0.0\nv_max_kmh = 250.0\n[reward]\nv_ref_kmh = 160.0\n", "fast.toml").unwrap();
+    }
+
+    #[test]
+    fn type_errors_are_said_in_words() {
+        let e = err("[timing]\nhorizon = 2.5\n");
+        assert!(e.contains("expected a whole number >= 0") && !e.contains("usize"), "{e}");
     }
 
     #[test]

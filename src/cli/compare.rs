@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use crate::experiment::naming::{file_part, join_parts};
 use crate::experiment::run::Backend;
 use crate::experiment::sweep::Sweep;
 use crate::report::{Options, VersionPolicy};
@@ -48,7 +49,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
         all[..n].iter().map(|s| s.to_string()).collect()
     });
     let sweep = Sweep::new(&args.scenario, args.backend, &strategies, (0..args.seeds).collect(), axes)?;
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("out/compare/{}-{}", sweep.base.scenario.name, args.backend.name())));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()])));
     let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);
     let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, false)?;
     if code == 130 {

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 
 use crate::cosim::{EgoStrategy, TraceRow};
+use crate::experiment::naming::{file_part, join_parts};
 use crate::experiment::record::write_atomic;
 use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
 use crate::experiment::{LoadedScenario, RunRecord, RunStatus};
@@ -83,7 +84,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         print!("{}", toml::to_string(&scenario.scenario).context("printing the scenario")?);
         return Ok(0);
     }
-    let name = format!("{}-{}-{}-seed{}", scenario.scenario.name, args.backend.name(), args.strategy, args.seed);
+    let name = join_parts(&[file_part(&scenario.scenario.name), args.backend.name().into(), file_part(&args.strategy.to_string()), format!("seed{}", args.seed)]);
     let parameters = crate::experiment::runner::parameters(&args.overrides);
     let req = RunRequest {
         base_digest: scenario_digest(&base),

@@ -1,6 +1,7 @@
 //! Experiments on top of the control loop: scenario files, single runs and their
 //! records, and (in later modules) comparisons and sweeps.
 
+pub mod naming;
 pub mod record;
 pub mod run;
 pub mod runner;

@@ -176,6 +176,7 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
         return Err(Error::invalid("backend", format!("the kinematic backend runs `paper` scenarios only; `{}` needs SUMO", s.name)));
     }
     let road = s.road;
+    loaded.check_on_road(&road, "the kinematic backend's road of")?;
     let ego_start = starts(loaded).0.expect("validated: paper scenarios have an ego");
     let ego = EgoAsSeen { state: ego_start.state(&road), dims: s.core.dims(), target_lane: s.target_lane };
     let step = s.kinematic_step_s.unwrap_or(s.core.timing.decision_period_s);

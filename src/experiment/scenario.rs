@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{parse_toml, CoreConfig};
+use crate::config::{parse_toml, plain_message, range_text, show, CoreConfig, MAX_SPEED_KMH};
 use crate::cosim::NeighbourSpeedRef;
 use crate::game::Level;
 use crate::geometry::Road;
@@ -249,6 +249,16 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> std::re
     Ok(())
 }
 
+/// How errors caused by a `--set` override name their origin.
+pub const COMMAND_LINE: &str = "command line --set";
+
+/// True when an error on `field` (saying `reason`) concerns the override of `key`: the same
+/// field, one inside the other, or the overridden field named in a cross-field check.
+fn related(key: &str, field: &str, reason: &str) -> bool {
+    let inside = |outer: &str, inner: &str| inner.strip_prefix(outer).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['));
+    key == field || inside(key, field) || inside(field, key) || reason.contains(key.strip_prefix("core.").unwrap_or(key))
+}
+
 /// A scenario loaded from a file, with its location for resolving paths.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedScenario {
@@ -267,35 +277,57 @@ impl LoadedScenario {
 
     /// Parse and validate scenario text that came from `path`.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
-        Self::from_toml_with(text, path, &[])
+        Self::from_toml_with(text, path, &[], COMMAND_LINE)
     }
 
     /// Read a scenario file with fields overridden: each override is a dotted field
     /// name (`flow.density_veh_h_lane`, `core.timing.horizon`) and a TOML value
     /// (`1200`, `"cautious"`, `true`); a bare word that is not TOML is taken as a string.
+    /// An error caused by an override names it as coming from the command line.
     pub fn load_with(path: &Path, overrides: &[(String, String)]) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::from_toml_with(&text, path, overrides)
+        Self::load_with_origin(path, overrides, COMMAND_LINE)
     }
 
-    /// Parse scenario text, apply overrides, validate. A file may name another as its
-    /// `base` (relative to itself): it then holds only what differs from that one.
-    pub fn from_toml_with(text: &str, path: &Path, overrides: &[(String, String)]) -> Result<Self> {
+    /// [`Self::load_with`], with errors caused by an override blamed on `origin`
+    /// (`command line --set`, `sweep.toml [grid]`) and the override, not on the file.
+    pub fn load_with_origin(path: &Path, overrides: &[(String, String)], origin: &str) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_toml_with(&text, path, overrides, origin)
+    }
+
+    /// Parse scenario text, apply overrides (errors they cause blamed on `origin`),
+    /// validate. A file may name another as its `base` (relative to itself): it then
+    /// holds only what differs from that one.
+    pub fn from_toml_with(text: &str, path: &Path, overrides: &[(String, String)], origin: &str) -> Result<Self> {
         let label = path.display().to_string();
         let raw: toml::Table = parse_toml(text, &label)?;
         let plain = overrides.is_empty() && !raw.contains_key("base");
         let mut table = with_base(raw, path, 0)?;
+        let blame = |field: &str, reason: &str| {
+            overrides.iter().find(|(k, _)| related(k, field, reason)).map(|(k, v)| format!("{origin} {k}={v}"))
+        };
         for (key, value) in overrides {
-            set_dotted(&mut table, key, parse_value(value)).map_err(|reason| Error::config(&label, key, reason))?;
+            set_dotted(&mut table, key, parse_value(value)).map_err(|reason| Error::config(format!("{origin} {key}={value}"), key, reason))?;
         }
         let scenario: Scenario = if plain {
             // Straight from the text, so that errors carry line numbers.
             parse_toml(text, &label)?
         } else {
-            Scenario::deserialize(toml::Value::Table(table)).map_err(|e| Error::Parse { path: label.clone(), message: e.message().replace('\n', " ") })?
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                let field = e.path().to_string();
+                let message = plain_message(e.inner().message());
+                match blame(&field, &message) {
+                    Some(culprit) => Error::config(culprit, field, message),
+                    None if field == "." => Error::Parse { path: label.clone(), message },
+                    None => Error::config(&label, field, message),
+                }
+            })?
         };
         let loaded = Self { scenario, path: path.to_path_buf() };
-        loaded.validate()?;
+        loaded.validate().map_err(|e| match e {
+            Error::Config { path, field, reason } => Error::Config { path: blame(&field, &reason).unwrap_or(path), field, reason },
+            other => other,
+        })?;
         Ok(loaded)
     }
 
@@ -319,7 +351,10 @@ impl LoadedScenario {
         Error::config(self.path.display().to_string(), field, reason)
     }
 
-    /// Check every field; errors name the file and field.
+    /// Check every field against its plausible range (listed in the README) and the
+    /// fields against each other; errors name the file, the field and the range. Lanes and
+    /// positions are checked against the road here when the scenario can only run on the
+    /// kinematic backend, else by [`Self::check_on_road`] and the SUMO backend.
     pub fn validate(&self) -> Result<()> {
         let s = &self.scenario;
         let label = self.path.display().to_string();
@@ -327,18 +362,20 @@ impl LoadedScenario {
             Error::Config { path, field, reason } => Error::Config { path, field: format!("core.{field}"), reason },
             other => other,
         })?;
-        let positive = |field: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(self.err(field, format!("{v} is out of range, expected a finite number > 0"))) };
-        positive("duration_s", s.duration_s)?;
-        positive("sensor_radius_m", s.sensor_radius_m)?;
-        if !(s.mismatch_scale.is_finite() && s.mismatch_scale >= 0.0) {
-            return Err(self.err("mismatch_scale", format!("{} is out of range, expected a finite number >= 0", s.mismatch_scale)));
+        check_name(&s.name, 100).map_err(|reason| self.err("name", reason))?;
+        let period = s.core.timing.decision_period_s;
+        self.within("duration_s", s.duration_s, period, MAX_DURATION_S, "s (at least core.timing.decision_period_s)")?;
+        self.within("sensor_radius_m", s.sensor_radius_m, 1.0, 1000.0, "m")?;
+        self.within("mismatch_scale", s.mismatch_scale, 0.0, 100.0, "")?;
+        if !(1..=MAX_LANES).contains(&s.road.lanes) {
+            return Err(self.err("road.lanes", format!("{} is out of range, expected 1 to {MAX_LANES} lanes", s.road.lanes)));
         }
-        if s.road.lanes == 0 {
-            return Err(self.err("road.lanes", "0 lanes, expected at least 1"));
-        }
-        positive("road.lane_width", s.road.lane_width)?;
+        self.within("road.lane_width", s.road.lane_width, 2.0, 6.0, "m")?;
         if let Some(step) = s.kinematic_step_s {
-            positive("kinematic_step_s", step)?;
+            self.within("kinematic_step_s", step, 0.01, period, "s (at most core.timing.decision_period_s)")?;
+            if crate::sim::levelk::steps_per_decision(period, step).is_err() {
+                return Err(self.err("kinematic_step_s", format!("{step} s does not divide core.timing.decision_period_s = {period} s into whole steps")));
+            }
         }
         match s.kind {
             ScenarioKind::Paper | ScenarioKind::PaperSumo => {
@@ -347,8 +384,10 @@ impl LoadedScenario {
                 let mut ids = std::collections::BTreeSet::new();
                 for (i, h) in s.humans.iter().enumerate() {
                     self.check_start(&format!("humans[{i}]"), &h.start())?;
-                    if h.id.is_empty() || h.id == super::EGO_ID || !ids.insert(h.id.as_str()) {
-                        return Err(self.err(&format!("humans[{i}].id"), format!("`{}` is empty, repeated or reserved for the ego", h.id)));
+                    let field = format!("humans[{i}].id");
+                    check_name(&h.id, 64).map_err(|reason| self.err(&field, reason))?;
+                    if h.id.chars().any(char::is_whitespace) || h.id == super::EGO_ID || !ids.insert(h.id.as_str()) {
+                        return Err(self.err(&field, format!("`{}` has a space, is repeated or is reserved for the ego", h.id)));
                     }
                 }
                 if s.kind == ScenarioKind::PaperSumo && s.sumo.is_none() {
@@ -360,41 +399,67 @@ impl LoadedScenario {
                 if s.sumo.is_none() {
                     return Err(self.err("sumo", "missing: a flow scenario runs in SUMO and needs a [sumo] section"));
                 }
-                if !(f.density_veh_h_lane.is_finite() && f.density_veh_h_lane > 0.0 && f.density_veh_h_lane <= 3600.0) {
-                    return Err(self.err("flow.density_veh_h_lane", format!("{} is out of range, expected vehicles per hour per lane in (0, 3600]", f.density_veh_h_lane)));
-                }
-                if !(0.0..=1.0).contains(&f.aggressive_share) {
-                    return Err(self.err("flow.aggressive_share", format!("{} is out of range, expected a share in [0, 1]", f.aggressive_share)));
-                }
-                if !(f.warmup_s.is_finite() && f.warmup_s >= 0.0) {
-                    return Err(self.err("flow.warmup_s", format!("{} is out of range, expected a finite number >= 0", f.warmup_s)));
-                }
-                positive("flow.insert_x_m", f.insert_x_m)?;
-                positive("flow.section_m", f.section_m)?;
-                positive("flow.insert_timeout_s", f.insert_timeout_s)?;
+                self.within("flow.density_veh_h_lane", f.density_veh_h_lane, 1.0, 3600.0, "vehicles per hour per lane")?;
+                self.within("flow.aggressive_share", f.aggressive_share, 0.0, 1.0, "")?;
+                self.within("flow.warmup_s", f.warmup_s, 0.0, MAX_DURATION_S, "s")?;
+                self.within("flow.insert_x_m", f.insert_x_m, 0.0, MAX_POSITION_M, "m")?;
+                self.within("flow.section_m", f.section_m, 1.0, MAX_POSITION_M, "m")?;
+                self.within("flow.insert_timeout_s", f.insert_timeout_s, 0.1, MAX_DURATION_S, "s")?;
             }
         }
         if let Some(sumo) = &s.sumo {
-            if !sumo.origin_m.is_finite() || sumo.origin_m < 0.0 {
-                return Err(self.err("sumo.origin_m", format!("{} is out of range, expected a finite number >= 0", sumo.origin_m)));
-            }
-        }
-        if s.kind != ScenarioKind::Flow && s.target_lane >= s.road.lanes && s.sumo.is_none() {
-            return Err(self.err("target_lane", format!("lane {} does not exist on a road of {} lanes (0 is the rightmost)", s.target_lane, s.road.lanes)));
+            self.within("sumo.origin_m", sumo.origin_m, 0.0, MAX_POSITION_M, "m")?;
+        } else {
+            self.check_on_road(&s.road, "a road of")?;
         }
         Ok(())
     }
 
-    fn check_start(&self, field: &str, start: &Start) -> Result<()> {
-        if !start.x_m.is_finite() {
-            return Err(self.err(&format!("{field}.x_m"), format!("{} is not a finite number", start.x_m)));
+    /// Check that the target lane and every start lane exist on `road` (the kinematic
+    /// backend's road, whether or not the scenario also has a `[sumo]` section);
+    /// `whose` says which road in the message.
+    pub fn check_on_road(&self, road: &Road, whose: &str) -> Result<()> {
+        let s = &self.scenario;
+        let lanes = road.lanes;
+        let missing = |field: &str, lane: u32| self.err(field, format!("lane {lane} does not exist on {whose} {lanes} lanes, expected 0 to {} (0 is the rightmost)", lanes - 1));
+        if s.kind != ScenarioKind::Flow && s.target_lane >= lanes {
+            return Err(missing("target_lane", s.target_lane));
         }
-        if !(start.speed_kmh.is_finite() && start.speed_kmh >= 0.0) {
-            return Err(self.err(&format!("{field}.speed_kmh"), format!("{} is out of range, expected a finite number >= 0", start.speed_kmh)));
+        if let Some(ego) = s.ego.filter(|e| e.lane >= lanes) {
+            return Err(missing("ego.lane", ego.lane));
         }
-        if self.scenario.sumo.is_none() && start.lane >= self.scenario.road.lanes {
-            return Err(self.err(&format!("{field}.lane"), format!("lane {} does not exist on a road of {} lanes", start.lane, self.scenario.road.lanes)));
+        if let Some((i, h)) = s.humans.iter().enumerate().find(|(_, h)| h.lane >= lanes) {
+            return Err(missing(&format!("humans[{i}].lane"), h.lane));
         }
         Ok(())
     }
+
+    fn within(&self, field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+        if value.is_finite() && (lo..=hi).contains(&value) {
+            Ok(())
+        } else {
+            Err(self.err(field, format!("{} is out of range, expected {}", show(value), range_text(lo, hi, unit))))
+        }
+    }
+
+    fn check_start(&self, field: &str, start: &Start) -> Result<()> {
+        self.within(&format!("{field}.x_m"), start.x_m, -MAX_POSITION_M, MAX_POSITION_M, "m")?;
+        self.within(&format!("{field}.speed_kmh"), start.speed_kmh, 0.0, MAX_SPEED_KMH, "km/h")
+    }
+}
+
+/// Longest run, warm-up or insertion wait (s): one hour.
+pub const MAX_DURATION_S: f64 = 3600.0;
+/// Farthest position along the road (m): 100 km.
+pub const MAX_POSITION_M: f64 = 100_000.0;
+/// Most lanes of a road.
+pub const MAX_LANES: u32 = 8;
+
+/// A name or id: 1 to `max` characters, no control characters.
+fn check_name(name: &str, max: usize) -> std::result::Result<(), String> {
+    let n = name.chars().count();
+    if n == 0 || n > max || name.chars().any(char::is_control) {
+        return Err(format!("{name:?} is not a name, expected 1 to {max} characters without control characters"));
+    }
+    Ok(())
 }

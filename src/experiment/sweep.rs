@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::record::{write_atomic, RunRecord, RunStatus};
 use super::run::{scenario_digest, Backend};
+use super::naming::{file_part, join_parts};
 use super::LoadedScenario;
 use crate::config::parse_toml;
 use crate::cosim::EgoStrategy;
@@ -238,16 +239,14 @@ impl Sweep {
     }
 }
 
-/// A record file name from a run's parameters: `<scenario>-<strategy>[-<field>=<value>...]-seed<n>.json`.
+/// A record file name from a run's parameters: `<scenario>-<strategy>[-<field>=<value>...]-seed<n>.json`,
+/// every part made safe by [`file_part`].
 #[must_use]
 pub fn record_name(scenario: &str, strategy: &EgoStrategy, overrides: &[(String, String)], seed: u64) -> String {
-    let clean = |s: &str| s.chars().map(|c| if c.is_ascii_alphanumeric() || "._+".contains(c) { c } else { '_' }).collect::<String>();
-    let mut name = format!("{}-{}", clean(scenario), strategy);
-    for (k, v) in overrides {
-        name.push_str(&format!("-{}={}", clean(k), clean(v.trim_matches('"'))));
-    }
-    name.push_str(&format!("-seed{seed}.json"));
-    name
+    let mut parts = vec![file_part(scenario), file_part(&strategy.to_string())];
+    parts.extend(overrides.iter().map(|(k, v)| format!("{}={}", file_part(k), file_part(v.trim_matches('"')))));
+    parts.push(format!("seed{seed}"));
+    format!("{}.json", join_parts(&parts))
 }
 
 /// Parse a shard `K/N` (1 <= K <= N).

@@ -151,6 +151,7 @@ impl SumoWorld {
         }
         let sumo = Sumo::start(&options)?;
         let geometry = route_geometry(&sumo, &setup.route)?;
+        check_starts(&setup, &geometry)?;
         check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
         let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road, sumo.step_length_s())).transpose()?;
         let mut world = SumoWorld {
@@ -445,6 +446,44 @@ pub struct RouteGeometry {
     pub road: Road,
     /// Each edge with the frame distance where its lane 0 starts.
     pub edges: Vec<(String, f64)>,
+}
+
+/// Check every start against the route: its lane exists, and the vehicle lies on the route
+/// (rear bumper at or after its start, front bumper at or before its end); the same for the
+/// target lane and a flow's insertion point. Errors name the scenario field.
+fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
+    let (lanes, length) = (geometry.road.lanes, geometry.frame.length());
+    let on_route = format!("route `{}` ({lanes} lanes, {length:.1} m long from its start, scenario x = 0 at sumo.origin_m = {} m)", setup.route, setup.origin_m);
+    let field = |name: &str| format!("scenario field `{name}`");
+    let lane_error = |name: &str, lane: u32| Error::invalid(field(name), format!("lane {lane} does not exist on {on_route}, expected 0 to {}", lanes - 1));
+    if setup.ego_target_lane >= lanes {
+        return Err(lane_error("target_lane", setup.ego_target_lane));
+    }
+    let half = 0.5 * setup.ego_dims.length;
+    let check = |name: &str, start: &LaneStart| {
+        if start.lane >= lanes {
+            return Err(lane_error(&format!("{name}.lane"), start.lane));
+        }
+        let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
+        if !(lo..=hi).contains(&start.x_m) {
+            return Err(Error::invalid(field(&format!("{name}.x_m")), format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", start.x_m)));
+        }
+        Ok(())
+    };
+    if let Some(ego) = &setup.ego_start {
+        check("ego", ego)?;
+    }
+    let humans = setup.level_k.iter().flat_map(|k| k.humans.iter().map(|(_, _, start)| start)).chain(setup.sumo_drivers.iter().map(|d| &d.start));
+    for (i, start) in humans.enumerate() {
+        check(&format!("humans[{i}]"), start)?;
+    }
+    if let Some(flow) = &setup.flow {
+        let x = flow.insert_x_m + setup.origin_m;
+        if x > length - half {
+            return Err(Error::invalid(field("flow.insert_x_m"), format!("{} m is off {on_route}, expected at most {:.1} m", flow.insert_x_m, length - half - setup.origin_m)));
+        }
+    }
+    Ok(())
 }
 
 /// The geometry of a route: lane 0's centre line across the route's edges, and the
