@@ -3,10 +3,13 @@
 //! default scenario (the paper's lane change in SUMO): the project's main job.
 
 use std::path::PathBuf;
+use std::time::Duration;
 
 use crate::experiment::naming::{file_part, join_parts};
 use crate::experiment::run::Backend;
-use crate::experiment::sweep::Sweep;
+use crate::experiment::runner::parse_run_timeout;
+use crate::experiment::scenario::COMMAND_LINE;
+use crate::experiment::sweep::{Seeds, Sweep};
 use crate::report::{Options, VersionPolicy};
 
 /// Arguments of `compare`.
@@ -30,6 +33,10 @@ pub struct CompareArgs {
     /// Folder for the runs and the report (default: out/compare/<scenario>-<backend>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Wall-time limit of each run in seconds: a run still going is stopped and recorded
+    /// as failed with the reason, and the rest go on.
+    #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = parse_run_timeout)]
+    pub run_timeout: Duration,
     /// Runs at once (default: the number of cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
@@ -48,10 +55,10 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
         let n = if args.backend == Backend::Kinematic { 3 } else { 4 };
         all[..n].iter().map(|s| s.to_string()).collect()
     });
-    let sweep = Sweep::new(&args.scenario, args.backend, &strategies, (0..args.seeds).collect(), axes)?;
+    let sweep = Sweep::new(&args.scenario, args.backend, &strategies, &Seeds::Count(args.seeds), axes, COMMAND_LINE)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()])));
     let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);
-    let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, false)?;
+    let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, args.run_timeout, false)?;
     if code == 130 {
         return Ok(code);
     }

@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 
 use crate::experiment::run::Backend;
-use crate::experiment::runner::{interrupted, run_points, runs_dir, RunnerOptions};
-use crate::experiment::sweep::{is_done, parse_shard, shard, Axis, Sweep};
+use std::time::Duration;
+
+use crate::experiment::runner::{interrupted, parse_run_timeout, run_points, runs_dir, RunnerOptions};
+use crate::experiment::sweep::{is_done, parse_shard, shard, Axis, Seeds, Sweep};
 
 /// Arguments of `sweep`.
 #[derive(Debug, clap::Args)]
@@ -31,6 +33,10 @@ pub struct SweepArgs {
     /// Folder of the sweep: `sweep.json` and `runs/`.
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
+    /// Wall-time limit of each run in seconds: a run still going is stopped and recorded
+    /// as failed with the reason, and the rest go on.
+    #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = parse_run_timeout)]
+    pub run_timeout: Duration,
     /// Runs at once (default: the number of cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
@@ -59,7 +65,7 @@ fn parse_axis(s: &str) -> Result<Axis, String> {
 pub fn sweep_of(args: &SweepArgs) -> anyhow::Result<Sweep> {
     Ok(match &args.sweep_file {
         Some(file) => Sweep::from_file(file)?,
-        None => Sweep::new(&args.scenario, args.backend, &args.strategies, (0..args.seeds).collect(), args.grid.clone())?,
+        None => Sweep::new(&args.scenario, args.backend, &args.strategies, &Seeds::Count(args.seeds), args.grid.clone(), "command line --grid")?,
     })
 }
 
@@ -73,12 +79,12 @@ pub fn default_jobs() -> usize {
 pub fn run(args: &SweepArgs) -> anyhow::Result<i32> {
     let sweep = sweep_of(args)?;
     let jobs = args.jobs.map_or_else(default_jobs, usize::from);
-    let code = execute(&sweep, &args.out, jobs, args.shard, &args.trace_seeds, args.dry_run)?;
+    let code = execute(&sweep, &args.out, jobs, args.shard, &args.trace_seeds, args.run_timeout, args.dry_run)?;
     Ok(code)
 }
 
 /// Run a sweep into `out` (shared by `sweep` and `compare`); returns the exit code.
-pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Option<(usize, usize)>, trace_seeds: &[u64], dry_run: bool) -> anyhow::Result<i32> {
+pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Option<(usize, usize)>, trace_seeds: &[u64], run_timeout: Duration, dry_run: bool) -> anyhow::Result<i32> {
     sweep.claim(out, false)?;
     let all = sweep.points();
     let total = all.len();
@@ -104,6 +110,7 @@ pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Opti
         jobs,
         trace_seeds: trace_seeds.to_vec(),
         progress: true,
+        run_timeout,
     };
     let summary = run_points(todo, &options)?;
     if interrupted() {

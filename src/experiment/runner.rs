@@ -7,9 +7,11 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::io::Read as _;
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -34,6 +36,9 @@ pub struct RunnerOptions {
     pub trace_seeds: Vec<u64>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Wall-time limit of one run: a child still running after it is killed and its run
+    /// recorded as failed with the reason.
+    pub run_timeout: Duration,
 }
 
 /// What a batch of runs did.
@@ -117,18 +122,17 @@ fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
         // Runs already fill the cores: no thread pool inside each.
         cmd.env("RAYON_NUM_THREADS", "1");
     }
-    let out = cmd.output().map_err(|e| Error::io("<child lanegame run>", e))?;
-    if out.status.success() {
-        return Ok(true);
-    }
-    if INTERRUPTED.load(Ordering::SeqCst) {
+    let error = match run_child(cmd, options.run_timeout)? {
+        ChildEnd::Exited(status, _) if status.success() => return Ok(true),
         // Killed by the interrupt: leave no record, so that a resume runs it again.
-        return Ok(true);
-    }
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let error = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("the run exited without a message").trim().to_string();
-    let error = format!("{error} (exit {})", out.status.code().map_or("by signal".into(), |c| c.to_string()));
-    let scenario = LoadedScenario::load_with(&options.scenario, &point.overrides)?;
+        ChildEnd::Exited(..) if INTERRUPTED.load(Ordering::SeqCst) => return Ok(true),
+        ChildEnd::Exited(status, stderr) => {
+            let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("the run exited without a message").trim().to_string();
+            format!("{last} (exit {})", status.code().map_or("by signal".into(), |c| c.to_string()))
+        }
+        ChildEnd::TimedOut => format!("exceeded the per-run wall-time limit of {} s and was stopped (--run-timeout)", options.run_timeout.as_secs_f64()),
+    };
+    let scenario = LoadedScenario::load_with_origin(&options.scenario, &point.overrides, "grid point")?;
     let base = LoadedScenario::load(&options.scenario)?;
     let req = RunRequest {
         base_digest: scenario_digest(&base),
@@ -142,6 +146,54 @@ fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
     };
     failed_output(&req, RunStatus::Failed { error }).record.write_atomic(&record)?;
     Ok(false)
+}
+
+/// How a child run ended.
+enum ChildEnd {
+    /// It exited by itself, with what it wrote on stderr.
+    Exited(std::process::ExitStatus, String),
+    /// It was still running at the time limit and was killed.
+    TimedOut,
+}
+
+/// Run `cmd` (stdout discarded, stderr kept) for at most `limit` of wall time.
+fn run_child(mut cmd: Command, limit: Duration) -> Result<ChildEnd> {
+    let io_err = |e| Error::io("<child lanegame run>", e);
+    let mut child = cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().map_err(io_err)?;
+    let mut pipe = child.stderr.take().expect("stderr is piped");
+    // Read stderr beside the wait, so that a child writing much cannot block on a full pipe.
+    let reader = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        let _ = pipe.read_to_end(&mut text);
+        String::from_utf8_lossy(&text).into_owned()
+    });
+    let deadline = Instant::now() + limit;
+    let status = loop {
+        if let Some(status) = child.try_wait().map_err(io_err)? {
+            break Some(status);
+        }
+        let now = Instant::now();
+        if now >= deadline {
+            break None;
+        }
+        std::thread::sleep((deadline - now).min(Duration::from_millis(20)));
+    };
+    let Some(status) = status else {
+        // Gone by itself in the meantime is fine too; the wait reaps it either way.
+        let _ = child.kill();
+        child.wait().map_err(io_err)?;
+        let _ = reader.join();
+        return Ok(ChildEnd::TimedOut);
+    };
+    Ok(ChildEnd::Exited(status, reader.join().unwrap_or_default()))
+}
+
+/// Parse a `--run-timeout` in seconds: a number in (0, 604800] (a week).
+pub fn parse_run_timeout(s: &str) -> std::result::Result<Duration, String> {
+    match s.trim().parse::<f64>() {
+        Ok(t) if t > 0.0 && t <= 604_800.0 => Ok(Duration::from_secs_f64(t)),
+        _ => Err(format!("`{s}` is out of range, expected seconds in (0, 604800]")),
+    }
 }
 
 /// Overrides as a record's `parameters`.

@@ -44,8 +44,13 @@ fn default_backend() -> Backend {
     Backend::Sumo
 }
 
+/// Most grid points of one sweep (points x strategies x seeds): far beyond any sweep run so
+/// far (16 densities x 4 strategies x 200 seeds is 12 800), and refused before anything is
+/// allocated for them.
+pub const MAX_GRID_POINTS: usize = 100_000;
+
 /// Seeds of a sweep: how many (from 0), or which.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Seeds {
     /// Seeds 0 to n-1.
@@ -54,13 +59,64 @@ pub enum Seeds {
     List(Vec<u64>),
 }
 
+impl<'de> Deserialize<'de> for Seeds {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct SeedsVisitor;
+        impl<'de> serde::de::Visitor<'de> for SeedsVisitor {
+            type Value = Seeds;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "a number of seeds (1 to {MAX_GRID_POINTS}) or a list of seeds (whole numbers >= 0)")
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> std::result::Result<Seeds, E> {
+                Ok(Seeds::Count(n))
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> std::result::Result<Seeds, E> {
+                u64::try_from(n).map(Seeds::Count).map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(n), &self))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Seeds, A::Error> {
+                let mut seeds = Vec::new();
+                while let Some(seed) = seq.next_element::<u64>()? {
+                    if seeds.len() == MAX_GRID_POINTS {
+                        return Err(serde::de::Error::custom(format!("more than {MAX_GRID_POINTS} seeds")));
+                    }
+                    seeds.push(seed);
+                }
+                Ok(Seeds::List(seeds))
+            }
+        }
+        deserializer.deserialize_any(SeedsVisitor)
+    }
+}
+
 impl Seeds {
-    /// The seeds, in order.
+    /// How many seeds.
     #[must_use]
-    pub fn list(&self) -> Vec<u64> {
+    pub fn len(&self) -> u64 {
         match self {
-            Seeds::Count(n) => (0..*n).collect(),
-            Seeds::List(v) => v.clone(),
+            Seeds::Count(n) => *n,
+            Seeds::List(v) => v.len() as u64,
+        }
+    }
+
+    /// True when there are none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The seeds, in order: a count within [`MAX_GRID_POINTS`], a list without repeats.
+    fn checked(&self) -> std::result::Result<Vec<u64>, String> {
+        match self {
+            _ if self.is_empty() => Err("no seeds: give a count > 0 or a list".into()),
+            Seeds::Count(n) if *n > MAX_GRID_POINTS as u64 => Err(format!("{n} seeds is out of range, expected 1 to {MAX_GRID_POINTS}")),
+            Seeds::Count(n) => Ok((0..*n).collect()),
+            Seeds::List(v) => {
+                let mut seen = std::collections::BTreeSet::new();
+                match v.iter().find(|s| !seen.insert(**s)) {
+                    Some(s) => Err(format!("seed {s} is listed twice (each seed is one run; list it once)")),
+                    None => Ok(v.clone()),
+                }
+            }
         }
     }
 }
@@ -123,21 +179,25 @@ pub struct Manifest {
 
 impl Sweep {
     /// A sweep from its parts; validates everything before any run starts, including
-    /// every grid point's scenario with its overrides.
-    pub fn new(scenario: &Path, backend: Backend, strategies: &[String], seeds: Vec<u64>, axes: Vec<Axis>) -> Result<Self> {
+    /// every grid point's scenario with its overrides (errors they cause are blamed on
+    /// `grid_origin`, e.g. `command line --grid`). Repeats are refused, not merged: a
+    /// strategy or seed listed twice, or two grid values that give the same scenario
+    /// (`5` and `5.0`), would be duplicate runs that narrow the report's intervals.
+    pub fn new(scenario: &Path, backend: Backend, strategies: &[String], seeds: &Seeds, axes: Vec<Axis>, grid_origin: &str) -> Result<Self> {
         let base = LoadedScenario::load(scenario)?;
         let bad = |field: &str, reason: String| Error::config("<sweep>", field, reason);
         if strategies.is_empty() {
             return Err(bad("strategies", "empty: name at least one of nominal, adaptive, robust, sumo".into()));
         }
         let strategies = strategies.iter().map(|s| s.parse::<EgoStrategy>().map_err(|e| bad("strategies", e))).collect::<Result<Vec<_>>>()?;
+        if let Some((i, s)) = strategies.iter().enumerate().find(|(i, s)| strategies[..*i].contains(s)) {
+            return Err(bad("strategies", format!("`{s}` is listed twice (entries {} and {}); list each strategy once", strategies.iter().position(|x| x == s).unwrap_or(0) + 1, i + 1)));
+        }
         if backend == Backend::Kinematic && strategies.contains(&EgoStrategy::Sumo) {
             return Err(bad("strategies", "`sumo` hands the ego to SUMO's lane-change model and needs the SUMO backend".into()));
         }
-        if seeds.is_empty() {
-            return Err(bad("seeds", "no seeds: give a count > 0 or a list".into()));
-        }
         let mut seen = std::collections::BTreeSet::new();
+        let mut combos: u64 = 1;
         for a in &axes {
             if a.values.is_empty() {
                 return Err(bad(&a.field, "an axis with no values".into()));
@@ -145,10 +205,28 @@ impl Sweep {
             if !seen.insert(a.field.as_str()) {
                 return Err(bad(&a.field, "the same field twice".into()));
             }
+            combos = combos.saturating_mul(a.values.len() as u64);
         }
+        let total = combos.saturating_mul(strategies.len() as u64).saturating_mul(seeds.len());
+        if total > MAX_GRID_POINTS as u64 {
+            return Err(bad(
+                "seeds",
+                format!("{combos} grid value combinations x {} strategies x {} seeds = {total} runs is out of range, expected at most {MAX_GRID_POINTS}", strategies.len(), seeds.len()),
+            ));
+        }
+        let seeds = seeds.checked().map_err(|reason| bad("seeds", reason))?;
         let sweep = Sweep { scenario: scenario.to_path_buf(), base, backend, strategies, seeds, axes };
+        let mut by_content: std::collections::BTreeMap<String, Vec<(String, String)>> = std::collections::BTreeMap::new();
         for combo in sweep.combinations() {
-            LoadedScenario::load_with(scenario, &combo)?;
+            let loaded = LoadedScenario::load_with_origin(scenario, &combo, grid_origin)?;
+            if let Some(earlier) = by_content.insert(scenario_digest(&loaded), combo.clone()) {
+                let show = |c: &[(String, String)]| c.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ");
+                return Err(Error::config(
+                    grid_origin,
+                    "grid",
+                    format!("`{}` and `{}` give the same scenario, so the same runs twice; list each value once", show(&earlier), show(&combo)),
+                ));
+            }
         }
         Ok(sweep)
     }
@@ -166,7 +244,7 @@ impl Sweep {
             };
             axes.push(Axis { field: field.clone(), values });
         }
-        Self::new(&scenario, file.backend, &file.strategies, file.seeds.list(), axes)
+        Self::new(&scenario, file.backend, &file.strategies, &file.seeds, axes, &format!("{} [grid]", path.display()))
     }
 
     /// Every combination of axis values, as overrides, in grid order.
@@ -278,7 +356,7 @@ mod tests {
 
     fn sweep(axes: Vec<Axis>, seeds: u64) -> Sweep {
         let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
-        Sweep::new(&scenario, Backend::Kinematic, &["nominal".into(), "robust".into()], (0..seeds).collect(), axes).unwrap()
+        Sweep::new(&scenario, Backend::Kinematic, &["nominal".into(), "robust".into()], &Seeds::Count(seeds), axes, "test").unwrap()
     }
 
     #[test]
@@ -308,14 +386,21 @@ mod tests {
         let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
         let e = |strategies: &[&str], seeds: Vec<u64>, axes: Vec<Axis>| {
             let s: Vec<String> = strategies.iter().map(|x| x.to_string()).collect();
-            Sweep::new(&scenario, Backend::Kinematic, &s, seeds, axes).unwrap_err().to_string()
+            Sweep::new(&scenario, Backend::Kinematic, &s, &Seeds::List(seeds), axes, "cli --grid").unwrap_err().to_string()
         };
+        let axis = |field: &str, values: &[&str]| vec![Axis { field: field.into(), values: values.iter().map(|v| v.to_string()).collect() }];
         assert!(e(&[], vec![0], vec![]).contains("strategies"));
         assert!(e(&["fast"], vec![0], vec![]).contains("unknown strategy `fast`"));
         assert!(e(&["robust"], vec![], vec![]).contains("no seeds"));
-        assert!(e(&["robust"], vec![0], vec![Axis { field: "duration_s".into(), values: vec![] }]).contains("no values"));
-        assert!(e(&["robust"], vec![0], vec![Axis { field: "nonsense".into(), values: vec!["1".into()] }]).contains("unknown field `nonsense`"));
-        assert!(e(&["robust"], vec![0], vec![Axis { field: "duration_s".into(), values: vec!["-1.0".into()] }]).contains("duration_s"));
+        assert!(e(&["robust"], vec![0], axis("duration_s", &[])).contains("no values"));
+        assert!(e(&["robust"], vec![0], axis("nonsense", &["1"])).contains("unknown field `nonsense`"));
+        assert!(e(&["robust"], vec![0], axis("duration_s", &["-1.0"])).starts_with("cli --grid duration_s=-1.0: field `duration_s`"));
+        // Repeats are refused, naming them.
+        assert!(e(&["robust"], vec![1, 1, 2], vec![]).contains("seed 1 is listed twice"));
+        assert!(e(&["robust", "nominal", "robust"], vec![0], vec![]).contains("`robust` is listed twice (entries 1 and 3)"));
+        assert!(e(&["robust"], vec![0], axis("duration_s", &["5", "5.0"])).contains("`duration_s=5` and `duration_s=5.0` give the same scenario"));
+        let huge = Sweep::new(&scenario, Backend::Kinematic, &["robust".into()], &Seeds::Count(u64::MAX), vec![], "x").unwrap_err().to_string();
+        assert!(huge.contains("18446744073709551615 seeds = 18446744073709551615 runs is out of range, expected at most 100000"), "{huge}");
         assert_eq!(parse_shard("3/2").unwrap_err(), "`3/2`: expected 1 <= K <= N");
         assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
         assert!(parse_shard("0/3").is_err() && parse_shard("a/3").is_err() && parse_shard("3").is_err());
