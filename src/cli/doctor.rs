@@ -69,6 +69,12 @@ fn report_python(env: &PythonEnvironment, problems: &mut Vec<String>) {
         }
         None => println!("  libpython:     unknown (no libpython in /proc/self/maps)"),
     }
+    for name in sumo::IGNORED_VARIABLES {
+        match sumo::ignored_variables().iter().find(|(n, _)| n == name) {
+            Some((_, value)) => println!("  {name}:{:pad$}{value:?} ignored (lanegame runs its interpreter from its own home)", "", pad = 14 - name.len()),
+            None => println!("  {name}:{:pad$}unset", "", pad = 14 - name.len()),
+        }
+    }
     println!("Project environment");
     match &env.site_packages {
         Some(dir) => println!("  site-packages: {} (added to sys.path)", dir.display()),

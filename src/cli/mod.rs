@@ -40,8 +40,11 @@ pub enum Command {
 
 /// Parse the command line, run it, and return the process exit code.
 ///
-/// Errors are printed on one line (`error: ...`), never as a panic or backtrace.
+/// Errors are printed on one line (`error: ...`), never as a panic or backtrace. `PYTHONHOME`
+/// and `PYTHONPATH` are ignored (see [`crate::sim::sumo::IGNORED_VARIABLES`]).
 pub fn main() -> i32 {
+    // SAFETY: first thing in the process: no other thread exists, Python has not started.
+    unsafe { crate::sim::sumo::ignore_variables() };
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Doctor(args) => doctor::run(&args),

@@ -61,7 +61,8 @@ mod types;
 mod vehicle;
 
 pub use python::{
-    LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment, libsumo_info,
+    IGNORED_VARIABLES, LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment,
+    ignore_variables, ignored_variables, libsumo_info,
 };
 pub use session::Sumo;
 pub use types::{

@@ -109,6 +109,40 @@ pub struct LibsumoInfo {
     pub sumo_home: Option<String>,
 }
 
+/// Variables that redirect where Python looks for its standard library and modules: one
+/// that points at another Python (or nowhere) kills the embedded interpreter at start with
+/// a 29-line fatal error. lanegame runs the interpreter it was built against, from that
+/// interpreter's own home, so it ignores them.
+pub const IGNORED_VARIABLES: [&str; 2] = ["PYTHONHOME", "PYTHONPATH"];
+
+static IGNORED: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
+
+/// Remove [`IGNORED_VARIABLES`] from the process environment (so that neither the embedded
+/// interpreter nor a child process sees them) and remember what they were, for
+/// [`ignored_variables`].
+///
+/// # Safety
+///
+/// Changes the process environment: call it before any other thread exists and before the
+/// interpreter starts, i.e. first thing in `main`.
+pub unsafe fn ignore_variables() {
+    let mut seen = Vec::new();
+    for name in IGNORED_VARIABLES {
+        if let Some(value) = std::env::var_os(name) {
+            seen.push((name.to_string(), value.to_string_lossy().into_owned()));
+            // SAFETY: the caller guarantees that no other thread reads the environment.
+            unsafe { std::env::remove_var(name) };
+        }
+    }
+    let _ = IGNORED.set(seen);
+}
+
+/// The variables [`ignore_variables`] removed, with their values.
+#[must_use]
+pub fn ignored_variables() -> &'static [(String, String)] {
+    IGNORED.get().map_or(&[], Vec::as_slice)
+}
+
 static ENVIRONMENT: PyOnceLock<std::result::Result<PythonEnvironment, String>> = PyOnceLock::new();
 
 /// Start the interpreter (once per process) and add the project environment to `sys.path`.
