@@ -2,11 +2,12 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong inside the library, each naming what was wrong.
+/// Everything that can go wrong inside the library, each naming what was wrong, on one line
+/// (control characters in what it quotes are escaped).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A configuration or scenario value is missing, malformed or out of range.
-    #[error("{path}: field `{field}`: {reason}")]
+    #[error("{}: field `{}`: {}", printable(path), printable(field), printable(reason))]
     Config {
         /// The file (or `<defaults>`, `<arguments>`) the value came from.
         path: String,
@@ -16,7 +17,7 @@ pub enum Error {
         reason: String,
     },
     /// A file could not be parsed (syntax, unknown field, wrong type).
-    #[error("{path}: {message}")]
+    #[error("{}: {}", printable(path), printable(message))]
     Parse {
         /// The file.
         path: String,
@@ -24,7 +25,7 @@ pub enum Error {
         message: String,
     },
     /// A value handed to the library at run time is not usable (NaN, negative, unknown id).
-    #[error("invalid {what}: {reason}")]
+    #[error("invalid {}: {}", printable(what), printable(reason))]
     Invalid {
         /// What the value is (e.g. `vehicle state of car 3`, `radius`).
         what: String,
@@ -43,13 +44,20 @@ pub enum Error {
     #[error("{0}")]
     Python(String),
     /// A file could not be read or written.
-    #[error("{path}: {cause}")]
+    #[error("{}: {cause}", printable(&path.display().to_string()))]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error (shown in the message, so not chained again).
         cause: std::io::Error,
     },
+}
+
+/// `text` with control characters (newlines, tabs) written as escapes, so that a message
+/// quoting it stays on one line.
+#[must_use]
+pub fn printable(text: &str) -> String {
+    text.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 /// The library's result type.

@@ -11,7 +11,7 @@
 //!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears);
 //! - [`cosim`]: the control loop between them, written once against [`sim::Simulator`];
 //! - [`experiment`]: scenario files, runs and their records; [`report`]: aggregates, tables, plots;
-//! - the command line on top ([`cli`]).
+//! - the command line on top ([`cli`]); [`fuzz`]: hostile inputs for the loaders.
 
 #![warn(missing_docs)]
 
@@ -20,6 +20,7 @@ pub mod config;
 pub mod cosim;
 pub mod error;
 pub mod experiment;
+pub mod fuzz;
 pub mod game;
 pub mod geometry;
 pub mod model;

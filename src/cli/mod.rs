@@ -58,7 +58,8 @@ pub fn main() -> i32 {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            // One line whatever a message holds (a file name may contain a newline).
+            eprintln!("error: {}", format!("{err:#}").replace('\n', "\\n"));
             1
         }
     }
