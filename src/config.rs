@@ -362,6 +362,13 @@ pub fn plain_message(message: &str) -> String {
     for (rust, words) in [("u64", "a whole number >= 0"), ("u32", "a whole number >= 0"), ("usize", "a whole number >= 0"), ("f64", "a number")] {
         m = m.replace(&format!("expected {rust}"), &format!("expected {words}"));
     }
+    // A value where an enum's name belongs (toml's words for it), a value where a table belongs.
+    m = m.replace("invalid type: unit variant, expected string only", "invalid type, expected one of its names as a string");
+    if let Some(at) = m.find("expected struct ") {
+        let rest = &m[at + "expected struct ".len()..];
+        let end = rest.find(|c: char| !c.is_alphanumeric()).unwrap_or(rest.len());
+        m = format!("{}expected a table{}", &m[..at], &rest[end..]);
+    }
     m
 }
 

@@ -252,11 +252,11 @@ fn simulate_refuses_bad_input_in_one_line() {
 
     let config = net_file("highway3", "bare.sumocfg");
     let config = config.to_str().unwrap();
-    for time in ["-1", "NaN", "inf"] {
+    for time in ["-1", "NaN", "inf", "1e308"] {
         let output = lanegame(&["simulate", "--config", config, "--time", time], &[]);
         assert_one_line_error(
             &output,
-            &["--time", "expected a finite number of seconds >= 0"],
+            &["--time", "expected seconds in [0, 604800]"],
         );
     }
     let output = lanegame(

@@ -30,6 +30,9 @@ pub struct SimulateArgs {
     pub sumo_args: Vec<String>,
 }
 
+/// Longest `--time` (s): a week of simulated traffic.
+const MAX_SIMULATE_S: f64 = 604_800.0;
+
 /// A validated `simulate` run.
 #[derive(Debug)]
 struct Plan {
@@ -39,10 +42,10 @@ struct Plan {
 
 impl Plan {
     fn from_args(args: &SimulateArgs) -> anyhow::Result<Plan> {
-        if !(args.time.is_finite() && args.time >= 0.0) {
+        if !(args.time.is_finite() && (0.0..=MAX_SIMULATE_S).contains(&args.time)) {
             anyhow::bail!(
-                "--time {}: expected a finite number of seconds >= 0",
-                args.time
+                "--time {}: out of range, expected seconds in [0, {MAX_SIMULATE_S}] (a week)",
+                crate::config::show(args.time)
             );
         }
         let mut options =
