@@ -37,8 +37,8 @@ pub struct SweepArgs {
     /// as failed with the reason, and the rest go on.
     #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = parse_run_timeout)]
     pub run_timeout: Duration,
-    /// Runs at once (default: the number of cores).
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    /// Runs at once, 1 to 512 (default: the number of cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=512))]
     pub jobs: Option<u16>,
     /// Run only slice K of N of the grid (1-based), e.g. `--shard 2/8` in array job 2 of 8.
     #[arg(long, value_parser = parse_shard)]

@@ -71,7 +71,7 @@ pub fn run_points(points: Vec<GridPoint>, options: &RunnerOptions) -> Result<Run
     let (ok, failed, started) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
     let errors: Mutex<Vec<Error>> = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
-        for _ in 0..options.jobs.max(1) {
+        for _ in 0..options.jobs.clamp(1, total.max(1)) {
             scope.spawn(|| loop {
                 if INTERRUPTED.load(Ordering::SeqCst) {
                     break;
