@@ -111,12 +111,12 @@ fn values_that_make_no_sense_are_refused() {
 #[test]
 fn lanes_and_positions_are_checked_against_the_road_in_use() {
     // SUMO backend: the network's road.
-    refused(&lanegame(&["run", "--set", "ego.lane=5"]), &["scenario field `ego.lane`", "lane 5 does not exist on route `main` (3 lanes", "expected 0 to 2"], &[]);
+    refused(&lanegame(&["run", "--set", "ego.lane=5"]), &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on route `main` (3 lanes", "expected 0 to 2"], &[]);
     let sumo_human = "humans=[{ id = \"1\", x_m = 25.0, lane = 5, speed_kmh = 70.0 }]";
-    refused(&lanegame(&["run", "--scenario", &scenario("paper-sumo.toml"), "--set", sumo_human]), &["scenario field `humans[0].lane`", "lane 5 does not exist"], &[]);
-    refused(&lanegame(&["run", "--set", "sumo.origin_m=90000"]), &["scenario field `ego.x_m`", "is off route `main`", "expected x in"], &["ego not inserted"]);
+    refused(&lanegame(&["run", "--scenario", &scenario("paper-sumo.toml"), "--set", sumo_human]), &["command line --set humans=", "field `humans[0].lane`", "lane 5 does not exist"], &[]);
+    refused(&lanegame(&["run", "--set", "sumo.origin_m=90000"]), &["command line --set sumo.origin_m=90000", "field `ego.x_m`", "is off route `main`", "expected x in"], &["ego not inserted"]);
     // The kinematic backend of a scenario that also has a [sumo] section: the scenario's road.
-    refused(&run_set(&["ego.lane=5"]), &["field `ego.lane`", "lane 5 does not exist on the kinematic backend's road of 3 lanes, expected 0 to 2"], &[]);
+    refused(&run_set(&["ego.lane=5"]), &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on the kinematic backend's road of 3 lanes, expected 0 to 2"], &[]);
     refused(&run_set(&["target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"], &[]);
     // A scenario with no [sumo] section is checked at load.
     let dir = tempfile::tempdir().unwrap();

@@ -8,6 +8,7 @@ use anyhow::Context as _;
 use crate::cosim::{EgoStrategy, TraceRow};
 use crate::experiment::naming::{file_part, join_parts};
 use crate::experiment::record::write_atomic;
+use crate::experiment::scenario::{blame_override, COMMAND_LINE};
 use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
 use crate::experiment::{LoadedScenario, RunRecord, RunStatus};
 use crate::model::{Action, ActionKind, ActionSet};
@@ -96,7 +97,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         trace: args.trace || args.steps,
         sumo_outputs: args.sumo_outputs.then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
     };
-    let out = run(&req)?;
+    let out = run(&req).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
     let record_path = args.record.clone().unwrap_or_else(|| args.out.join(format!("{name}.json")));
     if args.trace {
         write_trace(&record_path.with_extension("trace.jsonl"), &out.trace)?;

@@ -230,5 +230,6 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         sumo_drivers,
         flow,
         sensor_radius_m: s.sensor_radius_m,
+        scenario_file: loaded.path.display().to_string(),
     })
 }

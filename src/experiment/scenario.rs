@@ -259,6 +259,22 @@ fn related(key: &str, field: &str, reason: &str) -> bool {
     key == field || inside(key, field) || inside(field, key) || reason.contains(key.strip_prefix("core.").unwrap_or(key))
 }
 
+/// The override an error on `field` (saying `reason`) concerns, as `<origin> <key>=<value>`.
+fn culprit(overrides: &[(String, String)], origin: &str, field: &str, reason: &str) -> Option<String> {
+    overrides.iter().find(|(k, _)| related(k, field, reason)).map(|(k, v)| format!("{origin} {k}={v}"))
+}
+
+/// A configuration error blamed on the override it concerns (see [`COMMAND_LINE`]) instead
+/// of the file; other errors unchanged. For checks made after loading, e.g. the lanes of
+/// the kinematic backend's road.
+#[must_use]
+pub fn blame_override(error: Error, overrides: &[(String, String)], origin: &str) -> Error {
+    match error {
+        Error::Config { path, field, reason } => Error::Config { path: culprit(overrides, origin, &field, &reason).unwrap_or(path), field, reason },
+        other => other,
+    }
+}
+
 /// A scenario loaded from a file, with its location for resolving paths.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedScenario {
@@ -303,9 +319,7 @@ impl LoadedScenario {
         let raw: toml::Table = parse_toml(text, &label)?;
         let plain = overrides.is_empty() && !raw.contains_key("base");
         let mut table = with_base(raw, path, 0)?;
-        let blame = |field: &str, reason: &str| {
-            overrides.iter().find(|(k, _)| related(k, field, reason)).map(|(k, v)| format!("{origin} {k}={v}"))
-        };
+        let blame = |field: &str, reason: &str| culprit(overrides, origin, field, reason);
         for (key, value) in overrides {
             set_dotted(&mut table, key, parse_value(value)).map_err(|reason| Error::config(format!("{origin} {key}={value}"), key, reason))?;
         }
@@ -324,10 +338,7 @@ impl LoadedScenario {
             })?
         };
         let loaded = Self { scenario, path: path.to_path_buf() };
-        loaded.validate().map_err(|e| match e {
-            Error::Config { path, field, reason } => Error::Config { path: blame(&field, &reason).unwrap_or(path), field, reason },
-            other => other,
-        })?;
+        loaded.validate().map_err(|e| blame_override(e, overrides, origin))?;
         Ok(loaded)
     }
 

@@ -96,6 +96,8 @@ pub struct SumoSetup {
     pub flow: Option<FlowTraffic>,
     /// Sensor range around the ego (m).
     pub sensor_radius_m: f64,
+    /// The scenario file, named in errors about its starts.
+    pub scenario_file: String,
 }
 
 /// A SUMO backend ready to run, or the reason the ego never got in.
@@ -454,8 +456,8 @@ pub struct RouteGeometry {
 fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
     let (lanes, length) = (geometry.road.lanes, geometry.frame.length());
     let on_route = format!("route `{}` ({lanes} lanes, {length:.1} m long from its start, scenario x = 0 at sumo.origin_m = {} m)", setup.route, setup.origin_m);
-    let field = |name: &str| format!("scenario field `{name}`");
-    let lane_error = |name: &str, lane: u32| Error::invalid(field(name), format!("lane {lane} does not exist on {on_route}, expected 0 to {}", lanes - 1));
+    let bad = |name: &str, reason: String| Error::config(&setup.scenario_file, name, reason);
+    let lane_error = |name: &str, lane: u32| bad(name, format!("lane {lane} does not exist on {on_route}, expected 0 to {}", lanes - 1));
     if setup.ego_target_lane >= lanes {
         return Err(lane_error("target_lane", setup.ego_target_lane));
     }
@@ -466,7 +468,7 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
         }
         let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
         if !(lo..=hi).contains(&start.x_m) {
-            return Err(Error::invalid(field(&format!("{name}.x_m")), format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", start.x_m)));
+            return Err(bad(&format!("{name}.x_m"), format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", start.x_m)));
         }
         Ok(())
     };
@@ -480,7 +482,7 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
     if let Some(flow) = &setup.flow {
         let x = flow.insert_x_m + setup.origin_m;
         if x > length - half {
-            return Err(Error::invalid(field("flow.insert_x_m"), format!("{} m is off {on_route}, expected at most {:.1} m", flow.insert_x_m, length - half - setup.origin_m)));
+            return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected at most {:.1} m", flow.insert_x_m, length - half - setup.origin_m)));
         }
     }
     Ok(())
