@@ -253,10 +253,12 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> std::re
 pub const COMMAND_LINE: &str = "command line --set";
 
 /// True when an error on `field` (saying `reason`) concerns the override of `key`: the same
-/// field, one inside the other, or the overridden field named in a cross-field check.
+/// field, one inside the other, or the overridden field named (dotted, as cross-field
+/// checks name them) in the reason.
 fn related(key: &str, field: &str, reason: &str) -> bool {
     let inside = |outer: &str, inner: &str| inner.strip_prefix(outer).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['));
-    key == field || inside(key, field) || inside(field, key) || reason.contains(key.strip_prefix("core.").unwrap_or(key))
+    let named = key.strip_prefix("core.").unwrap_or(key);
+    key == field || inside(key, field) || inside(field, key) || named.contains('.') && reason.contains(named)
 }
 
 /// The override an error on `field` (saying `reason`) concerns, as `<origin> <key>=<value>`.
@@ -473,4 +475,21 @@ fn check_name(name: &str, max: usize) -> std::result::Result<(), String> {
         return Err(format!("{name:?} is not a name, expected 1 to {max} characters without control characters"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::related;
+
+    #[test]
+    fn an_error_is_blamed_on_the_override_it_concerns_only() {
+        assert!(related("ego.lane", "ego.lane", ""));
+        assert!(related("humans", "humans[0].x_m", ""));
+        assert!(related("core.timing.horizon", "core.timing", ""));
+        assert!(related("core.actions.steer_max", "core.actions.steer_nom", "expected ... (at most actions.steer_max)"));
+        assert!(related("sumo.origin_m", "ego.x_m", "off route `main` (at sumo.origin_m = 9 m)"));
+        assert!(!related("ego", "ego_type", ""));
+        assert!(!related("name", "humans[0].id", "\"\" is not a name"));
+        assert!(!related("duration_s", "core.timing.decision_period_s", "1e-9 is out of range"));
+    }
 }
