@@ -105,6 +105,8 @@ fn values_that_make_no_sense_are_refused() {
     refused(&run_set(&["kinematic_step_s=0.3"]), &["field `kinematic_step_s`", "does not divide core.timing.decision_period_s = 0.5 s"], &[]);
     refused(&run_set(&["core.reward.w_collision=1e300"]), &["field `core.reward.w_collision`", "[0, 1000000000]"], &[]);
     refused(&run_set(&["sensor_radius_m=0"]), &["field `sensor_radius_m`", "[1, 1000] m"], &[]);
+    let crowd: Vec<String> = (0..33).map(|i| format!("{{ id = \"h{i}\", x_m = {}.0, lane = 0, speed_kmh = 70.0 }}", 10 * i)).collect();
+    refused(&run_set(&[&format!("humans=[{}]", crowd.join(", "))]), &["field `humans`", "33 humans is out of range, expected at most 32"], &[]);
     refused(&run_set(&["road.lanes=0", "road.lane_width=4.0"]), &["command line --set road.lanes=0", "field `road.lanes`", "1 to 8 lanes"], &[]);
 }
 

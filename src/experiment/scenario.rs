@@ -394,6 +394,9 @@ impl LoadedScenario {
             ScenarioKind::Paper | ScenarioKind::PaperSumo => {
                 let ego = s.ego.as_ref().ok_or_else(|| self.err("ego", "missing: a paper scenario needs an [ego] start"))?;
                 self.check_start("ego", ego)?;
+                if s.humans.len() > MAX_HUMANS {
+                    return Err(self.err("humans", format!("{} humans is out of range, expected at most {MAX_HUMANS}", s.humans.len())));
+                }
                 let mut ids = std::collections::BTreeSet::new();
                 for (i, h) in s.humans.iter().enumerate() {
                     self.check_start(&format!("humans[{i}]"), &h.start())?;
@@ -465,6 +468,8 @@ impl LoadedScenario {
 pub const MAX_DURATION_S: f64 = 3600.0;
 /// Farthest position along the road (m): 100 km.
 pub const MAX_POSITION_M: f64 = 100_000.0;
+/// Most humans of a `paper` scenario (every one plans at every decision).
+pub const MAX_HUMANS: usize = 32;
 /// Most lanes of a road.
 pub const MAX_LANES: u32 = 8;
 
