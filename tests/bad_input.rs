@@ -118,6 +118,7 @@ fn lanes_and_positions_are_checked_against_the_road_in_use() {
     refused(&lanegame(&["run", "--scenario", &scenario("paper-sumo.toml"), "--set", sumo_human]), &["command line --set humans=", "field `humans[0].lane`", "lane 5 does not exist"], &[]);
     refused(&lanegame(&["run", "--set", "sumo.origin_m=90000"]), &["command line --set sumo.origin_m=90000", "field `ego.x_m`", "is off route `main`", "expected x in"], &["ego not inserted"]);
     // The kinematic backend of a scenario that also has a [sumo] section: the scenario's road.
+    refused(&lanegame(&["run", "--set", "core.timing.decision_period_s=0.05"]), &["command line --set core.timing.decision_period_s=0.05", "0.05 s is not a whole number of SUMO steps of 0.1 s"], &[]);
     refused(&run_set(&["ego.lane=5"]), &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on the kinematic backend's road of 3 lanes, expected 0 to 2"], &[]);
     refused(&run_set(&["target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"], &[]);
     // A scenario with no [sumo] section is checked at load.

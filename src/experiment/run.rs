@@ -231,5 +231,6 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         flow,
         sensor_radius_m: s.sensor_radius_m,
         scenario_file: loaded.path.display().to_string(),
+        decision_period_s: s.core.timing.decision_period_s,
     })
 }

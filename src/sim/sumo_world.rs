@@ -98,6 +98,8 @@ pub struct SumoSetup {
     pub sensor_radius_m: f64,
     /// The scenario file, named in errors about its starts.
     pub scenario_file: String,
+    /// The decision period (s): a whole number of SUMO steps.
+    pub decision_period_s: f64,
 }
 
 /// A SUMO backend ready to run, or the reason the ego never got in.
@@ -154,6 +156,11 @@ impl SumoWorld {
         let sumo = Sumo::start(&options)?;
         let geometry = route_geometry(&sumo, &setup.route)?;
         check_starts(&setup, &geometry)?;
+        let step = sumo.step_length_s();
+        if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
+            let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
+            return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
+        }
         check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
         let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road, sumo.step_length_s())).transpose()?;
         let mut world = SumoWorld {
