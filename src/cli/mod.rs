@@ -40,8 +40,11 @@ pub enum Command {
 
 /// Parse the command line, run it, and return the process exit code.
 ///
-/// Errors are printed on one line (`error: ...`), never as a panic or backtrace.
+/// Errors are printed on one line (`error: ...`), never as a panic or backtrace. `PYTHONHOME`
+/// and `PYTHONPATH` are ignored (see [`crate::sim::sumo::IGNORED_VARIABLES`]).
 pub fn main() -> i32 {
+    // SAFETY: first thing in the process: no other thread exists, Python has not started.
+    unsafe { crate::sim::sumo::ignore_variables() };
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Doctor(args) => doctor::run(&args),
@@ -55,7 +58,8 @@ pub fn main() -> i32 {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            // One line whatever a message holds (a file name may contain a newline).
+            eprintln!("error: {}", format!("{err:#}").replace('\n', "\\n"));
             1
         }
     }

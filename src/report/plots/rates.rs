@@ -41,17 +41,7 @@ pub(in crate::report) fn swept_parameters(summary: &Summary) -> Vec<String> {
 /// The file name of the plot against `param`.
 #[must_use]
 pub(in crate::report) fn file_name(param: &str) -> String {
-    let safe: String = param
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "._-".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    format!("rates_vs_{safe}.png")
+    format!("rates_vs_{}.png", crate::experiment::naming::file_part(param))
 }
 
 /// One line: the groups sharing everything but `param`, by increasing value.
