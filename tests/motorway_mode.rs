@@ -50,7 +50,7 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
 fn the_ego_is_inserted_where_both_rules_hold() {
     let mut checked = 0;
     for seed in 0..4 {
-        let scenario = load("flow.toml", &[("flow.density_veh_h_lane", "1600"), ("duration_s", "0.2")]);
+        let scenario = load("flow.toml", &[("flow.density_veh_h_lane", "1600"), ("duration_s", "0.5")]);
         let rules = scenario.scenario.core.safety.both_rules(scenario.scenario.core.actions.decel_max);
         let req = RunRequest {
             base_digest: scenario_digest(&scenario),
