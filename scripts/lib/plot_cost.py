@@ -37,7 +37,7 @@ def table(data):
 
 def svg(data, width=640, height=420):
     """A log-log line plot: x = neighbours, y = median ms; the 10 ms budget dashed."""
-    left, right, top, bottom = 70, 170, 20, 50
+    left, right, top, bottom = 70, 170, 30, 50
     xs = sorted({n for line in data.values() for n in line})
     ys = [v for line in data.values() for v in line.values()] + [10.0]
     x0, x1 = math.log10(min(xs)), math.log10(max(xs))
@@ -58,7 +58,8 @@ def svg(data, width=640, height=420):
     parts.append(f'<text x="{(left + width - right) / 2:.1f}" y="{height - 12}" text-anchor="middle">neighbours</text>')
     budget = py(10.0)
     parts.append(f'<line x1="{left}" x2="{width - right}" y1="{budget:.1f}" y2="{budget:.1f}" stroke="black" stroke-dasharray="6,4"/>')
-    parts.append(f'<text x="{width - right + 6}" y="{budget + 4:.1f}">10 ms budget</text>')
+    parts.append(f'<text x="{left + 6}" y="{budget - 5:.1f}">10 ms budget (issue 8: p99 at 1600 veh/h/lane)</text>')
+    parts.append(f'<text x="{left}" y="{top - 6}">median time of one adaptive ego decision</text>')
     for i, ((mode, horizon), line) in enumerate(sorted(data.items())):
         c = colours[i % len(colours)]
         pts = " ".join(f"{px(n):.1f},{py(v):.1f}" for n, v in sorted(line.items()))

@@ -252,7 +252,12 @@ impl<'a> Loop<'a> {
         self.watch.observe(t0, &self.ego);
         self.taxonomy.observe(t0, &self.ego, &sensing.neighbours);
         let mut k: u64 = 0;
+        // Bounded by construction, not only by the clock: a step more than the duration holds.
+        let max_steps = (self.setup.duration_s / self.dt).ceil() as u64 + 1;
         let end = loop {
+            if k > max_steps {
+                break EndReason::TimeLimit;
+            }
             let t = self.sim.time();
             let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision)? } else { None };
             if self.setup.trace {

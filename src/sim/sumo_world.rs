@@ -266,21 +266,29 @@ impl SumoWorld {
     /// Warm the flow up, then wait for a gap in the insertion lane near the insertion
     /// point; `None` if none opens within the timeout.
     fn insert_into_flow(&mut self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
-        while self.time_s < flow.warmup_s - 1e-9 {
+        // Both waits are counted in SUMO steps (one more than the time needs), so that they
+        // end by construction whatever the clock does.
+        let step = self.sumo.step_length_s();
+        let steps = |s: f64| (s / step).ceil().max(0.0) as u64 + 1;
+        for _ in 0..steps(flow.warmup_s - self.time_s) {
+            if self.time_s >= flow.warmup_s - 1e-9 {
+                break;
+            }
             self.sumo.step()?;
             self.time_s = self.sumo.time_s()?;
         }
         let deadline = self.time_s + flow.insert_timeout_s;
-        loop {
+        for _ in 0..steps(flow.insert_timeout_s) {
             if let Some(state) = self.find_gap(flow)? {
                 return Ok(Some(state));
             }
             if self.time_s >= deadline - 1e-9 {
-                return Ok(None);
+                break;
             }
             self.sumo.step()?;
             self.time_s = self.sumo.time_s()?;
         }
+        Ok(None)
     }
 
     /// The point nearest the insertion point in a gap of the insertion lane that is long
