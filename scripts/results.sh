@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
-# results/. About 70 minutes on 2 cores with the default seed counts (FLOW_SEEDS=100,
-# SIDE_SEEDS=30, ABLATION_SEEDS=60; the issue's targets ask for FLOW_SEEDS=200). Every step is resumable: run it again after an
+# results/. About 95 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
+# SIDE_SEEDS=30, ABLATION_SEEDS=60). Every step is resumable: run it again after an
 # interruption and only missing runs are done.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -47,7 +47,7 @@ report "$raw/mismatch-kinematic" results/mismatch-kinematic
 # 4. The motorway (flow.toml, in the motorway mode: README "The motorway mode") at four
 #    densities: adaptive and SUMO's own lane-change model on FLOW_SEEDS seeds each,
 #    nominal and robust on SIDE_SEEDS; with the collision taxonomy and the classifier.
-FLOW_SEEDS="${FLOW_SEEDS:-100}"
+FLOW_SEEDS="${FLOW_SEEDS:-200}"
 SIDE_SEEDS="${SIDE_SEEDS:-30}"
 ABLATION_SEEDS="${ABLATION_SEEDS:-60}"
 densities=flow.density_veh_h_lane=400,800,1200,1600
