@@ -191,6 +191,11 @@ pub fn summary(r: &RunRecord) -> String {
         } else {
             let _ = writeln!(s, "  collision: {}", ego_hits.join("; "));
         }
+        for c in &o.ego_collisions {
+            let speed = c.closing_speed_mps.map_or(String::new(), |v| format!(", closing at {v:.1} m/s"));
+            let judge = format!("{:?}", c.source).to_lowercase();
+            let _ = writeln!(s, "    t = {:.1} s, {} ({judge}): {}, {} the lane change{speed}", c.time_s, c.other, c.kind.label(), c.phase.name());
+        }
         let others = o.collisions.iter().filter(|c| !c.involves(crate::experiment::EGO_ID)).count();
         if others > 0 {
             let _ = writeln!(s, "  {others} collision(s) between other vehicles");
