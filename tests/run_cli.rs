@@ -95,3 +95,18 @@ fn bad_sweeps_are_refused_before_any_run() {
     let other = lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--strategies", "robust", "--seeds", "1", "--grid", "mismatch_scale=1", "--out", o]);
     fails_with(&other, &["holds records of another sweep"]);
 }
+
+/// A run's summary names each ego collision's kind and phase from the taxonomy: the
+/// paper's Monte Carlo stepped at 0.1 s, nominal, seed 10, where vehicle 4 and the ego
+/// touch side by side while the ego changes lanes.
+#[test]
+fn the_summary_names_each_collision_kind_and_phase() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().display().to_string();
+    let args = ["run", "--scenario", &scenario("paper-mc.toml"), "--backend", "kinematic", "--set", "kinematic_step_s=0.1", "--strategy", "nominal", "--seed", "10", "--out", &out_dir];
+    let out = lanegame(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.trim_start().starts_with("t = ")).unwrap_or_else(|| panic!("no collision line in:\n{text}"));
+    assert!(line.contains(", 4 (geometry): side contact, during the lane change, closing at ") && line.ends_with(" m/s across the road"), "{line}");
+}

@@ -192,7 +192,12 @@ pub fn summary(r: &RunRecord) -> String {
             let _ = writeln!(s, "  collision: {}", ego_hits.join("; "));
         }
         for c in &o.ego_collisions {
-            let speed = c.closing_speed_mps.map_or(String::new(), |v| format!(", closing at {v:.1} m/s"));
+            // As the report does: a side contact's closing speed is the one across the road.
+            let (closing, across) = match c.kind {
+                crate::cosim::taxonomy::CollisionKind::SideContact => (c.lateral_closing_speed_mps, " across the road"),
+                _ => (c.closing_speed_mps, ""),
+            };
+            let speed = closing.map_or(String::new(), |v| format!(", closing at {v:.1} m/s{across}"));
             let judge = format!("{:?}", c.source).to_lowercase();
             let _ = writeln!(s, "    t = {:.1} s, {} ({judge}): {}, {} the lane change{speed}", c.time_s, c.other, c.kind.label(), c.phase.name());
         }
