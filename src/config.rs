@@ -488,6 +488,9 @@ mod tests {
         assert_eq!(err("[vehicle]\nv_min_kmh = 95.0\n"), "bad.toml: field `vehicle.v_max_kmh`: 90 is out of range, expected a number in (vehicle.v_min_kmh = 95, 300] km/h");
         assert!(err("[timing]\ndiscount = 1.5\n").contains("`timing.discount`: 1.5 is out of range, expected a number in [0, 1]"));
         assert!(err("[timing]\nhorizon = 0\n").contains("`timing.horizon`: 0 is out of range, expected 1 to 4"));
+        assert!(err("[safety]\nreaction_s = -1.0\n").contains("`safety.reaction_s`: -1 is out of range, expected a number in [0, 5] s"));
+        assert!(err("[safety]\nleader_brake_mps2 = 0.1\n").contains("`safety.leader_brake_mps2`: 0.1 is out of range, expected a number in [0.5, 15] m/s^2"));
+        assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));

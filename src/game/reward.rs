@@ -145,8 +145,6 @@ pub struct Interaction {
     pub worst_collision: f64,
     /// Weighted sum with no disturbance (<= 0, >= `worst`).
     pub nominal: f64,
-    /// The safe-distance part of `worst` (<= 0).
-    pub worst_shortfall: f64,
 }
 
 /// The agent's own terms at one step.
@@ -239,7 +237,6 @@ impl<'a> Reward<'a> {
                 if worst > 0.0 {
                     let nominal = if o.grow.x != 0.0 || o.grow.y != 0.0 { g.shortfall(e, checks.v_x, &o.gap, 0.0, 0.0) } else { worst };
                     out.worst -= o.weight * g.w_shortfall * worst;
-                    out.worst_shortfall -= o.weight * g.w_shortfall * worst;
                     out.nominal -= o.weight * g.w_shortfall * nominal;
                 }
             }
@@ -333,11 +330,11 @@ mod tests {
         assert_eq!(r.interaction(&c, &s, &sb, &[clear], &EgoChecks::default()), Interaction::default());
         // Grown by 0.6 m laterally: safe zones overlap in the worst case only.
         let grown = ObstacleZone::new(&z, &beside, Vec2::new(0.0, 0.6), 0.25);
-        assert_eq!(r.interaction(&c, &s, &sb, &[grown], &EgoChecks::default()), Interaction { worst: -0.25 * 1e4, nominal: 0.0, ..Interaction::default() });
+        assert_eq!(r.interaction(&c, &s, &sb, &[grown], &EgoChecks::default()), Interaction { worst: -0.25 * 1e4, worst_collision: 0.0, nominal: 0.0 });
         // Right on top, two pairs: each pair counts once, both zones overlap.
         let on_top = ObstacleZone::new(&z, &ego, Vec2::zeros(), 1.0);
         let i = r.interaction(&c, &s, &sb, &[on_top, on_top], &EgoChecks::default());
-        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), worst_collision: -2e6, nominal: -2.0 * (1e6 + 1e4), worst_shortfall: 0.0 });
+        assert_eq!(i, Interaction { worst: -2.0 * (1e6 + 1e4), worst_collision: -2e6, nominal: -2.0 * (1e6 + 1e4) });
     }
 
     #[test]
@@ -404,7 +401,6 @@ mod tests {
         let i = r.interaction(&c, &s, &s.aabb(), &[leader], &checks);
         assert!((i.nominal + 0.5 * 1.2e5).abs() < 1e-6, "{i:?}");
         assert!((i.worst + 0.5 * 1.3e5).abs() < 1e-6, "{i:?}");
-        assert_eq!(i.worst_shortfall, i.worst);
         assert_eq!(i.worst_collision, 0.0);
         // A car centred in the next lane is not a leader (its zone is 1 m beside the ego's,
         // more than the 0.5 m margin), unless the ego would drift towards it: 1.1 m of

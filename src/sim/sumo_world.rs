@@ -62,8 +62,9 @@ pub struct FlowTraffic {
     pub end_s: f64,
     /// With `Some`, the ego is inserted only where both safe-distance rules hold at the
     /// speed of the vehicle ahead (at most `v_max`), counting every vehicle whose body
-    /// reaches into the lane, where it will be when the ego is placed a step later; with `None`, where a 1 s headway (at least 10 m) is free on
-    /// each side of the lane's centre-line vehicles, at their mean speed.
+    /// reaches into the lane, where it will be when the ego is placed a step later; with
+    /// `None`, where a 1 s headway (at least 10 m) is free on each side of the lane's
+    /// centre-line vehicles, at their mean speed.
     pub safe_insertion: Option<SafeInsertion>,
 }
 
