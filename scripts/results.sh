@@ -3,7 +3,8 @@
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
 # results/. About 95 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
 # SIDE_SEEDS=30, ABLATION_SEEDS=60). Every step is resumable: run it again after an
-# interruption and only missing runs are done.
+# interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
+# (steps 1-3), which the motorway mode does not touch.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -20,6 +21,7 @@ report() { # report <raw folder> <results folder> [report options]
   "$L" report "$from/runs" --out "$to" "$@" > /dev/null
 }
 
+if [ -z "${FLOWS_ONLY:-}" ]; then
 # 1. The paper's scenario as in its figures 4 and 5: deterministic (no mismatch), one
 #    run per strategy with traces, in the kinematic backend and in SUMO.
 for b in kinematic sumo; do
@@ -43,6 +45,7 @@ report "$raw/paper-mc-sumo" results/paper-mc/sumo
 "$L" sweep --scenario "$S/paper-mc.toml" --backend kinematic --strategies nominal,adaptive,robust \
   --seeds 100 --grid mismatch_scale=0,1,2,4,8 --out "$raw/mismatch-kinematic"
 report "$raw/mismatch-kinematic" results/mismatch-kinematic
+fi
 
 # 4. The motorway (flow.toml, in the motorway mode: README "The motorway mode") at four
 #    densities: adaptive and SUMO's own lane-change model on FLOW_SEEDS seeds each,
@@ -71,6 +74,7 @@ ablation() { # ablation <name> [FIELD=VALUE ...]
 ablation all-on
 ablation ahead-off core.safety.safe_distance_ahead=false
 ablation cut-in-off core.safety.cut_in=false
+ablation cut-in-grading-off core.safety.cut_in_grading_m=0
 ablation lateral-reaction-off core.safety.lateral_reaction=false
 ablation insertion-off flow.safe_insertion=false
 ablation all-off core.safety.safe_distance_ahead=false core.safety.cut_in=false \

@@ -236,6 +236,10 @@ pub struct SafetyConfig {
     pub lateral_margin_m: f64,
     /// Penalty per metre short of a safe distance.
     pub w_shortfall: f64,
+    /// Lateral overlap at which a cut-in shortfall counts in full in the nominal value;
+    /// shallower overlaps count in proportion (m; 0: any overlap in full). The worst case
+    /// counts any overlap in full whatever this is.
+    pub cut_in_grading_m: f64,
 }
 
 impl Default for SafetyConfig {
@@ -251,6 +255,7 @@ impl Default for SafetyConfig {
             min_gap_m: 2.0,
             lateral_margin_m: 0.5,
             w_shortfall: 1e4,
+            cut_in_grading_m: 0.0,
         }
     }
 }
@@ -288,7 +293,8 @@ impl SafetyConfig {
         c.within("safety.follower_brake_mps2", self.follower_brake_mps2, 0.5, 15.0, "m/s^2")?;
         c.within("safety.min_gap_m", self.min_gap_m, 0.0, 50.0, "m")?;
         c.within("safety.lateral_margin_m", self.lateral_margin_m, 0.0, 2.0, "m")?;
-        c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")
+        c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")?;
+        c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an
@@ -301,6 +307,7 @@ impl SafetyConfig {
             min_gap_m: self.min_gap_m,
             lateral_margin_m: self.lateral_margin_m,
             w_shortfall: self.w_shortfall,
+            cut_in_grading_m: self.cut_in_grading_m,
         }
     }
 
@@ -491,6 +498,7 @@ mod tests {
         assert!(err("[safety]\nreaction_s = -1.0\n").contains("`safety.reaction_s`: -1 is out of range, expected a number in [0, 5] s"));
         assert!(err("[safety]\nleader_brake_mps2 = 0.1\n").contains("`safety.leader_brake_mps2`: 0.1 is out of range, expected a number in [0.5, 15] m/s^2"));
         assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
+        assert!(err("[safety]\ncut_in_grading_m = -0.5\n").contains("`safety.cut_in_grading_m`: -0.5 is out of range, expected a number in [0, 10] m"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));

@@ -216,6 +216,7 @@ pub const FLOW_CORE_DEFAULTS: &str = "\
 [core.safety]
 safe_distance_ahead = true
 cut_in = true
+cut_in_grading_m = 2.5
 lateral_reaction = true
 ";
 

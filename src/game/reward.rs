@@ -82,7 +82,7 @@ impl ObstacleZone {
     pub fn new(shape: &ZoneShape, state: &VehicleState, grow: Vec2, weight: f64) -> Self {
         let c = shape.c_at(state);
         let s = shape.s_of(&c);
-        let gap = GapObstacle { c_box: c.aabb(), v_x: state.v * state.psi.cos(), cut_in_guarded: false };
+        let gap = GapObstacle { c_box: c.aabb(), v_x: state.v * state.psi.cos(), cut_in_guarded: false, lane_y: state.y };
         Self { c, s, grow, reach: s.aabb().grown(grow), weight, gap }
     }
 }
@@ -235,7 +235,7 @@ impl<'a> Reward<'a> {
             if let (Some(g), Some(e)) = (checks.gaps, c_box.as_ref()) {
                 let worst = g.shortfall(e, checks.v_x, &o.gap, o.grow.x, o.grow.y);
                 if worst > 0.0 {
-                    let nominal = if o.grow.x != 0.0 || o.grow.y != 0.0 { g.shortfall(e, checks.v_x, &o.gap, 0.0, 0.0) } else { worst };
+                    let nominal = g.nominal_shortfall(e, checks.v_x, &o.gap);
                     out.worst -= o.weight * g.w_shortfall * worst;
                     out.nominal -= o.weight * g.w_shortfall * nominal;
                 }
@@ -389,7 +389,7 @@ mod tests {
         let (cfg, _, z) = setup();
         let road = Road { lanes: 3, lane_width: 3.5 };
         let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
-        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4 };
+        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0 };
         let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);
         let c = z.c_at(&ego);
         let s = z.s_of(&c);

@@ -53,6 +53,9 @@ pub struct SafeGaps {
     pub lateral_margin_m: f64,
     /// Penalty per metre of shortfall (> 0).
     pub w_shortfall: f64,
+    /// Lateral depth at which a cut-in shortfall counts in full in the nominal value (m;
+    /// see [`SafeGaps::nominal_shortfall`]; 0: any overlap counts in full, as in the worst case).
+    pub cut_in_grading_m: f64,
 }
 
 /// One obstacle as the safe-distance rules see it at one prediction step.
@@ -64,6 +67,10 @@ pub struct GapObstacle {
     pub v_x: f64,
     /// Whether the cut-in rule protects it (it is not behind the ego in the ego's lane).
     pub cut_in_guarded: bool,
+    /// Centre across the road of the lane it keeps to (m): the graded nominal cut-in cost
+    /// measures how far the ego reaches into that lane, not how far the other drifts
+    /// towards the ego (its box centre, unless the planner knows its lane).
+    pub lane_y: f64,
 }
 
 impl SafeGaps {
@@ -73,8 +80,8 @@ impl SafeGaps {
     /// ego. Zero when the two do not overlap laterally or the relevant rule is off.
     #[must_use]
     pub fn shortfall(&self, ego: &Aabb, v_ego: f64, o: &GapObstacle, grow_x: f64, grow_y: f64) -> f64 {
-        let lateral = (o.c_box.centre.y - ego.centre.y).abs() < o.c_box.half.y + ego.half.y + self.lateral_margin_m + grow_y;
-        if !lateral {
+        let depth = o.c_box.half.y + ego.half.y + self.lateral_margin_m + grow_y - (o.c_box.centre.y - ego.centre.y).abs();
+        if depth <= 0.0 {
             return 0.0;
         }
         let (need, gap) = if o.c_box.centre.x > ego.centre.x {
@@ -87,6 +94,22 @@ impl SafeGaps {
             (rule.required(o.v_x, v_ego), gap)
         };
         (need + self.min_gap_m - gap.max(0.0)).max(0.0)
+    }
+
+    /// The shortfall against the obstacle where it is predicted (no disturbance), with a
+    /// cut-in shortfall scaled by how deep the ego's zone (with its margin) reaches into
+    /// the other's lane, a zone of the other's width at `lane_y`, up to
+    /// `cut_in_grading_m`: the value the nominal ranking weighs, which thereby rewards
+    /// moving back out of the other's lane also while every plan still overlaps it, and
+    /// does not push the ego aside for a car that drifts towards it.
+    #[must_use]
+    pub fn nominal_shortfall(&self, ego: &Aabb, v_ego: f64, o: &GapObstacle) -> f64 {
+        let short = self.shortfall(ego, v_ego, o, 0.0, 0.0);
+        if short == 0.0 || self.cut_in_grading_m <= 0.0 || o.c_box.centre.x > ego.centre.x {
+            return short;
+        }
+        let depth = o.c_box.half.y + ego.half.y + self.lateral_margin_m - (o.lane_y - ego.centre.y).abs();
+        short * (depth / self.cut_in_grading_m).clamp(0.0, 1.0)
     }
 
     /// How far ahead of and behind the ego an obstacle can matter (m): the most the rules
@@ -113,6 +136,7 @@ mod tests {
             min_gap_m: 2.0,
             lateral_margin_m: 0.5,
             w_shortfall: 1e4,
+            cut_in_grading_m: 0.0,
         }
     }
 
@@ -144,7 +168,7 @@ mod tests {
         let ego = zone(0.0, 5.25);
         // A leader in the same lane at 30 m/s, both collision zones 20 m apart (centres
         // 25.5 m): needs 30 + 2 m, short by 12 m.
-        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false };
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false, lane_y: 5.25 };
         assert!((g.shortfall(&ego, 30.0, &leader, 0.0, 0.0) - 12.0).abs() < 1e-12);
         // Its position uncertain by 3 m along the road: the worst case is 3 m closer.
         assert!((g.shortfall(&ego, 30.0, &leader, 3.0, 0.0) - 15.0).abs() < 1e-12);
@@ -168,7 +192,7 @@ mod tests {
         let g = rules();
         let ego = zone(0.0, 5.25);
         // A follower at 36 m/s whose zone ends 50 m behind the ego's: needs 102 + 2 m.
-        let follower = GapObstacle { c_box: zone(-55.5, 5.25), v_x: 36.0, cut_in_guarded: true };
+        let follower = GapObstacle { c_box: zone(-55.5, 5.25), v_x: 36.0, cut_in_guarded: true, lane_y: 5.25 };
         assert!((g.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 54.0).abs() < 1e-12);
         // The follower that was already behind the ego in its lane is its own concern.
         let own = GapObstacle { cut_in_guarded: false, ..follower };
@@ -176,9 +200,38 @@ mod tests {
         // Each rule is its own switch.
         let no_cut_in = SafeGaps { cut_in: None, ..g };
         assert_eq!(no_cut_in.shortfall(&ego, 30.0, &follower, 0.0, 0.0), 0.0);
-        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: true };
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: true, lane_y: 5.25 };
         let no_ahead = SafeGaps { ahead: None, ..g };
         assert_eq!(no_ahead.shortfall(&ego, 30.0, &leader, 0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn the_nominal_cut_in_shortfall_grows_with_the_lateral_depth() {
+        let graded = SafeGaps { cut_in_grading_m: 2.0, ..rules() };
+        // A follower in the next lane (8.75 m) at 36 m/s, 50 m between the zones: 54 m short
+        // once in its path (rules: 102 + 2 - 50).
+        let follower = GapObstacle { c_box: zone(-55.5, 8.75), v_x: 36.0, cut_in_guarded: true, lane_y: 8.75 };
+        // The ego 1.5 m across from its lane centre (y = 6.75): the zones with the 0.5 m
+        // margin overlap by 1.25 + 1.25 + 0.5 - 2.0 = 1.0 m, half of the 2 m grading.
+        let ego = zone(0.0, 6.75);
+        assert!((graded.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 54.0).abs() < 1e-12);
+        assert!((graded.nominal_shortfall(&ego, 30.0, &follower) - 27.0).abs() < 1e-12);
+        // 0.5 m further across: 1.5 m deep, three quarters; 2 m or more: in full.
+        assert!((graded.nominal_shortfall(&zone(0.0, 7.25), 30.0, &follower) - 40.5).abs() < 1e-12);
+        assert!((graded.nominal_shortfall(&zone(0.0, 8.75), 30.0, &follower) - 54.0).abs() < 1e-12);
+        // Not in its path: nothing; no grading (0 m): the shortfall in full, as the worst case.
+        assert_eq!(graded.nominal_shortfall(&zone(0.0, 5.25), 30.0, &follower), 0.0);
+        assert!((rules().nominal_shortfall(&ego, 30.0, &follower) - 54.0).abs() < 1e-12);
+        // The rule ahead is never graded: a leader 0.5 m deep in the ego's path counts in full.
+        let leader = GapObstacle { c_box: zone(25.5, 8.75), v_x: 30.0, cut_in_guarded: false, lane_y: 8.75 };
+        assert!((graded.nominal_shortfall(&zone(0.0, 6.25), 30.0, &leader) - 12.0).abs() < 1e-12);
+        // A follower of the next lane drifting towards the ego (its zone at 7.25 m, in the
+        // path of an ego at its lane centre) counts by the ego's reach into its lane: none
+        // from the lane centre, in full from 2 m across.
+        let drifting = GapObstacle { c_box: zone(-55.5, 7.25), ..follower };
+        assert!((graded.shortfall(&ego, 30.0, &drifting, 0.0, 0.0) - 54.0).abs() < 1e-12);
+        assert_eq!(graded.nominal_shortfall(&zone(0.0, 5.25), 30.0, &drifting), 0.0);
+        assert!((graded.nominal_shortfall(&zone(0.0, 7.75), 30.0, &drifting) - 54.0).abs() < 1e-12);
     }
 
     #[test]

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{CoreConfig, DisturbanceConfig};
 use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, ReachPad, Track};
 use crate::game::reward::{EgoChecks, TerminalBraking};
+use crate::game::safety::GapObstacle;
 use crate::game::search::{visit, Accumulate, Model, Sequence};
 use crate::game::{Belief, Reward};
 use crate::geometry::{Road, Vec2};
@@ -250,13 +251,14 @@ impl Planner {
             .iter()
             .zip(neighbours)
             .flat_map(|(f, n)| {
-                let guarded = !(settled && road.lane_of(n.agent.state.y) == ego_lane);
+                let lane = road.lane_of(n.agent.state.y);
+                let (guarded, lane_y) = (!(settled && lane == ego_lane), road.lane_centre(lane));
                 [
                     predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step, f.belief.p0),
                     predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step, f.belief.p1()),
                 ]
                 .map(|mut t| {
-                    t.iter_mut().for_each(|z| z.gap.cut_in_guarded = guarded);
+                    t.iter_mut().for_each(|z| z.gap = GapObstacle { cut_in_guarded: guarded, lane_y, ..z.gap });
                     t
                 })
             })
