@@ -233,3 +233,36 @@ fn rules_off_give_the_paper_decision_exactly() {
     let explicit = Planner::new(with_rules(cfg, false, false)).decide(Strategy::Adaptive, &road, &ego, &others).unwrap();
     assert_eq!(paper, explicit);
 }
+
+/// The scene of the one follower-into-ego collision at 800 veh/h/lane (seed 165): the ego
+/// at 120 km/h, 1.35 m left of its lane's centre and still drifting left, a car of the
+/// target lane 10 m behind it (bumper to bumper) at 37.8 m/s. No plan keeps clear of that
+/// car's worst-case box within the horizon, so the nominal value ranks. With the cut-in
+/// cost in full at any overlap, every plan pays the same and the lateral objective keeps
+/// the ego on the lane line; graded by how deep the ego reaches into the other's lane, the
+/// ego steers back.
+#[test]
+fn the_graded_cut_in_cost_steers_the_ego_back_from_a_fast_follower() {
+    let (cfg, road) = motorway();
+    let mut ego = agent(&cfg, &road, 0.0, road.lane_centre(1) + 1.35, 33.3, 2);
+    ego.state.psi = 0.005;
+    let follower = vec![neighbour(&cfg, &road, "f", -15.5, 2, 37.8, 1.0)];
+    let mut cfg = with_rules(cfg, true, true);
+    cfg.safety.lateral_reaction = true;
+    let full = Planner::new(cfg.clone()).decide(Strategy::Adaptive, &road, &ego, &follower).unwrap();
+    assert_eq!(full.ranking, Ranking::NominalFallback);
+    let rightwards = |k: ActionKind| matches!(k, ActionKind::SlightRight | ActionKind::RightAccelerate);
+    assert!(!rightwards(full.action), "{:?}", full.sequence.kinds());
+    let full_leaves = Planner::new(cfg.clone()).evaluate(&road, &ego, &follower, &full.forecasts);
+    cfg.safety.cut_in_grading_m = 2.5;
+    let planner = Planner::new(cfg);
+    let graded = planner.decide(Strategy::Adaptive, &road, &ego, &follower).unwrap();
+    assert_eq!(graded.ranking, Ranking::NominalFallback);
+    assert!(rightwards(graded.action), "{:?}", graded.sequence.kinds());
+    // Every sequence's worst case is the same for both (any overlap counts in full there);
+    // only nominal values differ, and none rises.
+    for ((s, g), (_, f)) in planner.evaluate(&road, &ego, &follower, &graded.forecasts).iter().zip(&full_leaves) {
+        assert_eq!(g.worst, f.worst, "{:?}", s.kinds());
+        assert!(g.nominal >= f.nominal, "{:?}", s.kinds());
+    }
+}
