@@ -152,6 +152,25 @@ pub enum ActionDistance {
     Normalised,
     /// The paper's `|a - a_k| + |delta - delta_k|`, where acceleration swamps steering.
     Raw,
+    /// Acceleration only, divided by its range: steering is not compared (SUMO drivers
+    /// centred in their lane never steer between lane changes, so lateral predictions
+    /// decide updates without saying anything about the driver).
+    Longitudinal,
+}
+
+/// How a comparison of the observed action with the two predictions changes `P0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum UpdateRule {
+    /// Eq. 10: `Delta_P` to the nearer level, then renormalise (the default).
+    #[default]
+    Paper,
+    /// Bayes' rule with a Gaussian likelihood of the distance to each prediction
+    /// (`noise` its standard deviation), `P0` kept within `[p_min, 1 - p_min]`.
+    Likelihood,
+    /// `P0` = the share of level-0 wins, the newcomer's `P0 = 1` counted as one win: the
+    /// number of comparisons does not push `P0` towards either end.
+    Share,
 }
 
 /// Driver-level estimation (DESIGN section 6).
@@ -162,11 +181,21 @@ pub struct BeliefConfig {
     pub delta_p: f64,
     /// Distance between actions.
     pub distance: ActionDistance,
+    /// How a comparison changes `P0`.
+    pub update: UpdateRule,
+    /// Observation noise of an inferred action, in units of the distance measure: the
+    /// likelihood's standard deviation, and the dead band's width.
+    pub noise: f64,
+    /// No update when the two predictions are nearer to each other than `noise`.
+    pub dead_band: bool,
+    /// The likelihood rule keeps `P0` within `[p_min, 1 - p_min]` (else one update could
+    /// make it certain for good).
+    pub p_min: f64,
 }
 
 impl Default for BeliefConfig {
     fn default() -> Self {
-        Self { delta_p: 0.5, distance: ActionDistance::Normalised }
+        Self { delta_p: 0.5, distance: ActionDistance::Normalised, update: UpdateRule::Paper, noise: 0.1, dead_band: false, p_min: 0.01 }
     }
 }
 
@@ -400,6 +429,8 @@ impl CoreConfig {
         c.within("reward.collision_scale_width", r.collision_scale_width, 1.0, 10.0, "")?;
 
         c.positive_up_to("belief.delta_p", self.belief.delta_p, 10.0, "")?;
+        c.positive_up_to("belief.noise", self.belief.noise, 10.0, "")?;
+        c.positive_up_to("belief.p_min", self.belief.p_min, 0.25, "")?;
 
         let d = &self.disturbance;
         for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
@@ -493,6 +524,8 @@ mod tests {
         assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
+        assert!(err("[belief]\nnoise = 0.0\n").contains("`belief.noise`: 0 is out of range, expected a number in (0, 10]"));
+        assert!(err("[belief]\np_min = 0.5\n").contains("`belief.p_min`: 0.5 is out of range, expected a number in (0, 0.25]"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
     }
 

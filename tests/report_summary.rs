@@ -251,6 +251,7 @@ fn the_classifier_scores_final_p0_of_updated_neighbours_against_their_type() {
         p0: vec![(0.0, 1.0), (1.0, p0)],
         updates,
         final_p0: p0,
+        log: vec![],
     };
     // Positives 0.9, 0.6, 0.4; negatives 0.6, 0.2: AUC 4.5 / 6 = 0.75 (the tie counts
     // half), 3 of 5 right at 0.5. Not scored: no update, or an unknown type.

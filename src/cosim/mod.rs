@@ -6,6 +6,7 @@
 //! and the ego is placed at the result; every decision period the loop infers each
 //! neighbour's last action, updates the beliefs, predicts, and decides.
 
+pub mod belief_log;
 pub mod metrics;
 pub mod taxonomy;
 mod trace;
@@ -17,6 +18,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+pub use belief_log::UpdateRecord;
 pub use metrics::{LaneChange, Latency, Measures};
 pub use taxonomy::{CollisionKind, CollisionPhase, EgoCollision, GapSample};
 pub use trace::{TraceDecision, TraceForecast, TraceNeighbour, TraceRow};
@@ -157,6 +159,9 @@ pub struct BeliefHistory {
     pub updates: u32,
     /// `P0` at the last decision it was seen at.
     pub final_p0: f64,
+    /// Every comparison with its situation, when the run keeps a trace (diagnostics).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub log: Vec<UpdateRecord>,
 }
 
 /// Everything a run produced.
@@ -335,11 +340,17 @@ impl<'a> Loop<'a> {
         self.tracker.retain_present(sensing.neighbours.iter().map(|n| n.id.as_str()));
         let mut seen = BTreeMap::new();
         self.observed_actions.clear();
+        let scene = belief_log::Scene { time_s: t, neighbours: &sensing.neighbours, ego: self.ego, ego_length_m: self.dims.length, road: self.road };
         for n in &sensing.neighbours {
+            let mut record = None;
             let update = self.seen_at_last_decision.get(&n.id).map(|before| {
                 let observed = infer_action(before, &n.state, &n.dims, period);
                 self.observed_actions.insert(n.id.clone(), observed);
-                self.tracker.observe(&n.id, &observed, &self.planner.config.belief, &self.planner.model.actions)
+                let update = self.tracker.observe(&n.id, &observed, &self.planner.config.belief, &self.planner.model.actions);
+                if self.setup.trace {
+                    record = UpdateRecord::of(&update, observed, n, &scene);
+                }
+                update
             });
             seen.insert(n.id.clone(), n.state);
             let p0 = self.tracker.belief(&n.id).p0;
@@ -350,7 +361,9 @@ impl<'a> Loop<'a> {
                 p0: vec![(t, p0)],
                 updates: 0,
                 final_p0: p0,
+                log: vec![],
             });
+            history.log.extend(record);
             if update.is_some_and(|u| u.winner.is_some()) {
                 history.updates += 1;
             }

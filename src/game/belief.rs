@@ -1,11 +1,12 @@
 //! Driver-level estimation (paper eq. 10, DESIGN section 6): per neighbour, the
-//! probability `P0` that it drives like a level-0 (aggressive) driver.
+//! probability `P0` that it drives like a level-0 (aggressive) driver, updated by the
+//! paper's rule or by one of the options of [`UpdateRule`].
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ActionDistance, BeliefConfig};
+use crate::config::{ActionDistance, BeliefConfig, UpdateRule};
 use crate::model::{Action, ActionSet};
 
 /// A driver level of the level-k hierarchy.
@@ -49,6 +50,15 @@ impl Belief {
         }
         Self { p0: p0 / (p0 + p1) }
     }
+
+    /// The belief after Bayes' rule with Gaussian likelihoods of the distances `d0`, `d1`
+    /// to the two predictions (standard deviation `noise`), `P0` kept in `[p_min, 1 - p_min]`.
+    #[must_use]
+    pub fn bayes(&self, d0: f64, d1: f64, noise: f64, p_min: f64) -> Self {
+        let p = self.p0.clamp(p_min, 1.0 - p_min);
+        let logit = (p / (1.0 - p)).ln() + (d1 * d1 - d0 * d0) / (2.0 * noise * noise);
+        Self { p0: (1.0 / (1.0 + (-logit).exp())).clamp(p_min, 1.0 - p_min) }
+    }
 }
 
 /// Distance between two actions under the chosen measure.
@@ -57,12 +67,36 @@ pub fn action_distance(a: &Action, b: &Action, measure: ActionDistance, set: &Ac
     let (da, ds) = ((a.accel - b.accel).abs(), (a.steer - b.steer).abs());
     match measure {
         ActionDistance::Raw => da + ds,
-        ActionDistance::Normalised => {
+        ActionDistance::Normalised | ActionDistance::Longitudinal => {
             let accel_range = set.max_accel() + set.max_decel();
             let steer_range = 2.0 * set.max_steer();
-            da / accel_range.max(f64::MIN_POSITIVE) + ds / steer_range.max(f64::MIN_POSITIVE)
+            let lateral = if measure == ActionDistance::Longitudinal { 0.0 } else { ds / steer_range.max(f64::MIN_POSITIVE) };
+            da / accel_range.max(f64::MIN_POSITIVE) + lateral
         }
     }
+}
+
+/// One comparison of an observed action with the two predictions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    /// Distance from the observed action to the level-0 prediction.
+    pub d0: f64,
+    /// Distance to the level-1 prediction.
+    pub d1: f64,
+    /// The level it counts for; `None` when it counts for neither (equal or equally near
+    /// predictions, or predictions within the dead band).
+    pub winner: Option<Level>,
+}
+
+/// Compare an observed action with the two predictions under `cfg`.
+#[must_use]
+pub fn compare(observed: &Action, predicted: &PredictedFirst, cfg: &BeliefConfig, set: &ActionSet) -> Comparison {
+    let d0 = action_distance(observed, &predicted.level0, cfg.distance, set);
+    let d1 = action_distance(observed, &predicted.level1, cfg.distance, set);
+    let apart = action_distance(&predicted.level0, &predicted.level1, cfg.distance, set);
+    let banned = apart == 0.0 || (cfg.dead_band && apart < cfg.noise);
+    let winner = if banned { None } else { nearer_level(observed, &predicted.level0, &predicted.level1, cfg, set) };
+    Comparison { d0, d1, winner }
 }
 
 /// The level whose predicted action is nearer to the observed one; `None` when the
@@ -82,7 +116,7 @@ pub fn nearer_level(observed: &Action, pred0: &Action, pred1: &Action, cfg: &Bel
 }
 
 /// The first actions a neighbour was predicted to take at each level.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PredictedFirst {
     /// Level-0 first action.
     pub level0: Action,
@@ -91,11 +125,26 @@ pub struct PredictedFirst {
 }
 
 /// One neighbour's entry in the tracker.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Entry {
     belief: Belief,
     predicted: Option<PredictedFirst>,
     updates: u32,
+    level0_wins: u32,
+}
+
+impl Entry {
+    /// The belief after a comparison that `winner` won.
+    fn updated(&self, winner: Level, c: &Comparison, cfg: &BeliefConfig) -> Belief {
+        match cfg.update {
+            UpdateRule::Paper => self.belief.reinforced(winner, cfg.delta_p),
+            UpdateRule::Likelihood => self.belief.bayes(c.d0, c.d1, cfg.noise, cfg.p_min),
+            UpdateRule::Share => {
+                let wins = self.level0_wins + u32::from(winner == Level::Level0);
+                Belief { p0: f64::from(1 + wins) / f64::from(2 + self.updates) }
+            }
+        }
+    }
 }
 
 /// Beliefs over every neighbour in sensor range, keyed by vehicle id.
@@ -113,6 +162,9 @@ pub struct BeliefUpdate {
     pub winner: Option<Level>,
     /// `P0` after the update.
     pub p0: f64,
+    /// The predictions compared against and what the comparison found (`None`: no
+    /// prediction yet).
+    pub compared: Option<(PredictedFirst, Comparison)>,
 }
 
 impl BeliefTracker {
@@ -139,7 +191,7 @@ impl BeliefTracker {
     pub fn retain_present<'a>(&mut self, present: impl IntoIterator<Item = &'a str>) {
         let mut kept = BTreeMap::new();
         for id in present {
-            let entry = self.entries.remove(id).unwrap_or(Entry { belief: Belief::default(), predicted: None, updates: 0 });
+            let entry = self.entries.remove(id).unwrap_or_default();
             kept.insert(id.to_string(), entry);
         }
         self.entries = kept;
@@ -148,18 +200,20 @@ impl BeliefTracker {
     /// Update a neighbour's belief from the action it was observed to take, against
     /// the first actions predicted for it at the previous decision.
     pub fn observe(&mut self, id: &str, observed: &Action, cfg: &BeliefConfig, set: &ActionSet) -> BeliefUpdate {
-        let entry = self.entries.entry(id.to_string()).or_insert(Entry { belief: Belief::default(), predicted: None, updates: 0 });
-        let winner = entry.predicted.and_then(|p| nearer_level(observed, &p.level0, &p.level1, cfg, set));
-        if let Some(level) = winner {
-            entry.belief = entry.belief.reinforced(level, cfg.delta_p);
+        let entry = self.entries.entry(id.to_string()).or_default();
+        let compared = entry.predicted.map(|p| (p, compare(observed, &p, cfg, set)));
+        let winner = compared.and_then(|(_, c)| c.winner);
+        if let (Some(level), Some((_, c))) = (winner, compared) {
+            entry.belief = entry.updated(level, &c, cfg);
             entry.updates += 1;
+            entry.level0_wins += u32::from(level == Level::Level0);
         }
-        BeliefUpdate { id: id.to_string(), winner, p0: entry.belief.p0 }
+        BeliefUpdate { id: id.to_string(), winner, p0: entry.belief.p0, compared }
     }
 
     /// Record the first actions predicted for a neighbour now, for the next update.
     pub fn predict(&mut self, id: &str, predicted: PredictedFirst) {
-        let entry = self.entries.entry(id.to_string()).or_insert(Entry { belief: Belief::default(), predicted: None, updates: 0 });
+        let entry = self.entries.entry(id.to_string()).or_default();
         entry.predicted = Some(predicted);
     }
 
@@ -233,6 +287,92 @@ mod tests {
         assert_eq!(nearer_level(&obs, &l0, &l1, &cfg, &set), Some(Level::Level0));
     }
 
+    fn predicted(l0: Action, l1: Action) -> PredictedFirst {
+        PredictedFirst { level0: l0, level1: l1 }
+    }
+
+    #[test]
+    fn longitudinal_distance_ignores_steering() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        let lon = BeliefConfig { distance: ActionDistance::Longitudinal, ..BeliefConfig::default() };
+        // Accel range 4 + 5 = 9: |1.0 - (-0.8)| / 9 = 0.2, whatever the steering.
+        let d = action_distance(&Action::new(1.0, 0.05), &Action::new(-0.8, 0.0), lon.distance, &set);
+        assert!((d - 0.2).abs() < 1e-15);
+        // Predictions that differ only in steering count for neither level.
+        let p = predicted(Action::new(0.0, 0.01), Action::new(0.0, 0.0));
+        assert_eq!(compare(&Action::new(0.0, 0.0), &p, &lon, &set).winner, None);
+        // The normalised measure picks level-1 there.
+        assert_eq!(compare(&Action::new(0.0, 0.0), &p, &BeliefConfig::default(), &set).winner, Some(Level::Level1));
+    }
+
+    #[test]
+    fn the_dead_band_skips_predictions_nearer_than_the_noise() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        let cfg = BeliefConfig { dead_band: true, noise: 0.3, ..BeliefConfig::default() };
+        // Maintain against decelerate (2.5 / 9 = 0.278 apart): inside a band of 0.3...
+        let p = predicted(Action::new(0.0, 0.0), Action::new(-2.5, 0.0));
+        let c = compare(&Action::new(-2.5, 0.0), &p, &cfg, &set);
+        assert_eq!(c.winner, None);
+        assert!((c.d0 - 2.5 / 9.0).abs() < 1e-15 && c.d1 == 0.0);
+        // ...outside one of 0.25, and without the band.
+        assert_eq!(compare(&Action::new(-2.5, 0.0), &p, &BeliefConfig { noise: 0.25, ..cfg.clone() }, &set).winner, Some(Level::Level1));
+        assert_eq!(compare(&Action::new(-2.5, 0.0), &p, &BeliefConfig::default(), &set).winner, Some(Level::Level1));
+    }
+
+    #[test]
+    fn bayes_by_hand() {
+        // P0 = 0.5, d0 = 0.1, d1 = 0.3, noise 0.2: log-odds (0.09 - 0.01) / 0.08 = 1.
+        let b = Belief { p0: 0.5 }.bayes(0.1, 0.3, 0.2, 0.01);
+        assert!((b.p0 - 1.0 / (1.0 + (-1.0f64).exp())).abs() < 1e-12, "{b:?}");
+        // A newcomer's P0 = 1 is first clamped to 0.99: log-odds ln 99 - 1.
+        let b = Belief::default().bayes(0.3, 0.1, 0.2, 0.01);
+        let want = 1.0 / (1.0 + (-(99f64.ln() - 1.0)).exp());
+        assert!((b.p0 - want).abs() < 1e-12, "{b:?}");
+        // Overwhelming evidence stops at p_min.
+        assert_eq!(Belief { p0: 0.5 }.bayes(5.0, 0.0, 0.1, 0.01).p0, 0.01);
+    }
+
+    #[test]
+    fn the_likelihood_rule_moves_little_on_weak_evidence() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        let cfg = BeliefConfig { update: UpdateRule::Likelihood, noise: 0.2, ..BeliefConfig::default() };
+        let mut t = BeliefTracker::new();
+        t.retain_present(["a"]);
+        // Maintain against slight braking (0.5 / 9 apart), observed braking slightly: d0 = 0.0556,
+        // d1 = 0, log-odds ln 99 - 0.0031 / 0.08: P0 from 0.99 to 0.9896 only.
+        t.predict("a", predicted(Action::new(0.0, 0.0), Action::new(-0.5, 0.0)));
+        let u = t.observe("a", &Action::new(-0.5, 0.0), &cfg, &set);
+        assert_eq!(u.winner, Some(Level::Level1));
+        let d0 = 0.5 / 9.0;
+        let want = 1.0 / (1.0 + (-(99f64.ln() - d0 * d0 / 0.08)).exp());
+        assert!((u.p0 - want).abs() < 1e-12 && u.p0 > 0.989, "{u:?}");
+        // Evidence for level-0 leaves it at the upper bound.
+        assert_eq!(t.observe("a", &Action::new(0.0, 0.0), &cfg, &set).p0, 0.99);
+        assert_eq!(t.updates("a"), 2);
+    }
+
+    #[test]
+    fn the_share_rule_counts_the_newcomer_as_one_level0_win() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        let cfg = BeliefConfig { update: UpdateRule::Share, ..BeliefConfig::default() };
+        let mut t = BeliefTracker::new();
+        t.retain_present(["a"]);
+        let (keep, brake) = (Action::new(0.0, 0.0), Action::new(-2.5, 0.0));
+        t.predict("a", predicted(keep, brake));
+        // Wins: level-1, level-1, level-0, level-1: P0 = 1/2, 1/3, 2/4, 2/5.
+        let mut seen = vec![];
+        for obs in [brake, brake, keep, brake] {
+            seen.push(t.observe("a", &obs, &cfg, &set).p0);
+        }
+        assert_eq!(seen, vec![0.5, 1.0 / 3.0, 0.5, 0.4]);
+        // Ten more of each do not move it towards either end by their number.
+        for _ in 0..10 {
+            t.observe("a", &keep, &cfg, &set);
+            t.observe("a", &brake, &cfg, &set);
+        }
+        assert!((t.belief("a").p0 - 12.0 / 25.0).abs() < 1e-15);
+    }
+
     proptest! {
         #[test]
         fn belief_stays_a_distribution(wins in prop::collection::vec(any::<bool>(), 0..200), dp in 0.01..5.0f64) {
@@ -241,6 +381,15 @@ mod tests {
                 b = b.reinforced(if w { Level::Level0 } else { Level::Level1 }, dp);
                 prop_assert!(b.p0.is_finite() && (0.0..=1.0).contains(&b.p0));
                 prop_assert!((b.p0 + b.p1() - 1.0).abs() < 1e-12);
+            }
+        }
+
+        #[test]
+        fn bayes_stays_within_its_bounds(ds in prop::collection::vec((0.0..3.0f64, 0.0..3.0f64), 0..100), noise in 0.01..1.0f64) {
+            let mut b = Belief::default();
+            for (d0, d1) in ds {
+                b = b.bayes(d0, d1, noise, 0.01);
+                prop_assert!((0.01..=0.99).contains(&b.p0), "{:?}", b);
             }
         }
     }

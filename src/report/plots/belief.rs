@@ -137,6 +137,7 @@ mod tests {
             p0: vec![(0.0, 1.0), (1.0, 0.5), (2.0, 0.25)],
             updates: 2,
             final_p0: 0.25,
+            log: vec![],
         };
         assert_eq!(
             steps(&b),
