@@ -68,3 +68,43 @@ impl UpdateRecord {
         Some(Self { time_s: scene.time_s, predicted, observed, d0: c.d0, d1: c.d1, winner: c.winner, p0: update.p0, leader_gap_m, ego_dx_m: ego.x - n.state.x, ego_dy_m: ego.y - n.state.y, ego_is_leader })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::belief::Comparison;
+    use crate::model::VehicleDims;
+
+    const DIMS: VehicleDims = VehicleDims { length: 5.0, width: 2.0, l_r: 2.5, l_f: 2.5 };
+
+    fn obs(id: &str, x: f64, y: f64) -> Observed {
+        Observed { id: id.into(), state: VehicleState::new(x, y, 0.0, 30.0), dims: DIMS, kind: "cautious".into() }
+    }
+
+    fn update(compared: bool) -> BeliefUpdate {
+        let p = PredictedFirst { level0: Action::new(0.0, 0.0), level1: Action::new(-2.5, 0.0) };
+        let c = Comparison { d0: 0.1, d1: 0.2, winner: Some(Level::Level0) };
+        BeliefUpdate { id: "n".into(), winner: c.winner, p0: 1.0, compared: compared.then_some((p, c)) }
+    }
+
+    #[test]
+    fn the_record_names_the_nearest_leader_in_its_lane_and_where_the_ego_is() {
+        let road = Road { lanes: 3, lane_width: 3.5 };
+        // n in the middle lane at x = 100; a car 40 m ahead in its lane, one 10 m ahead in
+        // the left lane, the ego 20 m ahead in its lane.
+        let others = [obs("n", 100.0, 5.25), obs("far", 140.0, 5.25), obs("left", 110.0, 8.75)];
+        let mut scene = Scene { time_s: 3.0, neighbours: &others, ego: VehicleState::new(120.0, 5.0, 0.0, 30.0), ego_length_m: 5.0, road };
+        let r = UpdateRecord::of(&update(true), Action::new(-0.3, 0.0), &others[0], &scene).unwrap();
+        assert_eq!(r.leader_gap_m, Some(15.0));
+        assert!(r.ego_is_leader);
+        assert_eq!((r.ego_dx_m, r.ego_dy_m), (20.0, -0.25));
+        assert_eq!((r.d0, r.d1, r.winner, r.time_s), (0.1, 0.2, Some(Level::Level0), 3.0));
+        // The ego in the left lane: the car 40 m ahead leads (35 m bumper to bumper).
+        scene.ego = VehicleState::new(120.0, 8.75, 0.0, 30.0);
+        let r = UpdateRecord::of(&update(true), Action::new(-0.3, 0.0), &others[0], &scene).unwrap();
+        assert_eq!(r.leader_gap_m, Some(35.0));
+        assert!(!r.ego_is_leader);
+        // Nothing compared (no prediction yet): no record.
+        assert_eq!(UpdateRecord::of(&update(false), Action::new(0.0, 0.0), &others[0], &scene), None);
+    }
+}
