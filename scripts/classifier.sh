@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The classifier of SUMO drivers (issue 9): how well the adaptive ego's final P0 tells the
+# bundled `aggressive` drivers from the `cautious` ones, with a 95 % interval, per density
+# (800, 1200, 1600 veh/h/lane) and per `flow.aggressive_share` (0.2, 0.5, 0.8 at 1200), for
+# the paper's update and the options of `core.belief`. Raw records go to out/classifier/, the
+# summary (`classifier.md`) and one `lanegame report` per density and rule (roc.png,
+# tables.md, summary.json) to results/classifier/. Resumable: run it again after an
+# interruption and only missing runs are done.
+#
+#   SEEDS   seeds per density (default 100: about 550-600 scored neighbours at 1200)
+#   SHARE_SEEDS  seeds per aggressive_share (default 40)
+#   JOBS    runs at once (default: lanegame's, the number of cores)
+#   RULES   space-separated names of the rules below to run (default: all)
+#   LANEGAME  a frozen binary to use instead of building
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+[ -n "${LANEGAME:-}" ] || cargo build --release --quiet
+L="${LANEGAME:-target/release/lanegame}"
+SEEDS="${SEEDS:-100}"
+SHARE_SEEDS="${SHARE_SEEDS:-40}"
+jobs=()
+[ -z "${JOBS:-}" ] || jobs=(--jobs "$JOBS")
+raw=out/classifier
+out=results/classifier
+mkdir -p "$out"
+
+# Each rule: its name and its `--grid` settings (one value each: a fixed setting).
+declare -A RULE=(
+  [paper]=""
+  [share]="--grid core.belief.update=share"
+  [likelihood]="--grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.05"
+)
+RULES="${RULES:-paper share likelihood}"
+
+sweep() { # sweep <folder> <seeds> <grid...>
+  local to="$1" seeds="$2"
+  shift 2
+  # The first five seeds keep traces, whose records carry the per-comparison log.
+  "$L" sweep --scenario sumo_nets/scenarios/flow.toml --strategies adaptive --seeds "$seeds" \
+    --trace-seeds 0,1,2,3,4 "${jobs[@]}" "$@" --out "$to" > /dev/null
+}
+
+specs=()
+for rule in $RULES; do
+  # shellcheck disable=SC2086 # the rule's settings are separate words
+  for d in 800 1200 1600; do
+    sweep "$raw/$rule-$d" "$SEEDS" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
+    rm -rf "$out/$rule-$d"
+    "$L" report "$raw/$rule-$d/runs" --out "$out/$rule-$d" > /dev/null
+    specs+=("$raw/$rule-$d/runs:$rule, $d veh/h/lane")
+  done
+  for share in 0.2 0.8; do
+    sweep "$raw/$rule-share$share" "$SHARE_SEEDS" --grid flow.density_veh_h_lane=1200 --grid flow.aggressive_share=$share ${RULE[$rule]}
+    specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
+  done
+done
+python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"

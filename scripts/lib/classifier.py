@@ -1,0 +1,131 @@
+#!/usr/bin/env python3
+"""The classifier of SUMO drivers from lanegame run records (issue 9), standard library only.
+
+usage: classifier.py OUT_MD RUNS_DIR[:LABEL] ...
+
+For each folder of run records: the AUC of the final P0 against the true type (positive:
+`aggressive`, negative: `cautious`; scored: neighbours with at least one belief update, as
+`lanegame report` scores them) with a 95 % interval (Hanley and McNeil 1982), accuracy at
+P0 = 0.5, updates per neighbour by type, the AUC of the number of updates alone, and the AUC
+of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then).
+Records with a per-comparison log (trace seeds) add the share of comparisons won by level-0
+per type and situation. Writes a Markdown file and prints it.
+"""
+import glob
+import json
+import math
+import os
+import sys
+
+DELAYS_S = [0, 2, 5, 10, 20]
+
+
+def auc(scored):
+    """AUC with ties as one half, and its Hanley-McNeil standard error."""
+    pos = sorted(p for p, y in scored if y)
+    neg = sorted(p for p, y in scored if not y)
+    if not pos or not neg:
+        return None, None
+    wins = 0.0
+    for p in pos:
+        below = sum(1 for q in neg if q < p)
+        ties = sum(1 for q in neg if q == p)
+        wins += below + 0.5 * ties
+    a = wins / (len(pos) * len(neg))
+    q1, q2 = a / (2 - a), 2 * a * a / (1 + a)
+    var = (a * (1 - a) + (len(pos) - 1) * (q1 - a * a) + (len(neg) - 1) * (q2 - a * a)) / (len(pos) * len(neg))
+    return a, math.sqrt(max(var, 0.0))
+
+
+def p0_at(history, t):
+    value = history["p0"][0][1]
+    for time_s, p0 in history["p0"]:
+        if time_s <= t:
+            value = p0
+    return value
+
+
+def load(folder):
+    out = []
+    for path in sorted(glob.glob(os.path.join(folder, "*.json"))):
+        rec = json.load(open(path))
+        if rec.get("status") != "completed":
+            continue
+        for history in rec.get("beliefs", {}).values():
+            if history["kind"] in ("aggressive", "cautious"):
+                out.append(history)
+    return out
+
+
+def fmt(a, se):
+    if a is None:
+        return "-"
+    return f"{a:.3f} [{max(a - 1.96 * se, 0):.3f}, {min(a + 1.96 * se, 1):.3f}]"
+
+
+def rows(label, hs):
+    scored = [h for h in hs if h["updates"] > 0]
+    a, se = auc([(h["final_p0"], h["kind"] == "aggressive") for h in scored])
+    right = sum(1 for h in scored if (h["final_p0"] >= 0.5) == (h["kind"] == "aggressive"))
+    upd = {k: [h["updates"] for h in scored if h["kind"] == k] for k in ("aggressive", "cautious")}
+    ua, _ = auc([(h["updates"], h["kind"] == "aggressive") for h in scored])
+    by_delay = []
+    for d in DELAYS_S:
+        s = []
+        for h in scored:
+            changes = [t for t, _ in h["p0"][1:]]
+            if changes and changes[0] + d <= h["last_seen_s"]:
+                s.append((p0_at(h, changes[0] + d), h["kind"] == "aggressive"))
+        da, dse = auc(s)
+        by_delay.append(f"{fmt(da, dse)} ({len(s)})" if da is not None else "-")
+    mean = lambda xs: sum(xs) / len(xs) if xs else float("nan")
+    main = f"| {label} | {len(upd['aggressive'])} / {len(upd['cautious'])} | {fmt(a, se)} | {right / max(len(scored), 1):.3f} | {mean(upd['aggressive']):.1f} / {mean(upd['cautious']):.1f} | {ua if ua is None else round(ua, 3)} |"
+    return main, f"| {label} | " + " | ".join(by_delay) + " |"
+
+
+def situations(label, hs):
+    """Share of comparisons won by level-0, per type and situation (logged runs only)."""
+    count = {}
+    for h in hs:
+        for r in h.get("log", []):
+            if r["winner"] is None:
+                continue
+            p = r["predicted"]
+            pred = "lateral" if p["level0"]["accel"] == p["level1"]["accel"] else ("level-0 faster" if p["level0"]["accel"] > p["level1"]["accel"] else "level-0 slower")
+            where = "ego its leader" if r["ego_is_leader"] else ("ego ahead" if r["ego_dx_m"] > 0 else "ego behind")
+            for key in (("all", h["kind"]), (pred, h["kind"]), (where, h["kind"])):
+                n, w0 = count.get(key, (0, 0))
+                count[key] = (n + 1, w0 + (r["winner"] == "level0"))
+    if not count:
+        return []
+    out = []
+    for what in ("all", "lateral", "level-0 faster", "level-0 slower", "ego its leader", "ego ahead", "ego behind"):
+        cells = []
+        for kind in ("aggressive", "cautious"):
+            n, w0 = count.get((what, kind), (0, 0))
+            cells.append(f"{w0 / n:.2f} of {n}" if n else "-")
+        out.append(f"| {label} | {what} | {cells[0]} | {cells[1]} |")
+    return out
+
+
+def main():
+    out_md, folders = sys.argv[1], sys.argv[2:]
+    lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- |"]
+    delay = ["| runs | " + " | ".join(f"{d} s" for d in DELAYS_S) + " |", "| --- |" + " --- |" * len(DELAYS_S)]
+    sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
+    for spec in folders:
+        folder, _, label = spec.partition(":")
+        hs = load(folder)
+        main_row, delay_row = rows(label or folder, hs)
+        lines.append(main_row)
+        delay.append(delay_row)
+        sit += situations(label or folder, hs)
+    text = "\n".join(["# The classifier of SUMO drivers", "", *lines, "", "AUC of P0 at a time after its first change (neighbours still in range then):", "", *delay, ""])
+    if len(sit) > 2:
+        text += "\n".join(["Share of comparisons won by level-0 (runs with a per-comparison log, i.e. trace seeds):", "", *sit, ""])
+    open(out_md, "w").write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
