@@ -57,7 +57,7 @@ impl UpdateRecord {
         let (predicted, c) = update.compared?;
         let (road, ego, others) = (&scene.road, &scene.ego, scene.neighbours);
         let lane = road.lane_of(n.state.y);
-        let ahead = |s: &VehicleState, length: f64| (road.lane_of(s.y) == lane && s.x > n.state.x).then(|| s.x - n.state.x - 0.5 * (length + n.dims.length));
+        let ahead = |s: &VehicleState, length: f64| (road.lane_of(s.y) == lane && s.x > n.state.x).then_some(s.x - n.state.x - 0.5 * (length + n.dims.length));
         let ego_gap = ahead(ego, scene.ego_length_m);
         let other_gap = others.iter().filter(|o| o.id != n.id).filter_map(|o| ahead(&o.state, o.dims.length)).reduce(f64::min);
         let leader_gap_m = match (ego_gap, other_gap) {

@@ -77,7 +77,7 @@ pub fn action_distance(a: &Action, b: &Action, measure: ActionDistance, set: &Ac
 }
 
 /// One comparison of an observed action with the two predictions.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Comparison {
     /// Distance from the observed action to the level-0 prediction.
     pub d0: f64,
