@@ -7,7 +7,8 @@
 # tables.md, summary.json) to results/classifier/. Resumable: run it again after an
 # interruption and only missing runs are done.
 #
-#   SEEDS   seeds per density (default 100: about 550-600 scored neighbours at 1200)
+#   SEEDS   seeds per density (default 150 at 800, 90 at 1200, 60 at 1600: about 500 scored
+#           neighbours each, from 69, 117 and 174 per 20 seeds of the paper rule)
 #   SHARE_SEEDS  seeds per aggressive_share (default 40)
 #   JOBS    runs at once (default: lanegame's, the number of cores)
 #   RULES   space-separated names of the rules below to run (default: all)
@@ -17,7 +18,9 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 [ -n "${LANEGAME:-}" ] || cargo build --release --quiet
 L="${LANEGAME:-target/release/lanegame}"
-SEEDS="${SEEDS:-100}"
+seeds_for() { # seeds_for <density>
+  case "$1" in 800) echo "${SEEDS:-150}" ;; 1200) echo "${SEEDS:-90}" ;; *) echo "${SEEDS:-60}" ;; esac
+}
 SHARE_SEEDS="${SHARE_SEEDS:-40}"
 jobs=()
 [ -z "${JOBS:-}" ] || jobs=(--jobs "$JOBS")
@@ -45,12 +48,12 @@ specs=()
 for rule in $RULES; do
   # shellcheck disable=SC2086 # the rule's settings are separate words
   for d in 800 1200 1600; do
-    sweep "$raw/$rule-$d" "$SEEDS" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
+    sweep "$raw/$rule-$d" "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
     rm -rf "$out/$rule-$d"
     "$L" report "$raw/$rule-$d/runs" --out "$out/$rule-$d" > /dev/null
     specs+=("$raw/$rule-$d/runs:$rule, $d veh/h/lane")
   done
-  for share in 0.2 0.8; do
+  for share in 0.2 0.8; do # 0.5, the flow's default, is the 1200 row above
     sweep "$raw/$rule-share$share" "$SHARE_SEEDS" --grid flow.density_veh_h_lane=1200 --grid flow.aggressive_share=$share ${RULE[$rule]}
     specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
   done
