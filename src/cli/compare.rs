@@ -55,6 +55,15 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
         let n = if args.backend == Backend::Kinematic { 3 } else { 4 };
         all[..n].iter().map(|s| s.to_string()).collect()
     });
+    if args.backend == Backend::Sumo {
+        // Checked once against the network before any run starts: a bad start or section
+        // fails here in one line instead of in every run's record.
+        let loaded = crate::experiment::LoadedScenario::load_with(&args.scenario, &args.overrides)?;
+        let warnings = crate::experiment::run::check_on_net(&loaded).map_err(|e| crate::experiment::scenario::blame_override(e, &args.overrides, COMMAND_LINE))?;
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     let sweep = Sweep::new(&args.scenario, args.backend, &strategies, &Seeds::Count(args.seeds), axes, COMMAND_LINE)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()])));
     let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod compare;
 mod doctor;
+pub mod inspect;
 pub mod report;
 mod routes;
 pub mod run;
@@ -34,6 +35,9 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Read run records and write tables and plots.
     Report(report::ReportArgs),
+    /// What a SUMO network or config offers a scenario (routes, lanes, widths, lengths,
+    /// speed limits), or a scenario checked against its network.
+    Inspect(inspect::InspectArgs),
     /// Write the flow route file a flow scenario runs with (for a bare SUMO run).
     Routes(routes::RoutesArgs),
 }
@@ -54,6 +58,7 @@ pub fn main() -> i32 {
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Routes(args) => routes::run(&args),
+        Command::Inspect(args) => inspect::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -98,6 +98,9 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         sumo_outputs: args.sumo_outputs.then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
     };
     let out = run(&req).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
     let record_path = args.record.clone().unwrap_or_else(|| args.out.join(format!("{name}.json")));
     if args.trace {
         write_trace(&record_path.with_extension("trace.jsonl"), &out.trace)?;

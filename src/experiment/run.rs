@@ -68,6 +68,8 @@ pub struct RunOutput {
     pub record: RunRecord,
     /// The per-step trace (empty unless asked for).
     pub trace: Vec<TraceRow>,
+    /// What the checks of the scenario against its network warn of (SUMO backend).
+    pub warnings: Vec<String>,
 }
 
 /// Run one scenario with one strategy and seed.
@@ -85,6 +87,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
         neighbour_speed_ref: s.neighbour_speed_ref,
         trace: req.trace,
     };
+    let mut warnings = Vec::new();
     let (status, episode) = match req.backend {
         Backend::Kinematic => {
             let mut world = kinematic_world(&req.scenario, req.seed)?;
@@ -99,6 +102,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             }
             match SumoWorld::start(world)? {
                 Started::Ready(mut world) => {
+                    warnings = world.warnings().to_vec();
                     let episode = run_episode(world.as_mut(), &planner, &setup)?;
                     world.close()?;
                     (RunStatus::Completed, Some(episode))
@@ -107,7 +111,9 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             }
         }
     };
-    Ok(output(req, status, episode, started.elapsed().as_secs_f64()))
+    let mut out = output(req, status, episode, started.elapsed().as_secs_f64());
+    out.warnings = warnings;
+    Ok(out)
 }
 
 /// The output of a run that failed, for its record.
@@ -145,7 +151,7 @@ fn output(req: &RunRequest, status: RunStatus, episode: Option<Episode>, wall_s:
         config: s.core.clone(),
         timing: Timing { wall_s, latency },
     };
-    RunOutput { record, trace }
+    RunOutput { record, trace, warnings: vec![] }
 }
 
 /// The digest identifying a scenario's content.
@@ -193,6 +199,14 @@ pub fn flow_route_file(loaded: &LoadedScenario) -> Result<String> {
     crate::sim::sumo_world::flow_route_file(&options, &setup.route, flow)
 }
 
+/// Check a SUMO scenario against its network before running it (see
+/// [`crate::sim::sumo_world::check_setup`]): the one-line error a run would end with, or
+/// the warnings it would give.
+pub fn check_on_net(loaded: &LoadedScenario) -> Result<Vec<String>> {
+    let setup = sumo_setup(loaded, 0, std::env::temp_dir(), None)?;
+    crate::sim::sumo_world::check_setup(&setup)
+}
+
 /// The SUMO setup of a scenario.
 fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Option<PathBuf>) -> Result<SumoSetup> {
     let s = &loaded.scenario;
@@ -204,6 +218,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         aggressive_share: f.aggressive_share,
         warmup_s: f.warmup_s,
         insert_x_m: f.insert_x_m,
+        section_m: f.section_m,
         insert_lane: 1,
         insert_timeout_s: f.insert_timeout_s,
         end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
@@ -233,5 +248,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         sensor_radius_m: s.sensor_radius_m,
         scenario_file: loaded.path.display().to_string(),
         decision_period_s: s.core.timing.decision_period_s,
+        ego_v_max_mps: s.core.vehicle.v_max_kmh / 3.6,
+        duration_s: s.duration_s,
     })
 }

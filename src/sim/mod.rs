@@ -8,6 +8,7 @@
 pub mod kinematic;
 pub mod levelk;
 pub mod sumo;
+pub mod sumo_net;
 pub mod sumo_world;
 
 use serde::{Deserialize, Serialize};

@@ -54,6 +54,8 @@ pub struct FlowTraffic {
     pub warmup_s: f64,
     /// Where the ego is inserted (road-frame x, m).
     pub insert_x_m: f64,
+    /// Length of the section after the insertion point within which the lane change counts (m).
+    pub section_m: f64,
     /// Lane the ego is inserted in.
     pub insert_lane: u32,
     /// Longest wait for a free spot (s).
@@ -116,6 +118,10 @@ pub struct SumoSetup {
     pub scenario_file: String,
     /// The decision period (s): a whole number of SUMO steps.
     pub decision_period_s: f64,
+    /// The ego's top speed (m/s), compared with the lane speed limits.
+    pub ego_v_max_mps: f64,
+    /// How long the run lasts after the ego starts (s).
+    pub duration_s: f64,
 }
 
 /// A SUMO backend ready to run, or the reason the ego never got in.
@@ -150,6 +156,7 @@ pub struct SumoWorld {
     arrived: bool,
     time_s: f64,
     collisions: Vec<SumoCollision>,
+    warnings: Vec<String>,
 }
 
 impl SumoWorld {
@@ -171,7 +178,7 @@ impl SumoWorld {
         }
         let sumo = Sumo::start(&options)?;
         let geometry = route_geometry(&sumo, &setup.route)?;
-        check_starts(&setup, &geometry)?;
+        let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
         let step = sumo.step_length_s();
         if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
             let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
@@ -196,6 +203,7 @@ impl SumoWorld {
             arrived: false,
             time_s: sumo.time_s()?,
             collisions: vec![],
+            warnings,
             sumo,
         };
         let ego_start = match (&setup.flow, setup.ego_start) {
@@ -245,6 +253,13 @@ impl SumoWorld {
             }
         }
         Ok(self.context.ego.is_some())
+    }
+
+    /// What the checks of the scenario against the network found worth saying: an ego far
+    /// slower than the lane speed limits, a run that may reach the end of the route.
+    #[must_use]
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Add a remote-controlled vehicle and place it at `state`.
@@ -335,8 +350,10 @@ impl SumoWorld {
                     (v, clearance, clearance)
                 }
             };
-            let lo_x = behind.0 + 0.5 * behind.2 + room_behind + 0.5 * self.ego_dims.length;
-            let hi_x = ahead.0 - 0.5 * ahead.2 - room_ahead - 0.5 * self.ego_dims.length;
+            // Within the route too: a pose off it would leave the ego out of the network.
+            let half = 0.5 * self.ego_dims.length;
+            let lo_x = (behind.0 + 0.5 * behind.2 + room_behind + half).max(half - self.origin_m);
+            let hi_x = (ahead.0 - 0.5 * ahead.2 - room_ahead - half).min(self.frame.length() - half - self.origin_m);
             if lo_x > hi_x {
                 continue;
             }
@@ -504,8 +521,10 @@ pub struct RouteGeometry {
 
 /// Check every start against the route: its lane exists, and the vehicle lies on the route
 /// (rear bumper at or after its start, front bumper at or before its end); the same for the
-/// target lane and a flow's insertion point. Errors name the scenario field.
-fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
+/// target lane, a flow's insertion lane and point and its section. Errors name the scenario
+/// field; the warnings returned say what may spoil the run without making it wrong: an ego
+/// far slower than the lane speed limits, a paper start that reaches the route's end.
+fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry, profile: &super::sumo_net::RouteProfile) -> Result<Vec<String>> {
     let (lanes, length) = (geometry.road.lanes, geometry.frame.length());
     let on_route = format!("route `{}` ({lanes} lanes, {length:.1} m long from its start, scenario x = 0 at sumo.origin_m = {} m)", setup.route, setup.origin_m);
     let bad = |name: &str, reason: String| Error::config(&setup.scenario_file, name, reason);
@@ -514,11 +533,11 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
         return Err(lane_error("target_lane", setup.ego_target_lane));
     }
     let half = 0.5 * setup.ego_dims.length;
+    let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
     let check = |name: &str, start: &LaneStart| {
         if start.lane >= lanes {
             return Err(lane_error(&format!("{name}.lane"), start.lane));
         }
-        let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
         if !(lo..=hi).contains(&start.x_m) {
             return Err(bad(&format!("{name}.x_m"), format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", start.x_m)));
         }
@@ -531,13 +550,78 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
     for (i, start) in humans.enumerate() {
         check(&format!("humans[{i}]"), start)?;
     }
-    if let Some(flow) = &setup.flow {
-        let x = flow.insert_x_m + setup.origin_m;
-        if x > length - half {
-            return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected at most {:.1} m", flow.insert_x_m, length - half - setup.origin_m)));
+    let mut warnings = Vec::new();
+    // The stretch of road the run is about, in frame distance from the route start.
+    let span = match (&setup.flow, &setup.ego_start) {
+        (Some(flow), _) => {
+            if flow.insert_lane >= lanes {
+                return Err(bad("flow", format!("the ego is inserted in lane {}, which does not exist on {on_route}", flow.insert_lane)));
+            }
+            if !(lo..=hi).contains(&flow.insert_x_m) {
+                return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", flow.insert_x_m)));
+            }
+            let end = flow.insert_x_m + flow.section_m;
+            if end > hi {
+                return Err(bad(
+                    "flow.section_m",
+                    format!("{} m from flow.insert_x_m = {} m ends at x = {end} m, past the end of {on_route}; expected at most {:.1} m", flow.section_m, flow.insert_x_m, hi - flow.insert_x_m),
+                ));
+            }
+            (flow.insert_x_m + setup.origin_m, end + setup.origin_m)
+        }
+        (None, Some(ego)) => {
+            let reach = ego.x_m + ego.speed_mps * setup.duration_s;
+            if reach > hi {
+                warnings.push(format!(
+                    "ego.x_m: at its start speed of {:.0} km/h the ego reaches the end of {on_route} before duration_s = {} s is over (x = {reach:.0} m > {hi:.1} m); the run may end with EgoArrived",
+                    ego.speed_mps * 3.6,
+                    setup.duration_s
+                ));
+            }
+            (ego.x_m + setup.origin_m, reach.min(hi) + setup.origin_m)
+        }
+        (None, None) => (0.0, length),
+    };
+    if let Some(limit) = profile.max_speed_between_mps(span.0, span.1) {
+        if setup.ego_v_max_mps < 0.8 * limit {
+            warnings.push(format!(
+                "core.vehicle.v_max_kmh: the ego's top speed of {:.0} km/h is far below the lane speed limit of {:.0} km/h on route `{}` there; it will drive slower than the traffic (set core.vehicle.v_max_kmh and core.reward.v_ref_kmh near the limit)",
+                setup.ego_v_max_mps * 3.6,
+                limit * 3.6,
+                setup.route
+            ));
         }
     }
-    Ok(())
+    Ok(warnings)
+}
+
+/// Check a scenario's setup against its network without running it: SUMO is started on
+/// the config alone (no flow traffic), the route read and every start, lane and section
+/// checked as [`SumoWorld::start`] does, and the ego's type and the decision period too.
+/// Returns the warnings a run would give.
+pub fn check_setup(setup: &SumoSetup) -> Result<Vec<String>> {
+    if !setup.config.is_file() {
+        return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
+    }
+    let mut sumo = Sumo::start(&StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned()))?;
+    let geometry = route_geometry(&sumo, &setup.route)?;
+    let warnings = check_starts(setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
+    let step = sumo.step_length_s();
+    if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
+        let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
+        return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
+    }
+    check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
+    sumo.close()?;
+    Ok(warnings)
+}
+
+/// The profile of a route of the loaded files (lanes, widths, speed limits per edge).
+pub fn route_profile(sumo: &Sumo, route: &str) -> Result<super::sumo_net::RouteProfile> {
+    let edges = sumo.route_edges(route)?;
+    let net = super::sumo_net::NetSummary { edges: super::sumo_net::read_edges(sumo, &edges)?, routes: vec![] };
+    let gaps = super::sumo_net::junction_gaps(sumo, &edges)?;
+    super::sumo_net::profile(route, &net, &edges, &gaps).ok_or_else(|| Error::invalid(format!("route {route}"), "names an edge the network does not have"))
 }
 
 /// The geometry of a route: lane 0's centre line across the route's edges, and the

@@ -122,6 +122,7 @@ libsumo_api! {
     collisions: simulation.getCollisions,
     route_add: route.add,
     route_edges: route.getEdges,
+    route_ids: route.getIDList,
     vehicle_add: vehicle.add,
     vehicle_remove: vehicle.remove,
     vehicle_ids: vehicle.getIDList,
@@ -153,4 +154,7 @@ libsumo_api! {
     lane_shape: lane.getShape,
     lane_width: lane.getWidth,
     lane_length: lane.getLength,
+    lane_max_speed: lane.getMaxSpeed,
+    lane_links: lane.getLinks,
+    lane_edge: lane.getEdgeID,
 }

@@ -38,6 +38,34 @@ impl Sumo {
         self.get(&self.api.lane_length, (lane,), format_args!("{lane:?}"))
     }
 
+    /// The speed limit of lane `lane` (m/s).
+    pub fn lane_max_speed_mps(&self, lane: &str) -> Result<f64> {
+        self.get(&self.api.lane_max_speed, (lane,), format_args!("{lane:?}"))
+    }
+
+    /// The edges that lane `lane` leads to through its junction links (ids of normal
+    /// edges, each once, in SUMO's order).
+    pub fn lane_successor_edges(&self, lane: &str) -> Result<Vec<String>> {
+        // (approached lane, has priority, is open, has foe, approached internal lane,
+        // state, direction, length): libsumo's extended link tuples.
+        type Link = (String, bool, bool, bool, String, String, String, f64);
+        let links: Vec<Link> = self.get(&self.api.lane_links, (lane,), format_args!("{lane:?}"))?;
+        let lanes = links.into_iter().map(|l| l.0);
+        let mut edges: Vec<String> = Vec::new();
+        for l in lanes {
+            let e: String = self.get(&self.api.lane_edge, (l.as_str(),), format_args!("{l:?}"))?;
+            if !edges.contains(&e) {
+                edges.push(e);
+            }
+        }
+        Ok(edges)
+    }
+
+    /// The ids of the routes SUMO has loaded (route and additional files, routes added since).
+    pub fn route_ids(&self) -> Result<Vec<String>> {
+        self.get(&self.api.route_ids, (), "")
+    }
+
     /// Add route `id` through `edges` (consecutive, connected edge ids).
     pub fn add_route(&mut self, id: &str, edges: &[&str]) -> Result<()> {
         if edges.is_empty() {

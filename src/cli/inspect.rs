@@ -1,0 +1,137 @@
+//! `inspect`: what a SUMO network or configuration offers a scenario (routes, and along
+//! each its edges' lane counts, widths, lengths and speed limits, and what a scenario
+//! there needs), or a scenario checked against its network without running it.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::experiment::run::check_on_net;
+use crate::experiment::scenario::{blame_override, COMMAND_LINE};
+use crate::experiment::LoadedScenario;
+use crate::sim::sumo::{StartOptions, Sumo};
+use crate::sim::sumo_net::{junction_gaps, profile, read_net, through_routes, RouteProfile};
+
+/// Most routes shown.
+const MAX_ROUTES: usize = 12;
+
+/// Arguments of `inspect`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["file", "scenario"])))]
+pub struct InspectArgs {
+    /// A SUMO network (`.net.xml`) or configuration (`.sumocfg`).
+    pub file: Option<PathBuf>,
+    /// Instead: check this scenario against its network (starts, lanes, section, ego type).
+    #[arg(long, conflicts_with = "file")]
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario field, as in `run` (repeatable).
+    #[arg(long = "set", value_name = "FIELD=VALUE", value_parser = crate::cli::run::parse_override, requires = "scenario")]
+    pub overrides: Vec<(String, String)>,
+}
+
+/// Run `inspect`.
+pub fn run(args: &InspectArgs) -> anyhow::Result<i32> {
+    if let Some(path) = &args.scenario {
+        let loaded = LoadedScenario::load_with(path, &args.overrides)?;
+        let warnings = check_on_net(&loaded).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+        let sumo = loaded.scenario.sumo.as_ref().expect("check_on_net needs a [sumo] section");
+        println!("{}: fits route `{}` of {} ({} warning(s))", path.display(), sumo.route, loaded.sumo_config()?.display(), warnings.len());
+        return Ok(0);
+    }
+    let file = args.file.as_ref().expect("clap requires a file or a scenario");
+    print!("{}", inspect_file(file)?);
+    Ok(0)
+}
+
+/// The description of a network or configuration file.
+pub fn inspect_file(file: &Path) -> anyhow::Result<String> {
+    let name = file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let options = if name.ends_with(".sumocfg") {
+        StartOptions::config(file)
+    } else if name.ends_with(".net.xml") || name.ends_with(".net.xml.gz") {
+        StartOptions::net(file)
+    } else {
+        anyhow::bail!("{}: not a SUMO network or configuration, expected a file named *.net.xml or *.sumocfg", file.display());
+    };
+    if !file.is_file() {
+        anyhow::bail!("{}: no such file", file.display());
+    }
+    let mut sumo = Sumo::start(&options)?;
+    let text = describe(&sumo, file, matches!(options.input, crate::sim::sumo::SumoInput::Config(_)));
+    sumo.close()?;
+    text
+}
+
+fn describe(sumo: &Sumo, file: &Path, is_config: bool) -> anyhow::Result<String> {
+    let net = read_net(sumo)?;
+    let lanes: usize = net.edges.iter().map(|e| e.lanes.len()).sum();
+    let mut s = String::new();
+    let _ = writeln!(s, "{}: {} edges ({lanes} lanes), {} route(s) loaded", file.display(), net.edges.len(), net.routes.len());
+    let (routes, derived): (Vec<(String, Vec<String>)>, bool) = if net.routes.is_empty() {
+        (through_routes(&net, MAX_ROUTES).into_iter().enumerate().map(|(k, r)| (format!("through route {}", k + 1), r)).collect(), true)
+    } else {
+        (net.routes.iter().take(MAX_ROUTES).cloned().collect(), false)
+    };
+    if derived {
+        let _ = writeln!(s, "no routes loaded; the through routes the network's links allow (a scenario needs one as a route in an additional file, e.g. <route id=\"main\" edges=\"...\"/>):");
+    } else if net.routes.len() > MAX_ROUTES {
+        let _ = writeln!(s, "the first {MAX_ROUTES} routes:");
+    }
+    for (id, edges) in &routes {
+        let gaps = junction_gaps(sumo, edges)?;
+        let Some(p) = profile(id, &net, edges, &gaps) else {
+            let _ = writeln!(s, "\nroute `{id}`: names an edge the network does not have");
+            continue;
+        };
+        s.push('\n');
+        s.push_str(&route_text(&p, derived, is_config));
+    }
+    Ok(s)
+}
+
+/// `lo` or `lo-hi`, with `digits` decimals.
+fn span(lo: f64, hi: f64, digits: usize) -> String {
+    if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
+        format!("{lo:.digits$}")
+    } else {
+        format!("{lo:.digits$}-{hi:.digits$}")
+    }
+}
+
+/// One route: its edges, then what a scenario on it needs.
+pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool) -> String {
+    let mut s = String::new();
+    let length = p.length_m();
+    let (lo, hi) = p.lane_range();
+    let (vlo, vhi) = p.speed_range_mps();
+    let name = if derived { p.id.clone() } else { format!("route `{}`", p.id) };
+    let _ = writeln!(s, "{name}: {} edges, {length:.1} m, {} lanes, speed limit {} km/h", p.sections.len(), span(lo as f64, hi as f64, 0), span(vlo * 3.6, vhi * 3.6, 0));
+    let _ = writeln!(s, "  {:<24} {:>9} {:>10} {:>5} {:>10} {:>12}", "edge", "from [m]", "length [m]", "lanes", "width [m]", "limit [km/h]");
+    for e in &p.sections {
+        let _ = writeln!(s, "  {:<24} {:>9.1} {:>10.1} {:>5} {:>10} {:>12}", e.edge, e.from_m, e.length_m, e.lanes, span(e.width_m.0, e.width_m.1, 2), span(e.max_speed_mps.0 * 3.6, e.max_speed_mps.1 * 3.6, 0));
+    }
+    let _ = writeln!(s, "  a scenario here:");
+    if derived {
+        let edges: Vec<&str> = p.sections.iter().map(|e| e.edge.as_str()).collect();
+        let _ = writeln!(s, "    route file: <route id=\"main\" edges=\"{}\"/> in an additional file of a .sumocfg; [sumo] config = that .sumocfg, route = \"main\"", edges.join(" "));
+    } else if is_config {
+        let _ = writeln!(s, "    [sumo] config = this .sumocfg, route = \"{}\"", p.id);
+    } else {
+        let _ = writeln!(s, "    [sumo] route = \"{}\", config = a .sumocfg loading this net", p.id);
+    }
+    let widths_equal = p.sections.iter().all(|e| (e.width_m.1 - e.width_m.0).abs() < 0.01 && (e.width_m.0 - p.sections[0].width_m.0).abs() < 0.01);
+    if lo != hi {
+        let at = p.sections.windows(2).find(|w| w[0].lanes != w[1].lanes).map(|w| w[1].edge.clone()).unwrap_or_default();
+        let _ = writeln!(s, "    not runnable yet: the lane count changes along it ({lo} to {hi} lanes, first at edge {at}), and the road frame needs one lane count");
+    } else if !widths_equal {
+        let _ = writeln!(s, "    not runnable yet: lane widths differ along it, and the road frame needs one lane width");
+    } else {
+        let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
+        let _ = writeln!(s, "    lanes 0 to {} (0 the rightmost): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}", lo - 1, if lo < 2 { " (missing here)" } else { "" });
+        let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
+    }
+    let _ = writeln!(s, "    speeds: [core.vehicle] v_max_kmh = {:.0} and [core.reward] v_ref_kmh = {:.0} (the highest limit); a run warns below {:.0} km/h", vhi * 3.6, vhi * 3.6, 0.8 * vhi * 3.6);
+    s
+}

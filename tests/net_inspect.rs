@@ -1,0 +1,132 @@
+//! `lanegame inspect` on real SUMO networks (the bundled ones and a ramp fixture built with
+//! netconvert), and a scenario checked against its network before a run: one-line errors
+//! naming the field, warnings for an ego far slower than the lane speed limits.
+
+mod sumo_common;
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use sumo_common::net_file;
+
+fn lanegame(args: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    Command::new(env!("CARGO_BIN_EXE_lanegame")).args(args).current_dir(dir.path()).output().expect("run lanegame")
+}
+
+fn scenario(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name).display().to_string()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit code 1, exactly one line on stderr, `error: ...`, with every one of `parts`.
+#[track_caller]
+fn assert_one_line_error(o: &Output, parts: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
+    assert!(err.starts_with("error: "), "{err:?}");
+    for p in parts {
+        assert!(err.contains(p), "{err:?} lacks {p:?}");
+    }
+}
+
+#[test]
+fn inspect_a_bare_net_lists_its_through_route_with_lanes_widths_lengths_and_limits() {
+    let net = net_file("motorway3", "motorway3.net.xml");
+    let o = lanegame(&["inspect", net.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.contains("2 edges (6 lanes), 0 route(s) loaded"), "{out}");
+    assert!(out.contains("through route 1: 2 edges, 4000.0 m, 3 lanes, speed limit 120 km/h"), "{out}");
+    let row = |edge: &str| out.lines().find(|l| l.trim_start().starts_with(&format!("{edge} "))).unwrap_or_else(|| panic!("no row {edge}: {out}")).split_whitespace().skip(1).collect::<Vec<_>>().join(" ");
+    assert_eq!(row("e0"), "0.0 1500.0 3 3.50 120");
+    assert_eq!(row("e1"), "1500.0 2500.0 3 3.50 120");
+    assert!(out.contains(r#"<route id="main" edges="e0 e1"/>"#), "{out}");
+    assert!(out.contains("lanes 0 to 2 (0 the rightmost)"), "{out}");
+    assert!(out.contains("a 5 m car's centre in [2.5, 3997.5] m of route distance"), "{out}");
+    assert!(out.contains("v_max_kmh = 120"), "{out}");
+}
+
+#[test]
+fn inspect_a_config_profiles_its_loaded_route_along_the_curve() {
+    let cfg = net_file("motorway160", "bare.sumocfg");
+    let out = stdout(&lanegame(&["inspect", cfg.to_str().unwrap()]));
+    assert!(out.contains("1 route(s) loaded"), "{out}");
+    assert!(out.contains("route `main`: 2 edges, 4000.0 m, 3 lanes, speed limit 160 km/h"), "{out}");
+    assert!(out.contains(r#"[sumo] config = this .sumocfg, route = "main""#), "{out}");
+    // curved3: lane 0's geometric length on the arcs, junctions counted as the frame does.
+    let cfg = net_file("curved3", "bare.sumocfg");
+    let out = stdout(&lanegame(&["inspect", cfg.to_str().unwrap()]));
+    assert!(out.contains("route `main`: 4 edges, 3237.7 m, 3 lanes, speed limit 90 km/h"), "{out}");
+}
+
+#[test]
+fn inspect_names_a_lane_count_change_along_a_ramp_route() {
+    let net = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/ramp/ramp.net.xml");
+    let out = stdout(&lanegame(&["inspect", net.to_str().unwrap()]));
+    assert!(out.contains("through route 1: 3 edges, 2000.3 m, 3-4 lanes"), "{out}");
+    assert!(out.contains("through route 2: 3 edges, 1404.1 m, 1-4 lanes, speed limit 80-120 km/h"), "{out}");
+    assert!(out.contains("not runnable yet: the lane count changes along it (3 to 4 lanes, first at edge B)"), "{out}");
+}
+
+#[test]
+fn inspect_refuses_what_is_not_a_net_or_config_in_one_line() {
+    assert_one_line_error(&lanegame(&["inspect", "README.md"]), &["README.md", "expected a file named *.net.xml or *.sumocfg"]);
+    assert_one_line_error(&lanegame(&["inspect", "missing.net.xml"]), &["missing.net.xml: no such file"]);
+}
+
+#[test]
+fn a_scenario_is_checked_against_its_net_with_the_field_named() {
+    let flow = scenario("flow.toml");
+    let ok = lanegame(&["inspect", "--scenario", &flow]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    assert!(stdout(&ok).contains("fits route `main`") && stderr(&ok).is_empty(), "{}{}", stdout(&ok), stderr(&ok));
+    // The section runs past the end of the 4000 m route.
+    let o = lanegame(&["inspect", "--scenario", &flow, "--set", "flow.insert_x_m=3500"]);
+    assert_one_line_error(&o, &["field `flow.section_m`", "ends at x = 4500 m, past the end of route `main`", "expected at most 497.5 m"]);
+    // The insertion point before the route's start.
+    let o = lanegame(&["inspect", "--scenario", &flow, "--set", "flow.insert_x_m=1"]);
+    assert_one_line_error(&o, &["field `flow.insert_x_m`", "1 m is off route `main`", "expected x in [2.5, 3997.5] m"]);
+    // Lanes that do not exist.
+    let paper = scenario("paper-sumo.toml");
+    assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "ego.lane=3"]), &["field `ego.lane`", "lane 3 does not exist on route `main` (3 lanes", "expected 0 to 2"]);
+    assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"]);
+}
+
+#[test]
+fn the_check_warns_of_an_ego_far_below_the_speed_limit_and_of_a_run_past_the_route_end() {
+    let flow = scenario("flow.toml");
+    let o = lanegame(&["inspect", "--scenario", &flow, "--set", "core.vehicle.v_max_kmh=90"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h is far below the lane speed limit of 120 km/h on route `main`"), "{err}");
+    // 100 km/h is within 80 % of 120 km/h: no warning.
+    assert!(stderr(&lanegame(&["inspect", "--scenario", &flow, "--set", "core.vehicle.v_max_kmh=100"])).is_empty());
+    // paper-sumo at 70 km/h for 300 s on a 3500 m route.
+    let paper = scenario("paper-sumo.toml");
+    let err = stderr(&lanegame(&["inspect", "--scenario", &paper, "--set", "duration_s=300"]));
+    assert!(err.contains("warning: ego.x_m: at its start speed of 70 km/h the ego reaches the end of route `main`") && err.contains("the run may end with EgoArrived"), "{err}");
+}
+
+#[test]
+fn a_run_stops_before_the_warm_up_on_a_section_past_the_route_end_and_warns_on_a_slow_ego() {
+    let flow = scenario("flow.toml");
+    let out = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = lanegame(&["run", "--scenario", &flow, "--set", "flow.insert_x_m=3500", "--out", out.path().to_str().unwrap()]);
+    assert_one_line_error(&o, &["field `flow.section_m`", "past the end of route `main`"]);
+    // Refused before the 120 s warm-up (which takes several seconds of wall time).
+    assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
+    let o = lanegame(&["run", "--scenario", &flow, "--set", "core.vehicle.v_max_kmh=90", "--set", "flow.warmup_s=5", "--set", "duration_s=2", "--out", out.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h"), "{}", stderr(&o));
+}
