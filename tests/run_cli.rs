@@ -58,7 +58,11 @@ fn an_ego_without_room_is_a_recorded_outcome() {
     let record = dir.path().join("r.json");
     let out = lanegame(&[
         "run", "--scenario", &scenario("flow.toml"), "--record", record.to_str().unwrap(),
-        "--set", "flow.density_veh_h_lane=3600", "--set", "flow.insert_x_m=3", "--set", "flow.warmup_s=60", "--set", "flow.insert_timeout_s=0.3",
+        "--set", "flow.density_veh_h_lane=3600", "--set", "flow.insert_x_m=400", "--set", "flow.warmup_s=60", "--set", "flow.insert_timeout_s=0.3",
+        // 50 m of room each side: none in traffic this dense. (At `insert_x_m = 3` the gap
+        // search used to pick a spot before the route's start, where SUMO never has the ego;
+        // it now keeps to the route and finds room ahead.)
+        "--set", "core.safety.min_gap_m=50", "--set", "duration_s=1",
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();

@@ -71,6 +71,6 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
     if code == 130 {
         return Ok(code);
     }
-    let report_code = crate::cli::report::report_on(&[out.join("runs")], &out.join("report"), &Options::default(), VersionPolicy::Refuse)?;
+    let report_code = crate::cli::report::report_on(&[out.join("runs")], &out.join("report"), &Options::default(), VersionPolicy::Refuse, true)?;
     Ok(code.max(report_code))
 }

@@ -34,18 +34,23 @@ pub struct ReportArgs {
 pub fn run(args: &ReportArgs) -> anyhow::Result<i32> {
     let versions = if args.allow_mixed_versions { VersionPolicy::Separate } else { VersionPolicy::Refuse };
     let options = Options { belief_run: args.belief_run.clone(), snapshot_seed: args.snapshot_seed };
-    report_on(&args.inputs, &args.out, &options, versions)
+    report_on(&args.inputs, &args.out, &options, versions, false)
 }
 
-/// Report on the records under `inputs` into `out`: print the tables, write the files,
-/// and return the exit code (shared with `compare`).
-pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, versions: VersionPolicy) -> anyhow::Result<i32> {
+/// Report on the records under `inputs` into `out`: print the tables (with `compact`, only
+/// the key columns in at most [`TERMINAL_COLUMNS`]; the rest is in `tables.md`), write the
+/// files, and return the exit code (shared with `compare`).
+pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, versions: VersionPolicy, compact: bool) -> anyhow::Result<i32> {
     let loaded = report::load(inputs, versions)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
     let summary = report::summarise(&loaded);
-    print!("{}", summary.table_text());
+    if compact {
+        print!("{}", compact_table(&summary));
+    } else {
+        print!("{}", summary.table_text());
+    }
     let written = report::write(&summary, &loaded, out, options)?;
     for w in &written.warnings {
         eprintln!("warning: {w}");
@@ -57,10 +62,91 @@ pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, v
     for f in &written.files {
         println!("  {}", f.display());
     }
+    if compact {
+        println!("all columns (geometric collisions, off-road, quartiles, TTC, latency, collision kinds, classifier): {}", out.join("tables.md").display());
+    }
     if loaded.skipped.is_empty() {
         Ok(0)
     } else {
         eprintln!("warning: {} file(s) skipped; the report covers the other {} records", loaded.skipped.len(), loaded.runs.len());
         Ok(2)
     }
+}
+
+/// The width of `compare`'s terminal table.
+pub const TERMINAL_COLUMNS: usize = 100;
+
+/// A rate as `21.0 [13.9, 30.2]` (percent), or `-`.
+fn rate_cell(r: &report::stats::Rate) -> String {
+    r.ci95.map_or("-".into(), |i| format!("{:.1} [{:.1}, {:.1}]", 100.0 * i.estimate, 100.0 * i.low, 100.0 * i.high))
+}
+
+/// `text` cut to `n` characters, the last one `~` when cut.
+fn cut(text: &str, n: usize) -> String {
+    if text.chars().count() <= n {
+        text.to_string()
+    } else {
+        let mut s: String = text.chars().take(n.saturating_sub(1)).collect();
+        s.push('~');
+        s
+    }
+}
+
+/// The key columns of the strategy tables, a block per scenario, backend and parameter set,
+/// every line at most [`TERMINAL_COLUMNS`] characters: strategy, completed runs, collision
+/// and lane-change rates with their 95 % intervals, and the medians of lane-change distance
+/// and time, minimum gap and mean speed.
+#[must_use]
+pub fn compact_table(summary: &report::Summary) -> String {
+    let header = ["strategy", "runs", "collision % [95% CI]", "lane change % [95% CI]", "LC m", "LC s", "gap m", "km/h"];
+    let median = |s: Option<&report::stats::Spread>, scale: f64, digits: usize| s.map_or("-".into(), |s| format!("{:.digits$}", s.median * scale));
+    let mut blocks: Vec<(String, Vec<[String; 8]>, Vec<String>)> = Vec::new();
+    for (i, g) in summary.groups.iter().enumerate() {
+        if i == 0 || !summary.groups[i - 1].key.same_block(&g.key) {
+            blocks.push((summary.block_label(&g.key), vec![], vec![]));
+        }
+        let (_, rows, notes) = blocks.last_mut().expect("a block was just started");
+        let runs = if g.completed == g.runs { g.runs.to_string() } else { format!("{}/{}", g.completed, g.runs) };
+        rows.push([
+            cut(&g.key.strategy, 12),
+            runs,
+            rate_cell(&g.collision),
+            rate_cell(&g.lane_change),
+            median(g.lane_change_distance_m.as_ref(), 1.0, 1),
+            median(g.lane_change_time_s.as_ref(), 1.0, 1),
+            median(g.min_gap_m.as_ref(), 1.0, 2),
+            median(g.mean_speed_mps.as_ref(), 3.6, 1),
+        ]);
+        if g.completed < g.runs {
+            let mut note = format!("{}: {} of {} runs completed", g.key.strategy, g.completed, g.runs);
+            if g.ego_not_inserted > 0 {
+                note.push_str(&format!("; ego not inserted in {}", g.ego_not_inserted));
+            }
+            if let Some(e) = &g.first_error {
+                note.push_str(&format!("; {} failed (first error: {e})", g.failed));
+            }
+            notes.push(note);
+        }
+    }
+    let mut s = String::new();
+    for (k, (title, rows, notes)) in blocks.iter().enumerate() {
+        if k > 0 {
+            s.push('\n');
+        }
+        s.push_str(&cut(title, TERMINAL_COLUMNS));
+        s.push('\n');
+        let widths: Vec<usize> = (0..header.len()).map(|i| rows.iter().map(|r| r[i].chars().count()).chain([header[i].len()]).max().unwrap_or(0)).collect();
+        let line = |cells: Vec<&str>| {
+            let padded: Vec<String> = cells.iter().zip(&widths).enumerate().map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") }).collect();
+            format!("  {}\n", cut(padded.join("  ").trim_end(), TERMINAL_COLUMNS - 2))
+        };
+        s.push_str(&line(header.to_vec()));
+        for r in rows {
+            s.push_str(&line(r.iter().map(String::as_str).collect()));
+        }
+        for n in notes {
+            s.push_str(&format!("  {}\n", cut(n, TERMINAL_COLUMNS - 2)));
+        }
+    }
+    s
 }
