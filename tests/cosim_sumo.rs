@@ -74,20 +74,28 @@ fn road_frame_of_every_network_matches_sumo_lanes() {
     use lanegame::sim::sumo::{StartOptions, Sumo};
     use lanegame::sim::sumo_world::route_geometry;
     let _g = lock();
-    for net in ["highway3", "motorway3", "motorway160", "curved3"] {
+    for net in ["highway3", "motorway3", "motorway160", "curved3", "ramp3"] {
         let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sumo_nets/{net}/bare.sumocfg"));
         let mut sumo = Sumo::start(&StartOptions::config(&cfg)).unwrap();
         let g = route_geometry(&sumo, "main").unwrap();
         let w = g.road.lane_width;
-        for (edge, _) in &g.edges {
-            for k in 0..g.road.lanes {
+        assert_eq!(g.road.lanes, 3, "{net}");
+        // Every lane of every edge, the extra ones of ramp3's acceleration edge included:
+        // SUMO lane k of an edge with `offset` extra lanes is frame lane k - offset.
+        let mut extra_lanes = 0;
+        for ((edge, _), &offset) in g.edges.iter().zip(&g.lane_offsets) {
+            let n = sumo.lane_count(edge).unwrap() as u32;
+            assert_eq!(n, g.road.lanes + offset, "{net} {edge}");
+            extra_lanes += offset;
+            for k in 0..n {
                 for (x, y) in sumo.lane_shape(&format!("{edge}_{k}")).unwrap() {
                     let p = g.frame.to_frame(lanegame::geometry::Vec2::new(x, y)).unwrap();
-                    let want = (f64::from(k)) * w;
+                    let want = (f64::from(k) - f64::from(offset)) * w;
                     assert!((p.d - want).abs() < 0.05, "{net} {edge}_{k} at ({x:.1}, {y:.1}): offset {:.3}, expected {want}", p.d);
                 }
             }
         }
+        assert_eq!(extra_lanes, if net == "ramp3" { 1 } else { 0 }, "{net}");
         let mut s = 10.0;
         while s < g.frame.length() - 10.0 {
             for d in [-1.0, 0.0, 3.3, 7.9, 9.0] {
@@ -182,4 +190,38 @@ fn sumo_strategy_hands_the_lane_change_to_sumo() {
     let o = out.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_some(), "{o:?}");
     assert!(out.record.actions.is_empty());
+}
+
+/// On ramp3 (an on-ramp whose acceleration lane joins as a fourth lane and drops again)
+/// the adaptive ego crosses the merge and changes lane; SUMO has it where its model put it
+/// on every edge, the 4-lane one included (there frame lane k is SUMO lane k + 1); the
+/// on-ramp's drivers are seen on the acceleration lane (right of the road, y < 0) with
+/// their actions inferred, as every neighbour's are for the prediction.
+#[test]
+fn ramp_drivers_are_seen_right_of_the_road_and_the_ego_crosses_the_merge() {
+    let _g = lock();
+    let out = go(load("flow-ramp.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+    assert_eq!(out.record.status, RunStatus::Completed);
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && !o.collided && o.off_road_at_s.is_none(), "{o:?}");
+    let mut ramp_seen = 0;
+    let mut ramp_inferred = 0;
+    for row in &out.trace {
+        let s = row.ego_sensed.expect("the ego is in SUMO");
+        assert!((row.ego.x - s.x).hypot(row.ego.y - s.y) < 0.02, "t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, row.ego.x, row.ego.y, s.x, s.y);
+        for n in row.neighbours.iter().filter(|n| n.id.starts_with("ramp.")) {
+            if n.state.y < 0.0 {
+                ramp_seen += 1;
+                ramp_inferred += usize::from(n.observed.is_some());
+            }
+        }
+    }
+    assert!(ramp_seen > 0 && ramp_inferred > 0, "ramp drivers seen {ramp_seen} times, inferred {ramp_inferred}");
+    // The ego passed the acceleration edge (from 1437.7 m to 1797.5 m along the route).
+    assert!(out.trace.iter().any(|r| (1440.0..1790.0).contains(&r.ego.x)));
+    // SUMO's own lane change, asked for frame lane 2: on the acceleration edge that is SUMO
+    // lane 3, and it is there (without the ramp's traffic) that SUMO completes it.
+    let out = go(load("flow-ramp.toml", &[("sumo.config", "\"../ramp3/bare.sumocfg\"")]), EgoStrategy::Sumo, 0, Backend::Sumo, false);
+    let lc = out.record.outcome.as_ref().unwrap().lane_change.expect("SUMO changes lane");
+    assert!((1437.7..1797.5).contains(&lc.x_m), "lane change at {}", lc.x_m);
 }

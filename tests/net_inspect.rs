@@ -50,7 +50,7 @@ fn inspect_a_bare_net_lists_its_through_route_with_lanes_widths_lengths_and_limi
     assert_eq!(row("e0"), "0.0 1500.0 3 3.50 120");
     assert_eq!(row("e1"), "1500.0 2500.0 3 3.50 120");
     assert!(out.contains(r#"<route id="main" edges="e0 e1"/>"#), "{out}");
-    assert!(out.contains("lanes 0 to 2 (0 the rightmost)"), "{out}");
+    assert!(out.contains("lanes 0 to 2 (0 the rightmost through lane)"), "{out}");
     assert!(out.contains("a 5 m car's centre in [2.5, 3997.5] m of route distance"), "{out}");
     assert!(out.contains("v_max_kmh = 120"), "{out}");
 }
@@ -69,12 +69,16 @@ fn inspect_a_config_profiles_its_loaded_route_along_the_curve() {
 }
 
 #[test]
-fn inspect_names_a_lane_count_change_along_a_ramp_route() {
+fn inspect_counts_lanes_from_the_left_along_a_ramp_route_and_refuses_the_ramp_route() {
     let net = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/ramp/ramp.net.xml");
     let out = stdout(&lanegame(&["inspect", net.to_str().unwrap()]));
     assert!(out.contains("through route 1: 3 edges, 2000.3 m, 3-4 lanes"), "{out}");
     assert!(out.contains("through route 2: 3 edges, 1404.1 m, 1-4 lanes, speed limit 80-120 km/h"), "{out}");
-    assert!(out.contains("not runnable yet: the lane count changes along it (3 to 4 lanes, first at edge B)"), "{out}");
+    // Counted from the left, the motorway route keeps its three through lanes; B's extra
+    // (acceleration) lane lies right of the road. From the ramp, counting from the left
+    // would make B's leftmost lane the ramp's: refused with the lanes named.
+    assert!(out.contains("the road is the 3 lanes that go through; extra lanes right of it (y < 0, off the ego's road, their vehicles seen): B (1)"), "{out}");
+    assert!(out.contains("not runnable: invalid route through route 2: lane ramp_0 does not lead to B_3"), "{out}");
 }
 
 #[test]

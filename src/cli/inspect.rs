@@ -9,6 +9,7 @@ use crate::experiment::run::check_on_net;
 use crate::experiment::scenario::{blame_override, COMMAND_LINE};
 use crate::experiment::LoadedScenario;
 use crate::sim::sumo::{StartOptions, Sumo};
+use crate::sim::sumo_world::route_geometry;
 use crate::sim::sumo_net::{junction_gaps, profile, read_net, through_routes, RouteProfile};
 
 /// Most routes shown.
@@ -59,12 +60,12 @@ pub fn inspect_file(file: &Path) -> anyhow::Result<String> {
         anyhow::bail!("{}: no such file", file.display());
     }
     let mut sumo = Sumo::start(&options)?;
-    let text = describe(&sumo, file, matches!(options.input, crate::sim::sumo::SumoInput::Config(_)));
+    let text = describe(&mut sumo, file, matches!(options.input, crate::sim::sumo::SumoInput::Config(_)));
     sumo.close()?;
     text
 }
 
-fn describe(sumo: &Sumo, file: &Path, is_config: bool) -> anyhow::Result<String> {
+fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<String> {
     let net = read_net(sumo)?;
     let lanes: usize = net.edges.iter().map(|e| e.lanes.len()).sum();
     let mut s = String::new();
@@ -79,14 +80,24 @@ fn describe(sumo: &Sumo, file: &Path, is_config: bool) -> anyhow::Result<String>
     } else if net.routes.len() > MAX_ROUTES {
         let _ = writeln!(s, "the first {MAX_ROUTES} routes:");
     }
-    for (id, edges) in &routes {
+    for (k, (id, edges)) in routes.iter().enumerate() {
         let gaps = junction_gaps(sumo, edges)?;
         let Some(p) = profile(id, &net, edges, &gaps) else {
             let _ = writeln!(s, "\nroute `{id}`: names an edge the network does not have");
             continue;
         };
+        // The road frame a run would build on it, or why it cannot.
+        let route_id = if derived {
+            let tmp = format!("lanegame_inspect_{k}");
+            let refs: Vec<&str> = edges.iter().map(String::as_str).collect();
+            sumo.add_route(&tmp, &refs)?;
+            tmp
+        } else {
+            id.clone()
+        };
+        let frame = route_geometry(sumo, &route_id).map(|g| (g.road.lanes, g.lane_offsets)).map_err(|e| e.to_string().replace(&format!("route {route_id}"), &format!("route {id}")));
         s.push('\n');
-        s.push_str(&route_text(&p, derived, is_config));
+        s.push_str(&route_text(&p, derived, is_config, &frame));
     }
     Ok(s)
 }
@@ -101,7 +112,7 @@ fn span(lo: f64, hi: f64, digits: usize) -> String {
 }
 
 /// One route: its edges, then what a scenario on it needs.
-pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool) -> String {
+pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std::result::Result<(u32, Vec<u32>), String>) -> String {
     let mut s = String::new();
     let length = p.length_m();
     let (lo, hi) = p.lane_range();
@@ -121,16 +132,19 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool) -> String {
     } else {
         let _ = writeln!(s, "    [sumo] route = \"{}\", config = a .sumocfg loading this net", p.id);
     }
-    let widths_equal = p.sections.iter().all(|e| (e.width_m.1 - e.width_m.0).abs() < 0.01 && (e.width_m.0 - p.sections[0].width_m.0).abs() < 0.01);
-    if lo != hi {
-        let at = p.sections.windows(2).find(|w| w[0].lanes != w[1].lanes).map(|w| w[1].edge.clone()).unwrap_or_default();
-        let _ = writeln!(s, "    not runnable yet: the lane count changes along it ({lo} to {hi} lanes, first at edge {at}), and the road frame needs one lane count");
-    } else if !widths_equal {
-        let _ = writeln!(s, "    not runnable yet: lane widths differ along it, and the road frame needs one lane width");
-    } else {
-        let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
-        let _ = writeln!(s, "    lanes 0 to {} (0 the rightmost): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}", lo - 1, if lo < 2 { " (missing here)" } else { "" });
-        let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
+    match frame {
+        Err(reason) => {
+            let _ = writeln!(s, "    not runnable: {reason}");
+        }
+        Ok((through, offsets)) => {
+            let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
+            let _ = writeln!(s, "    lanes 0 to {} (0 the rightmost through lane): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}", through - 1, if *through < 2 { " (missing here)" } else { "" });
+            if lo != hi {
+                let extra: Vec<String> = p.sections.iter().zip(offsets).filter(|(_, o)| **o > 0).map(|(e, o)| format!("{} ({o})", e.edge)).collect();
+                let _ = writeln!(s, "    lanes counted from the left: the road is the {through} lanes that go through; extra lanes right of it (y < 0, off the ego's road, their vehicles seen): {}", extra.join(", "));
+            }
+            let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
+        }
     }
     let _ = writeln!(s, "    speeds: [core.vehicle] v_max_kmh = {:.0} and [core.reward] v_ref_kmh = {:.0} (the highest limit); a run warns below {:.0} km/h", vhi * 3.6, vhi * 3.6, 0.8 * vhi * 3.6);
     s

@@ -2,7 +2,8 @@
 //! driven through the libsumo bridge ([`super::sumo`]), seen in the road frame of the
 //! ego's route.
 //!
-//! The road frame runs along the centre line of lane 0 of the route's edges; `x` is
+//! The road frame runs along the centre line of the route's rightmost through lane (lanes
+//! counted from the left where the lane count changes, see [`route_geometry`]); `x` is
 //! the distance along it minus the scenario's origin and `y` the lateral offset from
 //! the road's right edge. Remote-controlled vehicles (the ego, and the level-k humans
 //! of the `paper` scenario) are placed every step with `moveToXY` and their speed set,
@@ -143,6 +144,7 @@ pub struct SumoWorld {
     frame: RoadFrame,
     road: Road,
     edges: Vec<(String, f64)>,
+    lane_offsets: Vec<u32>,
     origin_m: f64,
     ego_id: String,
     ego_dims: VehicleDims,
@@ -190,6 +192,7 @@ impl SumoWorld {
             frame: geometry.frame,
             road: geometry.road,
             edges: geometry.edges,
+            lane_offsets: geometry.lane_offsets,
             origin_m: setup.origin_m,
             ego_id: setup.ego_id.clone(),
             ego_dims: setup.ego_dims,
@@ -241,7 +244,7 @@ impl SumoWorld {
             let own_route = format!("{}_route", d.id);
             let tail: Vec<&str> = self.edges[k..].iter().map(|(e, _)| e.as_str()).collect();
             self.sumo.add_route(&own_route, &tail)?;
-            let departure = Departure { lane: d.start.lane as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
+            let departure = Departure { lane: (d.start.lane + self.lane_offsets[k]) as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
             self.sumo.add_vehicle(&d.id, &own_route, &d.type_id, departure)?;
         }
         self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
@@ -264,7 +267,7 @@ impl SumoWorld {
 
     /// Add a remote-controlled vehicle and place it at `state`.
     fn add_remote(&mut self, id: &str, type_id: &str, route: &str, state: &VehicleState) -> Result<()> {
-        let lane = self.road.lane_of(state.y) as usize;
+        let lane = (self.road.lane_of(state.y) + self.lane_offsets.first().copied().unwrap_or(0)) as usize;
         self.sumo.add_vehicle(id, route, type_id, Departure { lane, pos_m: 0.0, speed_mps: state.v })?;
         self.sumo.set_speed_mode(id, 0)?;
         self.sumo.set_lane_change_mode(id, 0)?;
@@ -434,7 +437,8 @@ impl Simulator for SumoWorld {
         self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
         self.sumo.set_lane_change_mode(&id, BASELINE_LANE_CHANGE_MODE)?;
         self.sumo.release_speed(&id)?;
-        self.sumo.change_lane(&id, target_lane as usize, LANE_CHANGE_REQUEST_S)
+        let lane = self.sumo_lane(target_lane);
+        self.sumo.change_lane(&id, lane, LANE_CHANGE_REQUEST_S)
     }
 
     fn advance(&mut self) -> Result<StepReport> {
@@ -487,11 +491,24 @@ impl SumoWorld {
     fn renew_lane_change_request(&mut self) -> Result<()> {
         let Some(target) = self.handover_target else { return Ok(()) };
         let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
-        if lane.is_some_and(|l| l != target as usize) {
+        let sumo_target = self.sumo_lane(target);
+        if lane.is_some_and(|l| l != sumo_target) {
             let id = self.ego_id.clone();
-            self.sumo.change_lane(&id, target as usize, LANE_CHANGE_REQUEST_S)?;
+            self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
         }
         Ok(())
+    }
+
+    /// The SUMO index of frame lane `lane` on the edge the ego is on (the route's first
+    /// edge before it is anywhere, the last edge it was on while on a junction).
+    fn sumo_lane(&self, lane: u32) -> usize {
+        let edge = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).and_then(|l| l.lane_id.rsplit_once('_')).map(|(edge, _)| edge);
+        let k = edge.and_then(|e| self.edges.iter().position(|(id, _)| id == e)).unwrap_or_else(|| {
+            // On a junction or unknown: the edge whose stretch holds the ego's frame position.
+            let s = self.ego_now.x + self.origin_m;
+            self.edges.iter().rposition(|(_, start)| *start <= s).unwrap_or(0)
+        });
+        (lane + self.lane_offsets.get(k).copied().unwrap_or(0)) as usize
     }
 
     fn collision(&self, c: &SumoCollision) -> Collision {
@@ -511,12 +528,14 @@ pub fn nav_degrees(heading: f64) -> f64 {
 /// A route's geometry: the road frame along it, the road, and where each edge starts.
 #[derive(Debug, Clone)]
 pub struct RouteGeometry {
-    /// The frame along lane 0's centre line.
+    /// The frame along the centre line of the rightmost through lane (frame lane 0).
     pub frame: RoadFrame,
     /// Lane count and width.
     pub road: Road,
     /// Each edge with the frame distance where its lane 0 starts.
     pub edges: Vec<(String, f64)>,
+    /// Per edge, the SUMO index of frame lane 0 (its lanes beyond the through lanes).
+    pub lane_offsets: Vec<u32>,
 }
 
 /// Check every start against the route: its lane exists, and the vehicle lies on the route
@@ -624,42 +643,69 @@ pub fn route_profile(sumo: &Sumo, route: &str) -> Result<super::sumo_net::RouteP
     super::sumo_net::profile(route, &net, &edges, &gaps).ok_or_else(|| Error::invalid(format!("route {route}"), "names an edge the network does not have"))
 }
 
-/// The geometry of a route: lane 0's centre line across the route's edges, and the
-/// road (lane count and width, which must be the same on every edge).
+/// The geometry of a route: the road frame along the centre line of the route's rightmost
+/// through lane, and the road (through-lane count and width).
+///
+/// Lanes are counted from the left (issue 10): the road has as many lanes as the route's
+/// narrowest edge, the ones that go through from the first edge to the last, and on an edge
+/// with more lanes (an on-ramp's acceleration lane, lanes before a lane drop) the extra ones
+/// are the rightmost, so that frame lane `k` is SUMO lane `k + offset` there, offset the
+/// edge's extra lanes. The frame's lane 0 is then the rightmost through lane everywhere and a
+/// target lane keeps its meaning along the route; the extra lanes lie right of the road
+/// (`y < 0`): their vehicles are seen and predicted like any other, and the ego treats them
+/// as off its road. On a route of one lane count every offset is 0.
 pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let edges = sumo.route_edges(route).map_err(|e| match e {
         Error::Sumo { message, .. } => Error::invalid("sumo.route", format!("`{route}` is not a route of the loaded SUMO files ({message})")),
         other => other,
     })?;
     let first = edges.first().ok_or_else(|| Error::invalid(format!("route {route}"), "has no edges"))?;
-    let lanes = sumo.lane_count(first)?;
-    let width = sumo.lane_width_m(&format!("{first}_0"))?;
+    let counts: Vec<usize> = edges.iter().map(|e| sumo.lane_count(e)).collect::<Result<_>>()?;
+    let lanes = counts.iter().copied().min().unwrap_or(0);
+    if lanes == 0 {
+        return Err(Error::invalid(format!("route {route}"), "has an edge without lanes"));
+    }
+    let width = sumo.lane_width_m(&format!("{first}_{}", counts[0] - lanes))?;
     let mut points: Vec<Vec2> = Vec::new();
     let mut starts = Vec::new();
+    let mut lane_offsets = Vec::new();
     let mut length = 0.0;
-    for e in &edges {
-        let n = sumo.lane_count(e)?;
-        if n != lanes {
-            return Err(Error::invalid(format!("route {route}"), format!("edge {e} has {n} lanes, {first} has {lanes}: the road frame needs one lane count")));
-        }
+    for (e, &n) in edges.iter().zip(&counts) {
+        let offset = n - lanes;
         for k in 0..n {
             let w = sumo.lane_width_m(&format!("{e}_{k}"))?;
             if (w - width).abs() > 0.01 {
-                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_0 is {width} m: the road frame needs one lane width")));
+                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_{} is {width} m: the road frame needs one lane width", counts[0] - lanes)));
             }
         }
-        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_0"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        if let Some((prev, prev_offset)) = starts.last().map(|(p, _): &(String, f64)| p.clone()).zip(lane_offsets.last().copied()) {
+            // Every through lane goes on into the same through lane of this edge: else the
+            // extra lanes are not where counting from the left puts them (a route from an
+            // on-ramp, whose lane joins the carriageway on the right).
+            for k in 0..lanes {
+                let (from, to) = (format!("{prev}_{}", prev_offset as usize + k), format!("{e}_{}", offset + k));
+                if !sumo.lane_successor_lanes(&from)?.contains(&to) {
+                    return Err(Error::invalid(
+                        format!("route {route}"),
+                        format!("lane {from} does not lead to {to}: counting the {lanes} through lanes from the left needs them to go on from edge to edge, and the extra lanes (acceleration lanes, lanes before a drop) on the right"),
+                    ));
+                }
+            }
+        }
+        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_{offset}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
         if let (Some(last), Some(first)) = (points.last(), shape.first()) {
             length += (first - last).norm();
         }
         starts.push((e.clone(), length));
+        lane_offsets.push(u32::try_from(offset).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?);
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
     }
     let lanes = u32::try_from(lanes).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?;
     let road = Road { lanes, lane_width: width };
-    let frame = RoadFrame::new(&points, road.width() + 20.0)?;
-    Ok(RouteGeometry { frame, road, edges: starts })
+    let extra = lane_offsets.iter().copied().max().unwrap_or(0);
+    let frame = RoadFrame::new(&points, road.width() + f64::from(extra) * width + 20.0)?;
+    Ok(RouteGeometry { frame, road, edges: starts, lane_offsets })
 }
 
 /// An error unless the ego's SUMO type has the modelled car's size.
@@ -682,20 +728,21 @@ fn check_ego_type(sumo: &Sumo, type_id: &str, dims: &VehicleDims) -> Result<()> 
 /// count, which only the network knows, so SUMO is started once to read it.
 pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) -> Result<String> {
     let mut probe = Sumo::start(options)?;
-    let lanes = route_geometry(&probe, route)?.road.lanes;
+    let geometry = route_geometry(&probe, route)?;
     probe.close()?;
-    Ok(flow_routes(flow, route, lanes))
+    Ok(flow_routes(flow, route, geometry.road.lanes, geometry.lane_offsets.first().copied().unwrap_or(0)))
 }
 
-/// The route file of a flow: one flow per lane with exponential headways, drivers drawn
+/// The route file of a flow: one flow per through lane (SUMO lanes `offset` to
+/// `offset + lanes - 1` of the route's first edge) with exponential headways, drivers drawn
 /// from `aggressive` and `cautious` in the given shares (types from `vtypes.add.xml`).
 #[must_use]
-pub fn flow_routes(flow: &FlowTraffic, route: &str, lanes: u32) -> String {
+pub fn flow_routes(flow: &FlowTraffic, route: &str, lanes: u32, offset: u32) -> String {
     let rate = flow.density_veh_h_lane / 3600.0;
     let p = flow.aggressive_share;
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- Generated by lanegame for one flow run. -->\n<routes>\n");
     s.push_str(&format!("    <vTypeDistribution id=\"flow_mix\" vTypes=\"aggressive cautious\" probabilities=\"{p} {}\"/>\n", 1.0 - p));
-    for lane in 0..lanes {
+    for lane in offset..offset + lanes {
         s.push_str(&format!(
             "    <flow id=\"lane{lane}\" route=\"{route}\" type=\"flow_mix\" begin=\"0\" end=\"{}\" period=\"exp({rate})\" departLane=\"{lane}\" departPos=\"base\" departPosLat=\"center\" departSpeed=\"max\"/>\n",
             flow.end_s

@@ -46,19 +46,23 @@ impl Sumo {
     /// The edges that lane `lane` leads to through its junction links (ids of normal
     /// edges, each once, in SUMO's order).
     pub fn lane_successor_edges(&self, lane: &str) -> Result<Vec<String>> {
-        // (approached lane, has priority, is open, has foe, approached internal lane,
-        // state, direction, length): libsumo's extended link tuples.
-        type Link = (String, bool, bool, bool, String, String, String, f64);
-        let links: Vec<Link> = self.get(&self.api.lane_links, (lane,), format_args!("{lane:?}"))?;
-        let lanes = links.into_iter().map(|l| l.0);
         let mut edges: Vec<String> = Vec::new();
-        for l in lanes {
+        for l in self.lane_successor_lanes(lane)? {
             let e: String = self.get(&self.api.lane_edge, (l.as_str(),), format_args!("{l:?}"))?;
             if !edges.contains(&e) {
                 edges.push(e);
             }
         }
         Ok(edges)
+    }
+
+    /// The lanes that lane `lane` leads to through its junction links (normal lanes).
+    pub fn lane_successor_lanes(&self, lane: &str) -> Result<Vec<String>> {
+        // (approached lane, has priority, is open, has foe, approached internal lane,
+        // state, direction, length): libsumo's extended link tuples.
+        type Link = (String, bool, bool, bool, String, String, String, f64);
+        let links: Vec<Link> = self.get(&self.api.lane_links, (lane,), format_args!("{lane:?}"))?;
+        Ok(links.into_iter().map(|l| l.0).collect())
     }
 
     /// The ids of the routes SUMO has loaded (route and additional files, routes added since).
