@@ -48,6 +48,7 @@ pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, v
     let summary = report::summarise(&loaded);
     if compact {
         print!("{}", compact_table(&summary));
+        println!("all columns (geometric collisions, off-road, quartiles, TTC, latency, collision kinds, classifier): {}", out.join("tables.md").display());
     } else {
         print!("{}", summary.table_text());
     }
@@ -61,9 +62,6 @@ pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, v
     println!("wrote:");
     for f in &written.files {
         println!("  {}", f.display());
-    }
-    if compact {
-        println!("all columns (geometric collisions, off-road, quartiles, TTC, latency, collision kinds, classifier): {}", out.join("tables.md").display());
     }
     if loaded.skipped.is_empty() {
         Ok(0)
