@@ -48,7 +48,7 @@ pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, v
     let summary = report::summarise(&loaded);
     if compact {
         print!("{}", compact_table(&summary));
-        println!("all columns (geometric collisions, off-road, quartiles, TTC, latency, collision kinds, classifier): {}", out.join("tables.md").display());
+        println!("all columns: {}", out.join("tables.md").display());
     } else {
         print!("{}", summary.table_text());
     }
