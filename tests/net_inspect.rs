@@ -134,3 +134,28 @@ fn a_run_stops_before_the_warm_up_on_a_section_past_the_route_end_and_warns_on_a
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).starts_with("warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h"), "{}", stderr(&o));
 }
+
+/// A network the project did not make: SUMO's `netgenerate` grid (2 lanes of 3.2 m, 50 km/h,
+/// turns at every junction). `inspect` lists its through routes and says of each whether a
+/// run could use it: a turn whose lanes do not go on lane for lane is refused with the lanes.
+#[test]
+fn inspect_describes_a_netgenerate_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("grid.net.xml");
+    let netgenerate = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/netgenerate");
+    let made = Command::new(netgenerate)
+        .args(["--grid", "--grid.number", "3", "--grid.length", "200", "--default.lanenumber", "2", "--default.lanewidth", "3.2", "--no-turnarounds", "true", "-o"])
+        .arg(&net)
+        .output()
+        .expect("run netgenerate");
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let o = lanegame(&["inspect", net.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("24 edges (48 lanes), 0 route(s) loaded"), "{out}");
+    let routes = out.lines().filter(|l| l.starts_with("through route ")).count();
+    assert!((1..=12).contains(&routes), "{routes} routes: {out}");
+    assert!(out.contains("2 lanes, speed limit 50 km/h"), "{out}");
+    assert!(out.lines().any(|l| l.trim_start().split_whitespace().nth(4) == Some("3.20")), "{out}");
+    assert!(out.contains("not runnable: invalid route through route") && out.contains("does not lead to"), "{out}");
+}
