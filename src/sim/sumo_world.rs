@@ -2,7 +2,8 @@
 //! driven through the libsumo bridge ([`super::sumo`]), seen in the road frame of the
 //! ego's route.
 //!
-//! The road frame runs along the centre line of lane 0 of the route's edges; `x` is
+//! The road frame runs along the centre line of the route's rightmost through lane (lanes
+//! counted from the left where the lane count changes, see [`route_geometry`]); `x` is
 //! the distance along it minus the scenario's origin and `y` the lateral offset from
 //! the road's right edge. Remote-controlled vehicles (the ego, and the level-k humans
 //! of the `paper` scenario) are placed every step with `moveToXY` and their speed set,
@@ -54,6 +55,8 @@ pub struct FlowTraffic {
     pub warmup_s: f64,
     /// Where the ego is inserted (road-frame x, m).
     pub insert_x_m: f64,
+    /// Length of the section after the insertion point within which the lane change counts (m).
+    pub section_m: f64,
     /// Lane the ego is inserted in.
     pub insert_lane: u32,
     /// Longest wait for a free spot (s).
@@ -116,6 +119,10 @@ pub struct SumoSetup {
     pub scenario_file: String,
     /// The decision period (s): a whole number of SUMO steps.
     pub decision_period_s: f64,
+    /// The ego's top speed (m/s), compared with the lane speed limits.
+    pub ego_v_max_mps: f64,
+    /// How long the run lasts after the ego starts (s).
+    pub duration_s: f64,
 }
 
 /// A SUMO backend ready to run, or the reason the ego never got in.
@@ -137,6 +144,7 @@ pub struct SumoWorld {
     frame: RoadFrame,
     road: Road,
     edges: Vec<(String, f64)>,
+    lane_offsets: Vec<u32>,
     origin_m: f64,
     ego_id: String,
     ego_dims: VehicleDims,
@@ -150,6 +158,7 @@ pub struct SumoWorld {
     arrived: bool,
     time_s: f64,
     collisions: Vec<SumoCollision>,
+    warnings: Vec<String>,
 }
 
 impl SumoWorld {
@@ -171,7 +180,7 @@ impl SumoWorld {
         }
         let sumo = Sumo::start(&options)?;
         let geometry = route_geometry(&sumo, &setup.route)?;
-        check_starts(&setup, &geometry)?;
+        let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
         let step = sumo.step_length_s();
         if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
             let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
@@ -183,6 +192,7 @@ impl SumoWorld {
             frame: geometry.frame,
             road: geometry.road,
             edges: geometry.edges,
+            lane_offsets: geometry.lane_offsets,
             origin_m: setup.origin_m,
             ego_id: setup.ego_id.clone(),
             ego_dims: setup.ego_dims,
@@ -196,6 +206,7 @@ impl SumoWorld {
             arrived: false,
             time_s: sumo.time_s()?,
             collisions: vec![],
+            warnings,
             sumo,
         };
         let ego_start = match (&setup.flow, setup.ego_start) {
@@ -233,7 +244,7 @@ impl SumoWorld {
             let own_route = format!("{}_route", d.id);
             let tail: Vec<&str> = self.edges[k..].iter().map(|(e, _)| e.as_str()).collect();
             self.sumo.add_route(&own_route, &tail)?;
-            let departure = Departure { lane: d.start.lane as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
+            let departure = Departure { lane: (d.start.lane + self.lane_offsets[k]) as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
             self.sumo.add_vehicle(&d.id, &own_route, &d.type_id, departure)?;
         }
         self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
@@ -247,9 +258,16 @@ impl SumoWorld {
         Ok(self.context.ego.is_some())
     }
 
+    /// What the checks of the scenario against the network found worth saying: an ego far
+    /// slower than the lane speed limits, a run that may reach the end of the route.
+    #[must_use]
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     /// Add a remote-controlled vehicle and place it at `state`.
     fn add_remote(&mut self, id: &str, type_id: &str, route: &str, state: &VehicleState) -> Result<()> {
-        let lane = self.road.lane_of(state.y) as usize;
+        let lane = (self.road.lane_of(state.y) + self.lane_offsets.first().copied().unwrap_or(0)) as usize;
         self.sumo.add_vehicle(id, route, type_id, Departure { lane, pos_m: 0.0, speed_mps: state.v })?;
         self.sumo.set_speed_mode(id, 0)?;
         self.sumo.set_lane_change_mode(id, 0)?;
@@ -335,8 +353,10 @@ impl SumoWorld {
                     (v, clearance, clearance)
                 }
             };
-            let lo_x = behind.0 + 0.5 * behind.2 + room_behind + 0.5 * self.ego_dims.length;
-            let hi_x = ahead.0 - 0.5 * ahead.2 - room_ahead - 0.5 * self.ego_dims.length;
+            // Within the route too: a pose off it would leave the ego out of the network.
+            let half = 0.5 * self.ego_dims.length;
+            let lo_x = (behind.0 + 0.5 * behind.2 + room_behind + half).max(half - self.origin_m);
+            let hi_x = (ahead.0 - 0.5 * ahead.2 - room_ahead - half).min(self.frame.length() - half - self.origin_m);
             if lo_x > hi_x {
                 continue;
             }
@@ -417,7 +437,8 @@ impl Simulator for SumoWorld {
         self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
         self.sumo.set_lane_change_mode(&id, BASELINE_LANE_CHANGE_MODE)?;
         self.sumo.release_speed(&id)?;
-        self.sumo.change_lane(&id, target_lane as usize, LANE_CHANGE_REQUEST_S)
+        let lane = self.sumo_lane(target_lane);
+        self.sumo.change_lane(&id, lane, LANE_CHANGE_REQUEST_S)
     }
 
     fn advance(&mut self) -> Result<StepReport> {
@@ -470,11 +491,24 @@ impl SumoWorld {
     fn renew_lane_change_request(&mut self) -> Result<()> {
         let Some(target) = self.handover_target else { return Ok(()) };
         let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
-        if lane.is_some_and(|l| l != target as usize) {
+        let sumo_target = self.sumo_lane(target);
+        if lane.is_some_and(|l| l != sumo_target) {
             let id = self.ego_id.clone();
-            self.sumo.change_lane(&id, target as usize, LANE_CHANGE_REQUEST_S)?;
+            self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
         }
         Ok(())
+    }
+
+    /// The SUMO index of frame lane `lane` on the edge the ego is on (the route's first
+    /// edge before it is anywhere, the last edge it was on while on a junction).
+    fn sumo_lane(&self, lane: u32) -> usize {
+        let edge = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).and_then(|l| l.lane_id.rsplit_once('_')).map(|(edge, _)| edge);
+        let k = edge.and_then(|e| self.edges.iter().position(|(id, _)| id == e)).unwrap_or_else(|| {
+            // On a junction or unknown: the edge whose stretch holds the ego's frame position.
+            let s = self.ego_now.x + self.origin_m;
+            self.edges.iter().rposition(|(_, start)| *start <= s).unwrap_or(0)
+        });
+        (lane + self.lane_offsets.get(k).copied().unwrap_or(0)) as usize
     }
 
     fn collision(&self, c: &SumoCollision) -> Collision {
@@ -494,18 +528,22 @@ pub fn nav_degrees(heading: f64) -> f64 {
 /// A route's geometry: the road frame along it, the road, and where each edge starts.
 #[derive(Debug, Clone)]
 pub struct RouteGeometry {
-    /// The frame along lane 0's centre line.
+    /// The frame along the centre line of the rightmost through lane (frame lane 0).
     pub frame: RoadFrame,
     /// Lane count and width.
     pub road: Road,
     /// Each edge with the frame distance where its lane 0 starts.
     pub edges: Vec<(String, f64)>,
+    /// Per edge, the SUMO index of frame lane 0 (its lanes beyond the through lanes).
+    pub lane_offsets: Vec<u32>,
 }
 
 /// Check every start against the route: its lane exists, and the vehicle lies on the route
 /// (rear bumper at or after its start, front bumper at or before its end); the same for the
-/// target lane and a flow's insertion point. Errors name the scenario field.
-fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
+/// target lane, a flow's insertion lane and point and its section. Errors name the scenario
+/// field; the warnings returned say what may spoil the run without making it wrong: an ego
+/// far slower than the lane speed limits, a paper start that reaches the route's end.
+fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry, profile: &super::sumo_net::RouteProfile) -> Result<Vec<String>> {
     let (lanes, length) = (geometry.road.lanes, geometry.frame.length());
     let on_route = format!("route `{}` ({lanes} lanes, {length:.1} m long from its start, scenario x = 0 at sumo.origin_m = {} m)", setup.route, setup.origin_m);
     let bad = |name: &str, reason: String| Error::config(&setup.scenario_file, name, reason);
@@ -514,11 +552,11 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
         return Err(lane_error("target_lane", setup.ego_target_lane));
     }
     let half = 0.5 * setup.ego_dims.length;
+    let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
     let check = |name: &str, start: &LaneStart| {
         if start.lane >= lanes {
             return Err(lane_error(&format!("{name}.lane"), start.lane));
         }
-        let (lo, hi) = (half - setup.origin_m, length - half - setup.origin_m);
         if !(lo..=hi).contains(&start.x_m) {
             return Err(bad(&format!("{name}.x_m"), format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", start.x_m)));
         }
@@ -531,51 +569,143 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry) -> Result<()> {
     for (i, start) in humans.enumerate() {
         check(&format!("humans[{i}]"), start)?;
     }
-    if let Some(flow) = &setup.flow {
-        let x = flow.insert_x_m + setup.origin_m;
-        if x > length - half {
-            return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected at most {:.1} m", flow.insert_x_m, length - half - setup.origin_m)));
+    let mut warnings = Vec::new();
+    // The stretch of road the run is about, in frame distance from the route start.
+    let span = match (&setup.flow, &setup.ego_start) {
+        (Some(flow), _) => {
+            if flow.insert_lane >= lanes {
+                return Err(bad("flow", format!("the ego is inserted in lane {}, which does not exist on {on_route}", flow.insert_lane)));
+            }
+            if !(lo..=hi).contains(&flow.insert_x_m) {
+                return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", flow.insert_x_m)));
+            }
+            let end = flow.insert_x_m + flow.section_m;
+            if end > hi {
+                return Err(bad(
+                    "flow.section_m",
+                    format!("{} m from flow.insert_x_m = {} m ends at x = {end} m, past the end of {on_route}; expected at most {:.1} m", flow.section_m, flow.insert_x_m, hi - flow.insert_x_m),
+                ));
+            }
+            (flow.insert_x_m + setup.origin_m, end + setup.origin_m)
+        }
+        (None, Some(ego)) => {
+            let reach = ego.x_m + ego.speed_mps * setup.duration_s;
+            if reach > hi {
+                warnings.push(format!(
+                    "ego.x_m: at its start speed of {:.0} km/h the ego reaches the end of {on_route} before duration_s = {} s is over (x = {reach:.0} m > {hi:.1} m); the run may end with EgoArrived",
+                    ego.speed_mps * 3.6,
+                    setup.duration_s
+                ));
+            }
+            (ego.x_m + setup.origin_m, reach.min(hi) + setup.origin_m)
+        }
+        (None, None) => (0.0, length),
+    };
+    if let Some(limit) = profile.max_speed_between_mps(span.0, span.1) {
+        if setup.ego_v_max_mps < 0.8 * limit {
+            warnings.push(format!(
+                "core.vehicle.v_max_kmh: the ego's top speed of {:.0} km/h is far below the lane speed limit of {:.0} km/h on route `{}` there; it will drive slower than the traffic (set core.vehicle.v_max_kmh and core.reward.v_ref_kmh near the limit)",
+                setup.ego_v_max_mps * 3.6,
+                limit * 3.6,
+                setup.route
+            ));
         }
     }
-    Ok(())
+    Ok(warnings)
 }
 
-/// The geometry of a route: lane 0's centre line across the route's edges, and the
-/// road (lane count and width, which must be the same on every edge).
+/// Check a scenario's setup against its network without running it: SUMO is started on
+/// the config alone (no flow traffic), the route read and every start, lane and section
+/// checked as [`SumoWorld::start`] does, and the ego's type and the decision period too.
+/// Returns the warnings a run would give.
+pub fn check_setup(setup: &SumoSetup) -> Result<Vec<String>> {
+    if !setup.config.is_file() {
+        return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
+    }
+    let mut sumo = Sumo::start(&StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned()))?;
+    let geometry = route_geometry(&sumo, &setup.route)?;
+    let warnings = check_starts(setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
+    let step = sumo.step_length_s();
+    if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
+        let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
+        return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
+    }
+    check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
+    sumo.close()?;
+    Ok(warnings)
+}
+
+/// The profile of a route of the loaded files (lanes, widths, speed limits per edge).
+pub fn route_profile(sumo: &Sumo, route: &str) -> Result<super::sumo_net::RouteProfile> {
+    let edges = sumo.route_edges(route)?;
+    let net = super::sumo_net::NetSummary { edges: super::sumo_net::read_edges(sumo, &edges)?, routes: vec![] };
+    let gaps = super::sumo_net::junction_gaps(sumo, &edges)?;
+    super::sumo_net::profile(route, &net, &edges, &gaps).ok_or_else(|| Error::invalid(format!("route {route}"), "names an edge the network does not have"))
+}
+
+/// The geometry of a route: the road frame along the centre line of the route's rightmost
+/// through lane, and the road (through-lane count and width).
+///
+/// Lanes are counted from the left (issue 10): the road has as many lanes as the route's
+/// narrowest edge, the ones that go through from the first edge to the last, and on an edge
+/// with more lanes (an on-ramp's acceleration lane, lanes before a lane drop) the extra ones
+/// are the rightmost, so that frame lane `k` is SUMO lane `k + offset` there, offset the
+/// edge's extra lanes. The frame's lane 0 is then the rightmost through lane everywhere and a
+/// target lane keeps its meaning along the route; the extra lanes lie right of the road
+/// (`y < 0`): their vehicles are seen and predicted like any other, and the ego treats them
+/// as off its road. On a route of one lane count every offset is 0.
 pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let edges = sumo.route_edges(route).map_err(|e| match e {
         Error::Sumo { message, .. } => Error::invalid("sumo.route", format!("`{route}` is not a route of the loaded SUMO files ({message})")),
         other => other,
     })?;
     let first = edges.first().ok_or_else(|| Error::invalid(format!("route {route}"), "has no edges"))?;
-    let lanes = sumo.lane_count(first)?;
-    let width = sumo.lane_width_m(&format!("{first}_0"))?;
+    let counts: Vec<usize> = edges.iter().map(|e| sumo.lane_count(e)).collect::<Result<_>>()?;
+    let lanes = counts.iter().copied().min().unwrap_or(0);
+    if lanes == 0 {
+        return Err(Error::invalid(format!("route {route}"), "has an edge without lanes"));
+    }
+    let width = sumo.lane_width_m(&format!("{first}_{}", counts[0] - lanes))?;
     let mut points: Vec<Vec2> = Vec::new();
     let mut starts = Vec::new();
+    let mut lane_offsets = Vec::new();
     let mut length = 0.0;
-    for e in &edges {
-        let n = sumo.lane_count(e)?;
-        if n != lanes {
-            return Err(Error::invalid(format!("route {route}"), format!("edge {e} has {n} lanes, {first} has {lanes}: the road frame needs one lane count")));
-        }
+    for (e, &n) in edges.iter().zip(&counts) {
+        let offset = n - lanes;
         for k in 0..n {
             let w = sumo.lane_width_m(&format!("{e}_{k}"))?;
             if (w - width).abs() > 0.01 {
-                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_0 is {width} m: the road frame needs one lane width")));
+                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_{} is {width} m: the road frame needs one lane width", counts[0] - lanes)));
             }
         }
-        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_0"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        if let Some((prev, prev_offset)) = starts.last().map(|(p, _): &(String, f64)| p.clone()).zip(lane_offsets.last().copied()) {
+            // Every through lane goes on into the same through lane of this edge: else the
+            // extra lanes are not where counting from the left puts them (a route from an
+            // on-ramp, whose lane joins the carriageway on the right).
+            for k in 0..lanes {
+                let (from, to) = (format!("{prev}_{}", prev_offset as usize + k), format!("{e}_{}", offset + k));
+                if !sumo.lane_successor_lanes(&from)?.contains(&to) {
+                    return Err(Error::invalid(
+                        format!("route {route}"),
+                        format!("lane {from} does not lead to {to}: counting the {lanes} through lanes from the left needs them to go on from edge to edge, and the extra lanes (acceleration lanes, lanes before a drop) on the right"),
+                    ));
+                }
+            }
+        }
+        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_{offset}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
         if let (Some(last), Some(first)) = (points.last(), shape.first()) {
             length += (first - last).norm();
         }
         starts.push((e.clone(), length));
+        lane_offsets.push(u32::try_from(offset).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?);
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
     }
     let lanes = u32::try_from(lanes).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?;
     let road = Road { lanes, lane_width: width };
-    let frame = RoadFrame::new(&points, road.width() + 20.0)?;
-    Ok(RouteGeometry { frame, road, edges: starts })
+    let extra = lane_offsets.iter().copied().max().unwrap_or(0);
+    let frame = RoadFrame::new(&points, road.width() + f64::from(extra) * width + 20.0)?;
+    Ok(RouteGeometry { frame, road, edges: starts, lane_offsets })
 }
 
 /// An error unless the ego's SUMO type has the modelled car's size.
@@ -598,20 +728,21 @@ fn check_ego_type(sumo: &Sumo, type_id: &str, dims: &VehicleDims) -> Result<()> 
 /// count, which only the network knows, so SUMO is started once to read it.
 pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) -> Result<String> {
     let mut probe = Sumo::start(options)?;
-    let lanes = route_geometry(&probe, route)?.road.lanes;
+    let geometry = route_geometry(&probe, route)?;
     probe.close()?;
-    Ok(flow_routes(flow, route, lanes))
+    Ok(flow_routes(flow, route, geometry.road.lanes, geometry.lane_offsets.first().copied().unwrap_or(0)))
 }
 
-/// The route file of a flow: one flow per lane with exponential headways, drivers drawn
+/// The route file of a flow: one flow per through lane (SUMO lanes `offset` to
+/// `offset + lanes - 1` of the route's first edge) with exponential headways, drivers drawn
 /// from `aggressive` and `cautious` in the given shares (types from `vtypes.add.xml`).
 #[must_use]
-pub fn flow_routes(flow: &FlowTraffic, route: &str, lanes: u32) -> String {
+pub fn flow_routes(flow: &FlowTraffic, route: &str, lanes: u32, offset: u32) -> String {
     let rate = flow.density_veh_h_lane / 3600.0;
     let p = flow.aggressive_share;
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- Generated by lanegame for one flow run. -->\n<routes>\n");
     s.push_str(&format!("    <vTypeDistribution id=\"flow_mix\" vTypes=\"aggressive cautious\" probabilities=\"{p} {}\"/>\n", 1.0 - p));
-    for lane in 0..lanes {
+    for lane in offset..offset + lanes {
         s.push_str(&format!(
             "    <flow id=\"lane{lane}\" route=\"{route}\" type=\"flow_mix\" begin=\"0\" end=\"{}\" period=\"exp({rate})\" departLane=\"{lane}\" departPos=\"base\" departPosLat=\"center\" departSpeed=\"max\"/>\n",
             flow.end_s
