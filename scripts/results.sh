@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
-# results/. About 95 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
+# results/. About 100 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
 # SIDE_SEEDS=30, ABLATION_SEEDS=60). Every step is resumable: run it again after an
 # interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
 # (steps 1-3), which the motorway mode does not touch.
@@ -90,5 +90,11 @@ for net in curved 160; do
     --grid flow.density_veh_h_lane=1200 --out "$raw/flow-$net"
   report "$raw/flow-$net" "results/motorway/$net"
 done
+
+# 7. The on-ramp net (flow-ramp.toml, net ramp3: an acceleration lane joining and dropping
+#    across the ego's lane change): every strategy at the flow's default density.
+"$L" sweep --scenario "$S/flow-ramp.toml" --strategies nominal,adaptive,robust,sumo --seeds "$SIDE_SEEDS" \
+  --out "$raw/flow-ramp"
+report "$raw/flow-ramp" results/motorway/ramp
 
 echo "results: regenerated under results/ (raw records in $raw/)"
