@@ -269,6 +269,8 @@ pub struct SafetyConfig {
     /// shallower overlaps count in proportion (m; 0: any overlap in full). The worst case
     /// counts any overlap in full whatever this is.
     pub cut_in_grading_m: f64,
+    /// Weight of a cut-in shortfall relative to one ahead.
+    pub cut_in_weight: f64,
 }
 
 impl Default for SafetyConfig {
@@ -285,6 +287,7 @@ impl Default for SafetyConfig {
             lateral_margin_m: 0.5,
             w_shortfall: 1e4,
             cut_in_grading_m: 0.0,
+            cut_in_weight: 1.0,
         }
     }
 }
@@ -323,7 +326,8 @@ impl SafetyConfig {
         c.within("safety.min_gap_m", self.min_gap_m, 0.0, 50.0, "m")?;
         c.within("safety.lateral_margin_m", self.lateral_margin_m, 0.0, 2.0, "m")?;
         c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")?;
-        c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")
+        c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")?;
+        c.check("safety.cut_in_weight", self.cut_in_weight, self.cut_in_weight > 0.0 && self.cut_in_weight <= 1.0, "a number in (0, 1]")
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an
@@ -337,6 +341,7 @@ impl SafetyConfig {
             lateral_margin_m: self.lateral_margin_m,
             w_shortfall: self.w_shortfall,
             cut_in_grading_m: self.cut_in_grading_m,
+            cut_in_weight: self.cut_in_weight,
         }
     }
 
@@ -530,6 +535,7 @@ mod tests {
         assert!(err("[safety]\nleader_brake_mps2 = 0.1\n").contains("`safety.leader_brake_mps2`: 0.1 is out of range, expected a number in [0.5, 15] m/s^2"));
         assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
         assert!(err("[safety]\ncut_in_grading_m = -0.5\n").contains("`safety.cut_in_grading_m`: -0.5 is out of range, expected a number in [0, 10] m"));
+        assert!(err("[safety]\ncut_in_weight = 0.0\n").contains("`safety.cut_in_weight`: 0 is out of range, expected a number in (0, 1]"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[belief]\nnoise = 0.0\n").contains("`belief.noise`: 0 is out of range, expected a number in (0, 10]"));

@@ -56,6 +56,8 @@ pub struct SafeGaps {
     /// Lateral depth at which a cut-in shortfall counts in full in the nominal value (m;
     /// see [`SafeGaps::nominal_shortfall`]; 0: any overlap counts in full, as in the worst case).
     pub cut_in_grading_m: f64,
+    /// Weight of a cut-in shortfall relative to one ahead (in (0, 1]; 1: the same).
+    pub cut_in_weight: f64,
 }
 
 /// One obstacle as the safe-distance rules see it at one prediction step.
@@ -91,7 +93,7 @@ impl SafeGaps {
         } else {
             let Some(rule) = self.cut_in.filter(|_| o.cut_in_guarded) else { return 0.0 };
             let gap = (ego.centre.x - ego.half.x) - (o.c_box.centre.x + o.c_box.half.x + grow_x);
-            (rule.required(o.v_x, v_ego), gap)
+            return self.cut_in_weight * (rule.required(o.v_x, v_ego) + self.min_gap_m - gap.max(0.0)).max(0.0);
         };
         (need + self.min_gap_m - gap.max(0.0)).max(0.0)
     }
@@ -137,6 +139,7 @@ mod tests {
             lateral_margin_m: 0.5,
             w_shortfall: 1e4,
             cut_in_grading_m: 0.0,
+            cut_in_weight: 1.0,
         }
     }
 
@@ -232,6 +235,19 @@ mod tests {
         assert!((graded.shortfall(&ego, 30.0, &drifting, 0.0, 0.0) - 54.0).abs() < 1e-12);
         assert_eq!(graded.nominal_shortfall(&zone(0.0, 5.25), 30.0, &drifting), 0.0);
         assert!((graded.nominal_shortfall(&zone(0.0, 7.75), 30.0, &drifting) - 54.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_cut_in_weight_scales_only_the_cut_in_rule() {
+        let g = SafeGaps { cut_in_weight: 0.2, ..rules() };
+        let ego = zone(0.0, 5.25);
+        // The follower of the rule's test (54 m short) counts a fifth: 10.8 m, nominally too.
+        let follower = GapObstacle { c_box: zone(-55.5, 5.25), v_x: 36.0, cut_in_guarded: true, lane_y: 5.25 };
+        assert!((g.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 10.8).abs() < 1e-12);
+        assert!((g.nominal_shortfall(&ego, 30.0, &follower) - 10.8).abs() < 1e-12);
+        // The rule ahead keeps its full weight: the leader 12 m short stays 12 m.
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false, lane_y: 5.25 };
+        assert!((g.shortfall(&ego, 30.0, &leader, 0.0, 0.0) - 12.0).abs() < 1e-12);
     }
 
     #[test]
