@@ -327,7 +327,7 @@ impl SafetyConfig {
         c.within("safety.lateral_margin_m", self.lateral_margin_m, 0.0, 2.0, "m")?;
         c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")?;
         c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")?;
-        c.check("safety.cut_in_weight", self.cut_in_weight, self.cut_in_weight > 0.0 && self.cut_in_weight <= 1.0, "a number in (0, 1]")
+        c.positive_up_to("safety.cut_in_weight", self.cut_in_weight, 1.0, "")
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an

@@ -79,23 +79,23 @@ impl SafeGaps {
     /// The shortfall in metres of the ego (collision zone box `ego`, speed `v_ego` along
     /// the road) against one obstacle whose position is uncertain by `grow` (half-extents):
     /// the largest over the box, i.e. the gap measured from the obstacle moved towards the
-    /// ego. Zero when the two do not overlap laterally or the relevant rule is off.
+    /// ego; a cut-in shortfall weighs `cut_in_weight`. Zero when the two do not overlap
+    /// laterally or the relevant rule is off.
     #[must_use]
     pub fn shortfall(&self, ego: &Aabb, v_ego: f64, o: &GapObstacle, grow_x: f64, grow_y: f64) -> f64 {
-        let depth = o.c_box.half.y + ego.half.y + self.lateral_margin_m + grow_y - (o.c_box.centre.y - ego.centre.y).abs();
-        if depth <= 0.0 {
+        if self.lateral_overlap(ego, o, o.c_box.centre.y, grow_y) <= 0.0 {
             return 0.0;
         }
-        let (need, gap) = if o.c_box.centre.x > ego.centre.x {
+        let (need, gap, weight) = if o.c_box.centre.x > ego.centre.x {
             let Some(rule) = self.ahead else { return 0.0 };
             let gap = (o.c_box.centre.x - o.c_box.half.x - grow_x) - (ego.centre.x + ego.half.x);
-            (rule.required(v_ego, o.v_x), gap)
+            (rule.required(v_ego, o.v_x), gap, 1.0)
         } else {
             let Some(rule) = self.cut_in.filter(|_| o.cut_in_guarded) else { return 0.0 };
             let gap = (ego.centre.x - ego.half.x) - (o.c_box.centre.x + o.c_box.half.x + grow_x);
-            return self.cut_in_weight * (rule.required(o.v_x, v_ego) + self.min_gap_m - gap.max(0.0)).max(0.0);
+            (rule.required(o.v_x, v_ego), gap, self.cut_in_weight)
         };
-        (need + self.min_gap_m - gap.max(0.0)).max(0.0)
+        weight * (need + self.min_gap_m - gap.max(0.0)).max(0.0)
     }
 
     /// The shortfall against the obstacle where it is predicted (no disturbance), with a
@@ -110,8 +110,13 @@ impl SafeGaps {
         if short == 0.0 || self.cut_in_grading_m <= 0.0 || o.c_box.centre.x > ego.centre.x {
             return short;
         }
-        let depth = o.c_box.half.y + ego.half.y + self.lateral_margin_m - (o.lane_y - ego.centre.y).abs();
-        short * (depth / self.cut_in_grading_m).clamp(0.0, 1.0)
+        short * (self.lateral_overlap(ego, o, o.lane_y, 0.0) / self.cut_in_grading_m).clamp(0.0, 1.0)
+    }
+
+    /// How far across the road the ego's zone, widened by the margin, overlaps a zone of
+    /// the obstacle's width centred at `y` and widened by `grow_y` (m; <= 0: apart).
+    fn lateral_overlap(&self, ego: &Aabb, o: &GapObstacle, y: f64, grow_y: f64) -> f64 {
+        o.c_box.half.y + ego.half.y + self.lateral_margin_m + grow_y - (y - ego.centre.y).abs()
     }
 
     /// How far ahead of and behind the ego an obstacle can matter (m): the most the rules
