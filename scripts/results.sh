@@ -2,7 +2,7 @@
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
 # results/. About 100 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
-# SIDE_SEEDS=30, ABLATION_SEEDS=60). Every step is resumable: run it again after an
+# SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=60). Every step is resumable: run it again after an
 # interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
 # (steps 1-3), which the motorway mode does not touch.
 set -euo pipefail
@@ -75,18 +75,21 @@ ablation all-on
 ablation ahead-off core.safety.safe_distance_ahead=false
 ablation cut-in-off core.safety.cut_in=false
 ablation cut-in-grading-off core.safety.cut_in_grading_m=0
+ablation cut-in-weight-1 core.safety.cut_in_weight=1
+ablation gap-seeking-off core.safety.gap_seeking=false
 ablation lateral-reaction-off core.safety.lateral_reaction=false
 ablation insertion-off flow.safe_insertion=false
 ablation all-off core.safety.safe_distance_ahead=false core.safety.cut_in=false \
-  core.safety.lateral_reaction=false flow.safe_insertion=false
+  core.safety.lateral_reaction=false core.safety.gap_seeking=false flow.safe_insertion=false
 ablation horizon-3 core.timing.horizon=3
 rm -rf results/motorway/ablation
 "$L" report "$raw/ablation" --out results/motorway/ablation > /dev/null
 
 # 6. The curved net (flow-curved.toml) and a 160 km/h limit (flow-160.toml), adaptive and
-#    SUMO's model at 1200 veh/h/lane.
+#    SUMO's model at 1200 veh/h/lane, NET_SEEDS seeds each.
+NET_SEEDS="${NET_SEEDS:-60}"
 for net in curved 160; do
-  "$L" sweep --scenario "$S/flow-$net.toml" --strategies adaptive,sumo --seeds "$SIDE_SEEDS" \
+  "$L" sweep --scenario "$S/flow-$net.toml" --strategies adaptive,sumo --seeds "$NET_SEEDS" \
     --grid flow.density_veh_h_lane=1200 --out "$raw/flow-$net"
   report "$raw/flow-$net" "results/motorway/$net"
 done

@@ -271,6 +271,12 @@ pub struct SafetyConfig {
     pub cut_in_grading_m: f64,
     /// Weight of a cut-in shortfall relative to one ahead.
     pub cut_in_weight: f64,
+    /// While the ego is out of its target lane and no gap there admits it where it is, its
+    /// objective point follows the nearest gap that does (see [`crate::game::gap`]);
+    /// `false` gives the paper's objective point.
+    pub gap_seeking: bool,
+    /// Time in which gap seeking aims to close the distance to the gap (s).
+    pub gap_approach_s: f64,
 }
 
 impl Default for SafetyConfig {
@@ -288,6 +294,8 @@ impl Default for SafetyConfig {
             w_shortfall: 1e4,
             cut_in_grading_m: 0.0,
             cut_in_weight: 1.0,
+            gap_seeking: false,
+            gap_approach_s: 4.0,
         }
     }
 }
@@ -327,7 +335,8 @@ impl SafetyConfig {
         c.within("safety.lateral_margin_m", self.lateral_margin_m, 0.0, 2.0, "m")?;
         c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")?;
         c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")?;
-        c.positive_up_to("safety.cut_in_weight", self.cut_in_weight, 1.0, "")
+        c.positive_up_to("safety.cut_in_weight", self.cut_in_weight, 1.0, "")?;
+        c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an
@@ -535,6 +544,7 @@ mod tests {
         assert!(err("[safety]\nleader_brake_mps2 = 0.1\n").contains("`safety.leader_brake_mps2`: 0.1 is out of range, expected a number in [0.5, 15] m/s^2"));
         assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
         assert!(err("[safety]\ncut_in_grading_m = -0.5\n").contains("`safety.cut_in_grading_m`: -0.5 is out of range, expected a number in [0, 10] m"));
+        assert!(err("[safety]\ngap_approach_s = 0.1\n").contains("`safety.gap_approach_s`: 0.1 is out of range, expected a number in [0.5, 60] s"));
         assert!(err("[safety]\ncut_in_weight = 0.0\n").contains("`safety.cut_in_weight`: 0 is out of range, expected a number in (0, 1]"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));

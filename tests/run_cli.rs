@@ -114,3 +114,23 @@ fn the_summary_names_each_collision_kind_and_phase() {
     let line = text.lines().find(|l| l.trim_start().starts_with("t = ")).unwrap_or_else(|| panic!("no collision line in:\n{text}"));
     assert!(line.contains(", 4 (geometry): side contact, during the lane change, closing at ") && line.ends_with(" m/s across the road"), "{line}");
 }
+
+#[test]
+fn the_printed_scenario_says_when_sumo_ignores_its_road() {
+    let flow = scenario("flow.toml");
+    let printed = |backend: &str| {
+        let out = lanegame(&["run", "--scenario", &flow, "--backend", backend, "--print-scenario"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let sumo = printed("sumo");
+    let note = sumo.lines().position(|l| l.starts_with("# [road]") && l.contains("from the net")).expect("a note on [road]");
+    assert_eq!(sumo.lines().nth(note + 1), Some("[road]"));
+    assert!(!printed("kinematic").contains("# [road]"));
+    // The note is a comment: the printed scenario (its net made absolute) still loads.
+    let dir = tempfile::tempdir().unwrap();
+    let net = Path::new(&flow).parent().unwrap().join("../motorway3/bare.sumocfg");
+    let copy = temp_file(dir.path(), "printed.toml", &sumo.replace("\"../motorway3/bare.sumocfg\"", &format!("{:?}", net.display().to_string())));
+    let reread = lanegame(&["run", "--scenario", copy.to_str().unwrap(), "--print-scenario"]);
+    assert!(reread.status.success(), "{}", String::from_utf8_lossy(&reread.stderr));
+}

@@ -68,6 +68,15 @@ pub fn bundled_scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name)
 }
 
+/// The printed scenario with a note above `[road]` when a SUMO run ignores it (the net
+/// gives the lanes and their width there).
+fn annotate_road(text: &str, backend: Backend) -> String {
+    if backend != Backend::Sumo {
+        return text.to_string();
+    }
+    text.replacen("[road]\n", "# [road]: the kinematic backend's road; this SUMO run takes the lanes and their width from the net (`lanegame inspect`)\n[road]\n", 1)
+}
+
 /// Parse `FIELD=VALUE`.
 pub fn parse_override(s: &str) -> Result<(String, String), String> {
     let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}` is not FIELD=VALUE"))?;
@@ -82,7 +91,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let base = LoadedScenario::load(&args.scenario)?;
     let scenario = LoadedScenario::load_with(&args.scenario, &args.overrides)?;
     if args.print_scenario {
-        print!("{}", toml::to_string(&scenario.scenario).context("printing the scenario")?);
+        print!("{}", annotate_road(&toml::to_string(&scenario.scenario).context("printing the scenario")?, args.backend));
         return Ok(0);
     }
     let name = join_parts(&[file_part(&scenario.scenario.name), args.backend.name().into(), file_part(&args.strategy.to_string()), format!("seed{}", args.seed)]);

@@ -2,6 +2,7 @@
 //! and the estimate of each driver's level.
 
 pub mod belief;
+pub mod gap;
 pub mod policy;
 pub mod reward;
 pub mod safety;

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{CoreConfig, DisturbanceConfig};
 use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, ReachPad, Track};
-use crate::game::reward::{EgoChecks, TerminalBraking};
+use crate::game::gap::{self, LaneCar};
+use crate::game::reward::{EgoChecks, Objective, TerminalBraking};
 use crate::game::safety::GapObstacle;
 use crate::game::search::{visit, Accumulate, Model, Sequence};
 use crate::game::{Belief, Reward};
@@ -203,7 +204,33 @@ impl Planner {
                 box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief),
             })
             .collect();
-        Ok(self.decide_against(road, ego, neighbours, forecasts))
+        Ok(self.decide_against(road, &self.seeking_gap(road, ego, neighbours), neighbours, forecasts))
+    }
+
+    /// The ego with, when `safety.gap_seeking` is on and it is out of its target lane, its
+    /// objective point on the nearest gap there that admits it ([`gap::nearest_slot`]).
+    /// Only the ego's own tree sees it; the others' predictions keep the paper's objective.
+    #[must_use]
+    pub fn seeking_gap(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Agent {
+        let safety = &self.config.safety;
+        let target = ego.objective.target_lane;
+        if !safety.gap_seeking || road.lane_of(ego.state.y) == target {
+            return *ego;
+        }
+        let cars: Vec<LaneCar> = neighbours
+            .iter()
+            .filter(|n| road.lane_of(n.agent.state.y) == target)
+            .map(|n| LaneCar { x: n.agent.state.x, half_length: n.agent.zones.c_half.x, v_x: n.agent.state.v * n.agent.state.psi.cos() })
+            .collect();
+        let rules = safety.both_rules(self.model.actions.max_decel());
+        match gap::nearest_slot(ego.state.x, ego.zones.c_half.x, &cars, &rules) {
+            None => *ego,
+            Some(slot) => {
+                let horizon_s = self.model.dt * self.model.horizon as f64;
+                let x_ref = slot.objective_x(ego.state.x, safety.gap_approach_s, horizon_s);
+                Agent { objective: Objective { x_ref, ..ego.objective }, ..*ego }
+            }
+        }
     }
 
     /// The ego's max-min decision against given forecasts.

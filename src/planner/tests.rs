@@ -266,3 +266,38 @@ fn the_graded_cut_in_cost_steers_the_ego_back_from_a_fast_follower() {
         assert!(g.nominal >= f.nominal, "{:?}", s.kinds());
     }
 }
+
+/// A car beside the ego in its target lane, one 40 m ahead of it, all at one speed, and
+/// room behind the car beside (no room in front of it): no
+/// plan of a one-second horizon gets the ego into the lane, so the paper's objective point
+/// keeps it beside the car; with gap seeking the objective point falls back to the gap
+/// and the ego brakes for it. (Nominal: no disturbance box, so that the worst case of the
+/// car beside does not push the ego aside and only the objective decides.)
+#[test]
+fn gap_seeking_drops_the_ego_back_behind_a_car_beside_it() {
+    let (cfg, road) = motorway();
+    let mut cfg = with_rules(cfg, true, true);
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 30.0, 2);
+    let lane2 = |id: &str, x: f64| neighbour(&cfg, &road, id, x, 2, 30.0, 0.0);
+    let others = vec![lane2("beside", 1.0), lane2("behind", -80.0), lane2("ahead", 40.0)];
+    let brakes = |k: ActionKind| matches!(k, ActionKind::Decelerate | ActionKind::MaxDecelerate);
+    let paper = Planner::new(cfg.clone());
+    assert_eq!(paper.seeking_gap(&road, &ego, &others), ego);
+    let keeps_pace = paper.decide(Strategy::Nominal, &road, &ego, &others).unwrap();
+    assert!(!brakes(keeps_pace.action), "{:?}", keeps_pace.sequence.kinds());
+    cfg.safety.gap_seeking = true;
+    let seeking = Planner::new(cfg.clone());
+    // At 30 m/s the ego needs 15 + 90 - 81.8 + 2 = 25.2 m behind the car beside (ahead
+    // rule, braking 5 against 5.5 m/s^2), so its centre goes at most to
+    // 1 - 2.75 - 25.2 - 2.75 = -29.7; the objective point closes that in 4 s over the 1 s horizon.
+    let sought = seeking.seeking_gap(&road, &ego, &others).objective.x_ref;
+    let need = cfg.safety.both_rules(seeking.model.actions.max_decel()).ahead.unwrap().required(30.0, 30.0) + cfg.safety.min_gap_m;
+    let slot = 1.0 - 2.0 * ego.zones.c_half.x - need;
+    assert!((sought - (30.0 + slot / 4.0)).abs() < 1e-9, "{sought} against slot {slot}");
+    let drops_back = seeking.decide(Strategy::Nominal, &road, &ego, &others).unwrap();
+    assert!(brakes(drops_back.action), "{:?}", drops_back.sequence.kinds());
+    // In its target lane, or with room where it is, the ego keeps the paper's objective.
+    let arrived = agent(&cfg, &road, 0.0, road.lane_centre(2), 30.0, 2);
+    assert_eq!(seeking.seeking_gap(&road, &arrived, &others), arrived);
+    assert_eq!(seeking.seeking_gap(&road, &ego, &others[1..]), ego);
+}
