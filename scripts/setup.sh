@@ -17,6 +17,17 @@ if ! command -v "$python" >/dev/null 2>&1; then
   exit 1
 fi
 
+# The live-view test (tests/sumo_gui.rs) runs sumo-gui under a virtual display: Debian's xvfb.
+if ! command -v xvfb-run >/dev/null 2>&1; then
+  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+    echo "setup: installing Debian's xvfb (a virtual display for the sumo-gui test)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y -qq xvfb >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq xvfb >/dev/null; }
+  else
+    echo "setup: warning: xvfb-run not found; tests/sumo_gui.rs needs it (Debian: apt-get install xvfb, as root)" >&2
+  fi
+fi
+
 stamp="$venv/.lanegame-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
   exit 0

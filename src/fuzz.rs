@@ -69,6 +69,7 @@ pub fn check_scenario(text: &str, overrides: &[(String, String)], strategy: &str
         backend: Backend::Kinematic,
         trace: true,
         sumo_outputs: None,
+        gui: None,
     };
     match run(&req) {
         Ok(out) if out.trace.len() as f64 <= bound => Ok(Verdict { accepted: true, steps: Some(out.trace.len()) }),

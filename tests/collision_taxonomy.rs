@@ -19,7 +19,7 @@ static SUMO: Mutex<()> = Mutex::new(());
 fn staged(actions: Vec<ActionKind>, backend: Backend) -> RunOutput {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
     let scenario = LoadedScenario::load_with(&path, &[("kinematic_step_s".into(), "0.1".into())]).unwrap();
-    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy: EgoStrategy::Fixed(actions), seed: 0, backend, trace: false, sumo_outputs: None };
+    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy: EgoStrategy::Fixed(actions), seed: 0, backend, trace: false, sumo_outputs: None, gui: None };
     let _g = (backend == Backend::Sumo).then(|| SUMO.lock().unwrap_or_else(|p| p.into_inner()));
     run(&req).unwrap()
 }

@@ -31,7 +31,7 @@ fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
 }
 
 fn go(scenario: LoadedScenario, strategy: EgoStrategy, seed: u64, backend: Backend, trace: bool) -> RunOutput {
-    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy, seed, backend, trace, sumo_outputs: None };
+    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy, seed, backend, trace, sumo_outputs: None, gui: None };
     run(&req).unwrap()
 }
 

@@ -25,6 +25,7 @@ fn run_kinematic(scenario: LoadedScenario, strategy: Strategy, seed: u64) -> Run
         backend: Backend::Kinematic,
         trace: false,
         sumo_outputs: None,
+        gui: None,
     };
     run(&req).unwrap()
 }

@@ -64,6 +64,7 @@ fn the_ego_is_inserted_where_both_rules_hold() {
             backend: Backend::Sumo,
             trace: true,
             sumo_outputs: None,
+            gui: None,
         };
         let out = run(&req).unwrap();
         assert_eq!(out.record.status, RunStatus::Completed, "seed {seed}");

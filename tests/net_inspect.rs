@@ -156,6 +156,6 @@ fn inspect_describes_a_netgenerate_grid() {
     let routes = out.lines().filter(|l| l.starts_with("through route ")).count();
     assert!((1..=12).contains(&routes), "{routes} routes: {out}");
     assert!(out.contains("2 lanes, speed limit 50 km/h"), "{out}");
-    assert!(out.lines().any(|l| l.trim_start().split_whitespace().nth(4) == Some("3.20")), "{out}");
+    assert!(out.lines().any(|l| l.split_whitespace().nth(4) == Some("3.20")), "{out}");
     assert!(out.contains("not runnable: invalid route through route") && out.contains("does not lead to"), "{out}");
 }

@@ -11,6 +11,7 @@ use crate::experiment::record::write_atomic;
 use crate::experiment::scenario::{blame_override, COMMAND_LINE};
 use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
 use crate::experiment::{LoadedScenario, RunRecord, RunStatus};
+use crate::sim::sumo_world::GuiSetup;
 use crate::model::{Action, ActionKind, ActionSet};
 
 /// Arguments of `run`.
@@ -40,6 +41,14 @@ pub struct RunArgs {
     /// Also write SUMO's FCD and collision outputs, for replay in sumo-gui.
     #[arg(long)]
     pub sumo_outputs: bool,
+    /// Watch the run live in sumo-gui (SUMO backend; needs a display, e.g. `xvfb-run -a`
+    /// for a virtual one): neighbours coloured from blue (P0 = 0) to red (P0 = 1), the ego
+    /// green accelerating, cyan holding, orange braking, its plan as a yellow line.
+    #[arg(long)]
+    pub gui: bool,
+    /// With `--gui`, a screenshot of the view at the end of the run (PNG).
+    #[arg(long, value_name = "FILE", requires = "gui")]
+    pub gui_screenshot: Option<PathBuf>,
     /// Print every decision step: each vehicle's pose and action, the ego's P0 of it.
     #[arg(long)]
     pub steps: bool,
@@ -88,6 +97,9 @@ pub fn parse_override(s: &str) -> Result<(String, String), String> {
 
 /// Run `run`.
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    if args.gui && args.backend != Backend::Sumo {
+        anyhow::bail!("--gui needs the SUMO backend (`--backend sumo`), not {}", args.backend.name());
+    }
     let base = LoadedScenario::load(&args.scenario)?;
     let scenario = LoadedScenario::load_with(&args.scenario, &args.overrides)?;
     if args.print_scenario {
@@ -105,6 +117,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         backend: args.backend,
         trace: args.trace || args.steps,
         sumo_outputs: args.sumo_outputs.then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
+        gui: args.gui.then(|| GuiSetup { screenshot: args.gui_screenshot.as_ref().map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())) }),
     };
     let out = run(&req).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
     for w in &out.warnings {

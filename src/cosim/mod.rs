@@ -29,6 +29,7 @@ use crate::geometry::{intersects_obb_obb, Road};
 use crate::model::{infer_action, step, Action, ActionKind, VehicleDims, VehicleState};
 use crate::planner::{Neighbour, Planner, Strategy};
 use crate::sim::levelk::steps_per_decision;
+use crate::sim::view::SceneView;
 use crate::sim::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator};
 use crate::{Error, Result};
 use metrics::{LaneChangeWatch, MeasureAccumulator};
@@ -330,6 +331,9 @@ impl<'a> Loop<'a> {
                 self.held = actions.get(d.action);
                 self.held_kind = Some(d.action);
                 self.episode.actions.push((t, d.action));
+                let p0: Vec<(String, f64)> = neighbours.iter().map(|n| (n.id.clone(), n.belief.p0)).collect();
+                let plan: Vec<VehicleState> = std::iter::once(self.ego).chain(d.trajectory.iter().copied()).collect();
+                self.sim.show(&SceneView { p0: &p0, action: d.action, plan: &plan })?;
                 Ok(Some(TraceDecision::of(&d, latency_ms)))
             }
         }

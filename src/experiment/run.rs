@@ -15,7 +15,7 @@ use crate::planner::Planner;
 use crate::game::Level;
 use crate::sim::kinematic::KinematicWorld;
 use crate::sim::levelk::{EgoAsSeen, LevelKSpec};
-use crate::sim::sumo_world::{FlowTraffic, SafeInsertion, Started, SumoDriverStart, SumoSetup, SumoWorld};
+use crate::sim::sumo_world::{FlowTraffic, GuiSetup, SafeInsertion, Started, SumoDriverStart, SumoSetup, SumoWorld};
 use crate::sim::LaneStart;
 use crate::{Error, Result};
 
@@ -59,6 +59,8 @@ pub struct RunRequest {
     pub trace: bool,
     /// Folder for SUMO's FCD and collision outputs (SUMO backend), for replay in sumo-gui.
     pub sumo_outputs: Option<PathBuf>,
+    /// Run live in `sumo-gui` (SUMO backend).
+    pub gui: Option<GuiSetup>,
 }
 
 /// A run's record and, when asked for, its trace.
@@ -96,7 +98,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
         Backend::Sumo => {
             let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
             let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
-            let world = sumo_setup(&req.scenario, req.seed, work_dir, req.sumo_outputs.clone())?;
+            let world = SumoSetup { gui: req.gui.clone(), ..sumo_setup(&req.scenario, req.seed, work_dir, req.sumo_outputs.clone())? };
             if let Some(f) = &s.flow {
                 setup.end_x_m = Some(f.insert_x_m + f.section_m);
             }
@@ -250,5 +252,6 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         decision_period_s: s.core.timing.decision_period_s,
         ego_v_max_mps: s.core.vehicle.v_max_kmh / 3.6,
         duration_s: s.duration_s,
+        gui: None,
     })
 }

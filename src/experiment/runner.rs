@@ -143,6 +143,7 @@ fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
         backend: options.backend,
         trace: false,
         sumo_outputs: None,
+        gui: None,
     };
     failed_output(&req, RunStatus::Failed { error }).record.write_atomic(&record)?;
     Ok(false)

@@ -42,7 +42,7 @@ pub fn nearest_slot(ego_x: f64, ego_half: f64, cars: &[LaneCar], rules: &SafeGap
     for i in 0..=sorted.len() {
         let follower = i.checked_sub(1).map(|k| sorted[k]);
         let leader = sorted.get(i).copied();
-        let Some(v) = leader.or(follower).map(|c| c.v_x) else { return None };
+        let v = leader.or(follower).map(|c| c.v_x)?;
         let lo = follower.map_or(f64::NEG_INFINITY, |f| f.x + f.half_length + cut_in.required(f.v_x, v) + rules.min_gap_m + ego_half);
         let hi = leader.map_or(f64::INFINITY, |l| l.x - l.half_length - ahead.required(v, l.v_x) - rules.min_gap_m - ego_half);
         if lo > hi {

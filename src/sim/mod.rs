@@ -10,6 +10,7 @@ pub mod levelk;
 pub mod sumo;
 pub mod sumo_net;
 pub mod sumo_world;
+pub mod view;
 
 use serde::{Deserialize, Serialize};
 
@@ -134,4 +135,9 @@ pub trait Simulator {
     fn advance(&mut self) -> Result<StepReport>;
     /// What the ego senses now.
     fn sense(&mut self) -> Result<Sensing>;
+    /// Show the ego's view of the scene at a decision, where the backend has a live
+    /// display (`sumo-gui`); visual only. Others ignore it.
+    fn show(&mut self, _view: &view::SceneView) -> Result<()> {
+        Ok(())
+    }
 }

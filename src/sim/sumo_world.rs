@@ -15,6 +15,7 @@ use std::path::PathBuf;
 
 use super::levelk::{EgoAsSeen, LevelKDrivers, LevelKSpec};
 use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOptions, Sumo, VehicleReading};
+use super::view::{action_colour, p0_colour, SceneView, PLAN_COLOUR};
 use super::{Collision, CollisionSource, EgoPresence, LaneStart, Observed, Sensing, Simulator, StepReport};
 use crate::game::safety::SafeGaps;
 use crate::game::Level;
@@ -32,6 +33,12 @@ const BASELINE_LANE_CHANGE_MODE: u32 = 0b0110_0001_0101;
 const LANE_CHANGE_REQUEST_S: f64 = 3.0;
 /// SUMO's default speed mode (every safety check on).
 const DEFAULT_SPEED_MODE: u32 = 31;
+
+/// The id of the ego's plan line in `sumo-gui`.
+const PLAN_LINE: &str = "lanegame.plan";
+
+/// The live view's zoom (per cent): about 250 m across a 1000-pixel window.
+const GUI_ZOOM: f64 = 1500.0;
 
 /// A SUMO driver placed at the start of a scenario (the humans of `paper_sumo`).
 #[derive(Debug, Clone, PartialEq)]
@@ -123,6 +130,23 @@ pub struct SumoSetup {
     pub ego_v_max_mps: f64,
     /// How long the run lasts after the ego starts (s).
     pub duration_s: f64,
+    /// Run in `sumo-gui` with the ego's view drawn ([`Simulator::show`]), if set.
+    pub gui: Option<GuiSetup>,
+}
+
+/// The live view in `sumo-gui`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GuiSetup {
+    /// A screenshot of the view at the end of the run (PNG), if wanted.
+    pub screenshot: Option<PathBuf>,
+}
+
+/// What the live view has drawn so far.
+#[derive(Debug)]
+struct GuiState {
+    setup: GuiSetup,
+    /// The view follows the ego and the plan line exists.
+    started: bool,
 }
 
 /// A SUMO backend ready to run, or the reason the ego never got in.
@@ -159,6 +183,7 @@ pub struct SumoWorld {
     time_s: f64,
     collisions: Vec<SumoCollision>,
     warnings: Vec<String>,
+    gui: Option<GuiState>,
 }
 
 impl SumoWorld {
@@ -167,7 +192,7 @@ impl SumoWorld {
         if !setup.config.is_file() {
             return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
         }
-        let mut options = StartOptions::config(&setup.config).with_seed(setup.seed).with_args(setup.extra_args.iter().cloned());
+        let mut options = StartOptions::config(&setup.config).with_seed(setup.seed).with_args(setup.extra_args.iter().cloned()).with_gui(setup.gui.is_some());
         if let Some(flow) = &setup.flow {
             let routes = setup.work_dir.join("flow.rou.xml");
             crate::experiment::record::write_atomic(&routes, flow_route_file(&options, &setup.route, flow)?.as_bytes())?;
@@ -207,6 +232,7 @@ impl SumoWorld {
             time_s: sumo.time_s()?,
             collisions: vec![],
             warnings,
+            gui: setup.gui.clone().map(|setup| GuiState { setup, started: false }),
             sumo,
         };
         let ego_start = match (&setup.flow, setup.ego_start) {
@@ -407,13 +433,43 @@ impl SumoWorld {
 
     /// Close SUMO now (also done on drop).
     pub fn close(mut self) -> Result<()> {
+        if let Some(path) = self.gui.as_ref().and_then(|g| g.setup.screenshot.clone()) {
+            self.sumo.screenshot(&path)?;
+            self.sumo.step()?;
+        }
         self.sumo.close()
+    }
+
+    /// A road-frame point in network coordinates.
+    fn to_network(&self, x: f64, y: f64) -> (f64, f64) {
+        let w = self.frame.pose_to_world(x + self.origin_m, y - 0.5 * self.road.lane_width, 0.0, 0.0);
+        (w.position.x, w.position.y)
     }
 }
 
 impl Simulator for SumoWorld {
     fn step_length(&self) -> f64 {
         self.sumo.step_length_s()
+    }
+
+    fn show(&mut self, view: &SceneView) -> Result<()> {
+        let Some(gui) = &self.gui else { return Ok(()) };
+        let started = gui.started;
+        for (id, p0) in view.p0 {
+            self.sumo.set_color(id, p0_colour(*p0))?;
+        }
+        self.sumo.set_color(&self.ego_id, action_colour(view.action))?;
+        let line: Vec<(f64, f64)> = view.plan.iter().map(|s| self.to_network(s.x, s.y)).collect();
+        if started {
+            self.sumo.move_line(PLAN_LINE, &line)?;
+        } else {
+            self.sumo.follow(&self.ego_id, GUI_ZOOM)?;
+            self.sumo.add_line(PLAN_LINE, &line, PLAN_COLOUR, 0.4)?;
+        }
+        if let Some(g) = &mut self.gui {
+            g.started = true;
+        }
+        Ok(())
     }
 
     fn time(&self) -> f64 {

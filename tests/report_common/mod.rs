@@ -28,6 +28,7 @@ pub fn paper_run(strategy: &str, seed: u64, mismatch: f64, trace: bool) -> RunOu
         backend: Backend::Kinematic,
         trace,
         sumo_outputs: None,
+        gui: None,
     };
     run(&req).unwrap()
 }

@@ -22,9 +22,12 @@ impl Func {
         function: &str,
         name: &'static str,
     ) -> Result<Self> {
+        // A function its domain lacks is looked up at the top level: TraCI has `start`,
+        // `close` and `isLoaded` only there.
         let function = libsumo
             .getattr(domain)
             .and_then(|d| d.getattr(function))
+            .or_else(|_| libsumo.getattr(function))
             .map_err(|err| {
                 Error::Python(format!(
                     "libsumo has no {name}: {}",
@@ -157,4 +160,10 @@ libsumo_api! {
     lane_max_speed: lane.getMaxSpeed,
     lane_links: lane.getLinks,
     lane_edge: lane.getEdgeID,
+    set_color: vehicle.setColor,
+    polygon_add: polygon.add,
+    polygon_set_shape: polygon.setShape,
+    gui_track: gui.trackVehicle,
+    gui_zoom: gui.setZoom,
+    gui_screenshot: gui.screenshot,
 }

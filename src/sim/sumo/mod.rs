@@ -53,6 +53,7 @@
 mod api;
 mod context;
 mod events;
+mod gui;
 mod network;
 mod python;
 mod reading;

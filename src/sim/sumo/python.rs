@@ -180,11 +180,33 @@ pub fn libsumo_info() -> Result<LibsumoInfo> {
 
 /// The libsumo module, with the project environment set up first.
 pub(super) fn import_libsumo(py: Python<'_>) -> Result<Bound<'_, PyModule>> {
+    import_sumo_module(py, "libsumo")
+}
+
+/// The TraCI client module (`traci`, from the pinned SUMO packages), for `sumo-gui`.
+pub(super) fn import_traci(py: Python<'_>) -> Result<Bound<'_, PyModule>> {
+    import_sumo_module(py, "traci")
+}
+
+/// The `sumo-gui` program of the pinned SUMO package (`sumo.SUMO_HOME/bin/sumo-gui`).
+pub(super) fn sumo_gui_program(py: Python<'_>) -> Result<String> {
+    let home: String = import_sumo_module(py, "sumo")?
+        .getattr("SUMO_HOME")
+        .and_then(|h| h.str().map(|s| s.to_string()))
+        .map_err(|e| python_error(py, "sumo.SUMO_HOME", e))?;
+    let program = std::path::Path::new(&home).join("bin").join("sumo-gui");
+    if !program.is_file() {
+        return Err(Error::Python(format!("the SUMO package at {home} has no bin/sumo-gui; {SETUP_HINT}")));
+    }
+    Ok(program.display().to_string())
+}
+
+fn import_sumo_module<'py>(py: Python<'py>, name: &str) -> Result<Bound<'py, PyModule>> {
     let env = environment_in(py)?;
-    py.import("libsumo").map_err(|err| {
+    py.import(name).map_err(|err| {
         let looked: Vec<String> = env.probes.iter().map(ToString::to_string).collect();
         Error::Python(format!(
-            "cannot import libsumo ({}) in Python {} at {}; looked for the project environment in: {}; {SETUP_HINT}",
+            "cannot import {name} ({}) in Python {} at {}; looked for the project environment in: {}; {SETUP_HINT}",
             exception_message(py, &err),
             env.version.split_whitespace().next().unwrap_or("?"),
             env.prefix,

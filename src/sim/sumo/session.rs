@@ -9,7 +9,7 @@ use pyo3::call::PyCallArgs;
 use pyo3::prelude::*;
 
 use super::api::{Api, Func};
-use super::python::import_libsumo;
+use super::python::{import_libsumo, import_traci, sumo_gui_program};
 use super::types::StartOptions;
 use crate::error::{Error, Result};
 
@@ -34,7 +34,8 @@ impl Drop for OpenSlot {
     }
 }
 
-/// An open SUMO simulation, run in-process by libsumo.
+/// An open SUMO simulation, run in-process by libsumo (or, with [`StartOptions::gui`], in
+/// `sumo-gui` through TraCI, whose functions are libsumo's).
 ///
 /// Closed by [`Sumo::close`] or on drop; any call after closing is an [`Error::Sumo`] naming
 /// the call. Only one can be open per process at a time.
@@ -63,10 +64,22 @@ impl Sumo {
             message: "another SUMO simulation is open in this process (libsumo runs one at a time); close it first"
                 .to_string(),
         })?;
+        let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
+        if options.gui && display.is_none() {
+            return Err(Error::Python(
+                "sumo-gui needs a display and DISPLAY is not set (for a virtual one, run under `xvfb-run -a` from Debian's xvfb)".to_string(),
+            ));
+        }
         Python::attach(|py| {
-            let api = Api::load(&import_libsumo(py)?)?;
-            let (started, stderr) =
-                capture_stderr(py, || api.start.call(py, (options.command_line(),), &file));
+            let mut line = options.command_line();
+            let api = if options.gui {
+                line[0] = sumo_gui_program(py)?;
+                line.extend(["--start".to_string(), "--quit-on-end".to_string()]);
+                Api::load(&import_traci(py)?)?
+            } else {
+                Api::load(&import_libsumo(py)?)?
+            };
+            let (started, stderr) = capture_stderr(py, || api.start.call(py, (line,), &file));
             if let Err(err) = started {
                 // A start that fails late (e.g. on a route file) leaves libsumo loaded.
                 if api.is_loaded.get::<_, bool>(py, (), "").unwrap_or(true) {

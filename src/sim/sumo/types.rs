@@ -21,6 +21,9 @@ pub struct StartOptions {
     pub routes: Vec<PathBuf>,
     /// Extra SUMO options, verbatim (e.g. `--fcd-output`, `out.xml`).
     pub args: Vec<String>,
+    /// Run `sumo-gui` through TraCI instead of SUMO in-process through libsumo (a live
+    /// view; needs a display).
+    pub gui: bool,
 }
 
 impl StartOptions {
@@ -31,6 +34,7 @@ impl StartOptions {
             input: SumoInput::Config(path.into()),
             routes: Vec::new(),
             args: Vec::new(),
+            gui: false,
         }
     }
 
@@ -41,6 +45,7 @@ impl StartOptions {
             input: SumoInput::Net(path.into()),
             routes: Vec::new(),
             args: Vec::new(),
+            gui: false,
         }
     }
 
@@ -66,6 +71,12 @@ impl StartOptions {
     #[must_use]
     pub fn with_seed(self, seed: u64) -> Self {
         self.with_args(["--seed".to_string(), seed.to_string()])
+    }
+
+    /// Run in `sumo-gui` through TraCI (see [`StartOptions::gui`]).
+    #[must_use]
+    pub fn with_gui(self, gui: bool) -> Self {
+        StartOptions { gui, ..self }
     }
 
     /// The file SUMO reads first: the config or the net.
