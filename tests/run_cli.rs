@@ -134,3 +134,18 @@ fn the_printed_scenario_says_when_sumo_ignores_its_road() {
     let reread = lanegame(&["run", "--scenario", copy.to_str().unwrap(), "--print-scenario"]);
     assert!(reread.status.success(), "{}", String::from_utf8_lossy(&reread.stderr));
 }
+
+#[test]
+fn a_flow_needs_a_density_unless_it_runs_the_configs_own_demand_and_starts_off_its_target_lane() {
+    let dir = tempfile::tempdir().unwrap();
+    let flow = scenario("flow.toml");
+    let net = Path::new(&flow).parent().unwrap().join("../motorway3/bare.sumocfg");
+    let head = format!("version = 1\nname = \"x\"\nkind = \"flow\"\n[sumo]\nconfig = {:?}\n", net.display().to_string());
+    let no_density = temp_file(dir.path(), "d.toml", &format!("{head}[flow]\ninsert_x_m = 500\nsection_m = 500\n"));
+    fails_with(&lanegame(&["run", "--scenario", no_density.to_str().unwrap(), "--print-scenario"]), &["d.toml", "flow.density_veh_h_lane", "missing", "flow.demand = \"config\""]);
+    let own = temp_file(dir.path(), "o.toml", &format!("{head}[flow]\ndemand = \"config\"\ninsert_x_m = 500\nsection_m = 500\n"));
+    let out = lanegame(&["run", "--scenario", own.to_str().unwrap(), "--print-scenario"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("demand = \"config\""));
+    fails_with(&lanegame(&["run", "--scenario", &flow, "--set", "flow.insert_lane=2", "--print-scenario"]), &["flow.insert_lane", "2 is the target lane"]);
+}

@@ -8,7 +8,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::record::{digest, RunRecord, RunStatus, ScenarioInfo, Timing, RECORD_FORMAT};
-use super::scenario::{LoadedScenario, ScenarioKind};
+use super::scenario::{FlowDemand, LoadedScenario, ScenarioKind};
 use super::EGO_ID;
 use crate::cosim::{run_episode, EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow};
 use crate::planner::Planner;
@@ -105,6 +105,9 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             match SumoWorld::start(world)? {
                 Started::Ready(mut world) => {
                     warnings = world.warnings().to_vec();
+                    if s.flow.as_ref().is_some_and(|f| f.demand == FlowDemand::Config && f.density_veh_h_lane.is_some()) {
+                        warnings.push("flow.density_veh_h_lane is not used: flow.demand = \"config\" runs the config's own traffic".into());
+                    }
                     let episode = run_episode(world.as_mut(), &planner, &setup)?;
                     world.close()?;
                     (RunStatus::Completed, Some(episode))
@@ -216,12 +219,12 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
     let config = loaded.sumo_config()?;
     let (ego_start, humans) = starts(loaded);
     let flow = s.flow.as_ref().map(|f| FlowTraffic {
-        density_veh_h_lane: f.density_veh_h_lane,
+        density_veh_h_lane: (f.demand == FlowDemand::Generated).then_some(f.density_veh_h_lane).flatten(),
         aggressive_share: f.aggressive_share,
         warmup_s: f.warmup_s,
         insert_x_m: f.insert_x_m,
         section_m: f.section_m,
-        insert_lane: 1,
+        insert_lane: f.insert_lane,
         insert_timeout_s: f.insert_timeout_s,
         end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
         safe_insertion: f.safe_insertion.then(|| SafeInsertion { rules: s.core.safety.both_rules(s.core.actions.decel_max), v_max: s.core.vehicle.v_max_kmh / 3.6 }),

@@ -143,8 +143,13 @@ pub struct SumoSetup {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlowSetup {
-    /// Vehicles per hour per lane.
-    pub density_veh_h_lane: f64,
+    /// Where the traffic comes from.
+    #[serde(default)]
+    pub demand: FlowDemand,
+    /// Vehicles per hour per lane of the generated flows (`demand = "generated"`; with
+    /// `"config"` it is not used, and a run warns so).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_veh_h_lane: Option<f64>,
     /// Share of `aggressive` drivers; the rest are `cautious`.
     #[serde(default = "defaults::aggressive_share")]
     pub aggressive_share: f64,
@@ -155,6 +160,9 @@ pub struct FlowSetup {
     pub insert_x_m: f64,
     /// Length of the road section within which the lane change counts (m).
     pub section_m: f64,
+    /// The lane the ego is inserted in (0 the rightmost through lane).
+    #[serde(default = "defaults::insert_lane")]
+    pub insert_lane: u32,
     /// Longest wait for a free spot to insert the ego (s).
     #[serde(default = "defaults::insert_timeout")]
     pub insert_timeout_s: f64,
@@ -163,6 +171,20 @@ pub struct FlowSetup {
     /// `false`: a 1 s headway each side at the neighbours' mean speed).
     #[serde(default = "defaults::safe_insertion")]
     pub safe_insertion: bool,
+}
+
+/// Where a `flow` scenario's traffic comes from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowDemand {
+    /// Flows the project generates on every through lane at `density_veh_h_lane`, of the
+    /// bundled `aggressive` and `cautious` drivers (`lanegame routes` writes them); they
+    /// replace the config's own route files.
+    #[default]
+    Generated,
+    /// The config's own demand as it is: its route files, flows and vehicle types; only the
+    /// ego is added.
+    Config,
 }
 
 mod defaults {
@@ -197,6 +219,9 @@ mod defaults {
     }
     pub fn aggressive_share() -> f64 {
         0.5
+    }
+    pub fn insert_lane() -> u32 {
+        1
     }
     pub fn warmup() -> f64 {
         120.0
@@ -446,7 +471,14 @@ impl LoadedScenario {
                 if s.sumo.is_none() {
                     return Err(self.err("sumo", "missing: a flow scenario runs in SUMO and needs a [sumo] section"));
                 }
-                self.within("flow.density_veh_h_lane", f.density_veh_h_lane, 1.0, 3600.0, "vehicles per hour per lane")?;
+                match (f.demand, f.density_veh_h_lane) {
+                    (FlowDemand::Generated, Some(d)) => self.within("flow.density_veh_h_lane", d, 1.0, 3600.0, "vehicles per hour per lane")?,
+                    (FlowDemand::Generated, None) => return Err(self.err("flow.density_veh_h_lane", "missing: generated flows need a density (or set flow.demand = \"config\" for the config's own traffic)")),
+                    (FlowDemand::Config, _) => {}
+                }
+                if f.insert_lane == s.target_lane {
+                    return Err(self.err("flow.insert_lane", format!("{} is the target lane: the ego would start where it is to go", f.insert_lane)));
+                }
                 self.within("flow.aggressive_share", f.aggressive_share, 0.0, 1.0, "")?;
                 self.within("flow.warmup_s", f.warmup_s, 0.0, MAX_DURATION_S, "s")?;
                 self.within("flow.insert_x_m", f.insert_x_m, 0.0, MAX_POSITION_M, "m")?;

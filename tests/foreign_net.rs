@@ -1,0 +1,65 @@
+//! A network the project did not make, with its own routes and demand: SUMO's "ramp" game
+//! scenario, shipped with the pinned eclipse-sumo (`tools/game/ramp.sumocfg`: a two-lane
+//! 120 km/h motorway with 3.2 m lanes, an off-ramp and an on-ramp, flows of its own
+//! `passenger` cars and `truck`s). A `flow` scenario with `demand = "config"` runs it as it
+//! is, adding only the ego (a car of the config's own `passenger` type).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// SUMO's game ramp config in the project environment.
+fn game_ramp() -> PathBuf {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/lib");
+    let python = std::fs::read_dir(&lib).unwrap().flatten().find(|e| e.file_name().to_string_lossy().starts_with("python3")).expect("a python3.x folder in .venv/lib");
+    let config = python.path().join("site-packages/sumo/tools/game/ramp.sumocfg");
+    assert!(config.is_file(), "{} (scripts/setup.sh installs eclipse-sumo)", config.display());
+    config
+}
+
+fn lanegame(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lanegame")).args(args).output().expect("the binary runs")
+}
+
+/// The scenario README "Your own network" shows for it.
+fn scenario_text(config: &Path) -> String {
+    let flow = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow.toml");
+    format!(
+        "base = {flow:?}\nversion = 1\nname = \"sumo-game-ramp\"\ntarget_lane = 1\nduration_s = 20.0\n\n[flow]\ndemand = \"config\"\ninsert_x_m = 500.0\ninsert_lane = 0\nsection_m = 1000.0\n\n[sumo]\nconfig = {config:?}\nroute = \"highway\"\nego_type = \"passenger\"\nextra_args = [\"--step-length\", \"0.1\", \"--lateral-resolution\", \"0.8\", \"--collision.action\", \"warn\", \"--collision.mingap-factor\", \"0\"]\n\n[core.vehicle]\nwidth_m = 1.8\n"
+    )
+}
+
+#[test]
+fn inspect_reads_the_foreign_net_with_its_ramps() {
+    let out = lanegame(&["inspect", game_ramp().to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("route `highway`: 6 edges") && text.contains("2-3 lanes"), "{text}");
+    assert!(text.contains("extra lanes right of it"), "{text}");
+}
+
+#[test]
+fn every_strategy_runs_on_the_foreign_net_with_its_own_demand() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("game-ramp.toml");
+    std::fs::write(&file, scenario_text(&game_ramp())).unwrap();
+    for strategy in ["nominal", "adaptive", "robust", "sumo"] {
+        let record = dir.path().join(format!("{strategy}.json"));
+        let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", strategy, "--seed", "1", "--quiet", "--record", record.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{strategy}: {err}");
+        // The density the base scenario sets is not used, and the run says so.
+        assert!(err.contains("flow.density_veh_h_lane is not used"), "{strategy}: {err}");
+        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+        assert_eq!(r["status"].as_str(), Some("completed"), "{strategy}: {}", r["status"]);
+        if strategy == "sumo" {
+            continue; // SUMO's own model drives the ego and keeps no beliefs
+        }
+        // The neighbours are the config's own drivers, not the generated flows' types.
+        let beliefs = r["beliefs"].as_object().unwrap();
+        assert!(!beliefs.is_empty(), "{strategy}: no neighbour seen");
+        for (id, b) in beliefs {
+            let kind = b["kind"].as_str().unwrap();
+            assert!(["passenger", "truck"].contains(&kind), "{strategy}: {id} is a {kind}");
+        }
+    }
+}
