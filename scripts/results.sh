@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
-# results/. About 100 minutes on 2 cores with the default seed counts (FLOW_SEEDS=200,
+# results/. About two hours on 2 cores with the default seed counts (FLOW_SEEDS=200,
 # SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=60). Every step is resumable: run it again after an
 # interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
 # (steps 1-3), which the motorway mode does not touch.
@@ -76,11 +76,11 @@ ablation ahead-off core.safety.safe_distance_ahead=false
 ablation cut-in-off core.safety.cut_in=false
 ablation cut-in-grading-off core.safety.cut_in_grading_m=0
 ablation cut-in-weight-1 core.safety.cut_in_weight=1
-ablation gap-seeking-off core.safety.gap_seeking=false
+ablation gap-seeking-on core.safety.gap_seeking=true
 ablation lateral-reaction-off core.safety.lateral_reaction=false
 ablation insertion-off flow.safe_insertion=false
 ablation all-off core.safety.safe_distance_ahead=false core.safety.cut_in=false \
-  core.safety.lateral_reaction=false core.safety.gap_seeking=false flow.safe_insertion=false
+  core.safety.lateral_reaction=false flow.safe_insertion=false
 ablation horizon-3 core.timing.horizon=3
 rm -rf results/motorway/ablation
 "$L" report "$raw/ablation" --out results/motorway/ablation > /dev/null
@@ -99,5 +99,14 @@ done
 "$L" sweep --scenario "$S/flow-ramp.toml" --strategies nominal,adaptive,robust,sumo --seeds "$SIDE_SEEDS" \
   --out "$raw/flow-ramp"
 report "$raw/flow-ramp" results/motorway/ramp
+
+# 8. A network the project did not make: SUMO's own "ramp" game scenario with its own demand
+#    (scripts/lib/sumo-game-ramp.toml, its paths made this checkout's), every strategy.
+game="$(ls -d "$root"/.venv/lib/python3*/site-packages/sumo/tools/game | head -1)"
+mkdir -p "$raw"
+sed -e "s|/path/to/lanegame/.venv/lib/python3.11/site-packages/sumo/tools/game|$game|" \
+  -e "s|/path/to/lanegame|$root|" scripts/lib/sumo-game-ramp.toml > "$raw/sumo-game-ramp.toml"
+"$L" compare --scenario "$raw/sumo-game-ramp.toml" --seeds "$SIDE_SEEDS" --out "$raw/foreign-net" > /dev/null
+report "$raw/foreign-net" results/foreign-net
 
 echo "results: regenerated under results/ (raw records in $raw/)"

@@ -27,7 +27,7 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
         assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in && s.core.safety.lateral_reaction, "{name}");
         assert_eq!(s.core.safety.cut_in_grading_m, 2.5, "{name}");
         assert_eq!(s.core.safety.cut_in_weight, 0.2, "{name}");
-        assert!(s.core.safety.gap_seeking, "{name}");
+        assert!(!s.core.safety.gap_seeking, "{name}");
         assert!(s.flow.as_ref().unwrap().safe_insertion, "{name}");
     }
     for name in ["paper.toml", "paper-mc.toml", "paper-sumo.toml"] {

@@ -244,7 +244,6 @@ cut_in = true
 cut_in_grading_m = 2.5
 cut_in_weight = 0.2
 lateral_reaction = true
-gap_seeking = true
 ";
 
 /// The table with the defaults of its kind underneath (see [`FLOW_CORE_DEFAULTS`]).
