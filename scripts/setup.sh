@@ -17,12 +17,18 @@ if ! command -v "$python" >/dev/null 2>&1; then
   exit 1
 fi
 
-# The live-view test (tests/sumo_gui.rs) runs sumo-gui under a virtual display: Debian's xvfb.
+# The live-view test (tests/sumo_gui.rs) runs sumo-gui under a virtual display: Debian's xvfb,
+# installed here as root (or through passwordless sudo); otherwise a warning says so.
 if ! command -v xvfb-run >/dev/null 2>&1; then
-  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  root_cmd=()
+  if [ "$(id -u)" != 0 ]; then
+    if command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then root_cmd=(sudo -n); else root_cmd=(none); fi
+  fi
+  if command -v apt-get >/dev/null 2>&1 && [ "${root_cmd[*]:-}" != none ]; then
     echo "setup: installing Debian's xvfb (a virtual display for the sumo-gui test)"
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get install -y -qq xvfb >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq xvfb >/dev/null; }
+    apt=("${root_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get -y -qq)
+    "${apt[@]}" install xvfb >/dev/null 2>&1 || { "${apt[@]}" update >/dev/null 2>&1 && "${apt[@]}" install xvfb >/dev/null 2>&1; } \
+      || echo "setup: warning: could not install xvfb; tests/sumo_gui.rs needs it (apt-get install xvfb)" >&2
   else
     echo "setup: warning: xvfb-run not found; tests/sumo_gui.rs needs it (Debian: apt-get install xvfb, as root)" >&2
   fi
