@@ -303,7 +303,7 @@ impl SumoWorld {
 
     /// Place a remote-controlled vehicle at a road-frame state for the next step.
     fn command(&mut self, id: &str, state: &VehicleState) -> Result<()> {
-        let w = self.frame.pose_to_world(state.x + self.origin_m, state.y - 0.5 * self.road.lane_width, state.psi, state.v);
+        let w = self.to_world(state);
         let front = w.position + Vec2::new(w.heading.cos(), w.heading.sin()) * (0.5 * self.ego_dims.length);
         self.sumo.move_to_xy(id, Pose { x_m: front.x, y_m: front.y, angle_deg: nav_degrees(w.heading) })?;
         self.sumo.set_speed(id, w.speed)
@@ -441,10 +441,10 @@ impl SumoWorld {
         self.sumo.close()
     }
 
-    /// A road-frame point in network coordinates.
-    fn to_network(&self, x: f64, y: f64) -> (f64, f64) {
-        let w = self.frame.pose_to_world(x + self.origin_m, y - 0.5 * self.road.lane_width, 0.0, 0.0);
-        (w.position.x, w.position.y)
+    /// A road-frame state in network coordinates (the frame runs along the rightmost
+    /// through lane's centre line, from the scenario's origin).
+    fn to_world(&self, state: &VehicleState) -> WorldPose {
+        self.frame.pose_to_world(state.x + self.origin_m, state.y - 0.5 * self.road.lane_width, state.psi, state.v)
     }
 }
 
@@ -454,19 +454,17 @@ impl Simulator for SumoWorld {
     }
 
     fn show(&mut self, view: &SceneView) -> Result<()> {
-        let Some(gui) = &self.gui else { return Ok(()) };
-        let started = gui.started;
+        let Some(started) = self.gui.as_ref().map(|g| g.started) else { return Ok(()) };
         for (id, p0) in view.p0 {
             self.sumo.set_color(id, p0_colour(*p0))?;
         }
         self.sumo.set_color(&self.ego_id, action_colour(view.action))?;
-        let line: Vec<(f64, f64)> = view.plan.iter().map(|s| self.to_network(s.x, s.y)).collect();
+        let line: Vec<(f64, f64)> = view.plan.iter().map(|s| self.to_world(s).position).map(|p| (p.x, p.y)).collect();
         if started {
-            self.sumo.move_line(PLAN_LINE, &line)?;
-        } else {
-            self.sumo.follow(&self.ego_id, GUI_ZOOM)?;
-            self.sumo.add_line(PLAN_LINE, &line, PLAN_COLOUR, 0.4)?;
+            return self.sumo.move_line(PLAN_LINE, &line);
         }
+        self.sumo.follow(&self.ego_id, GUI_ZOOM)?;
+        self.sumo.add_line(PLAN_LINE, &line, PLAN_COLOUR, 0.4)?;
         if let Some(g) = &mut self.gui {
             g.started = true;
         }
