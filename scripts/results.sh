@@ -76,6 +76,7 @@ ablation ahead-off core.safety.safe_distance_ahead=false
 ablation cut-in-off core.safety.cut_in=false
 ablation cut-in-grading-off core.safety.cut_in_grading_m=0
 ablation cut-in-weight-1 core.safety.cut_in_weight=1
+ablation cut-in-hard-off core.safety.cut_in_hard_brake_mps2=0
 ablation gap-seeking-on core.safety.gap_seeking=true
 ablation lateral-reaction-off core.safety.lateral_reaction=false
 ablation insertion-off flow.safe_insertion=false

@@ -271,6 +271,10 @@ pub struct SafetyConfig {
     pub cut_in_grading_m: f64,
     /// Weight of a cut-in shortfall relative to one ahead.
     pub cut_in_weight: f64,
+    /// Hard braking of a follower the ego cuts in front of (m/s^2; 0: off): the part of
+    /// a cut-in shortfall that remains with the follower braking this hard weighs in full,
+    /// not `cut_in_weight`. At least `follower_brake_mps2`.
+    pub cut_in_hard_brake_mps2: f64,
     /// While the ego is out of its target lane and no gap there admits it where it is, its
     /// objective point follows the nearest gap that does (see [`crate::game::gap`]);
     /// `false` gives the paper's objective point.
@@ -294,6 +298,7 @@ impl Default for SafetyConfig {
             w_shortfall: 1e4,
             cut_in_grading_m: 0.0,
             cut_in_weight: 1.0,
+            cut_in_hard_brake_mps2: 0.0,
             gap_seeking: false,
             gap_approach_s: 4.0,
         }
@@ -336,6 +341,10 @@ impl SafetyConfig {
         c.within("safety.w_shortfall", self.w_shortfall, 0.0, MAX_WEIGHT, "")?;
         c.within("safety.cut_in_grading_m", self.cut_in_grading_m, 0.0, 10.0, "m")?;
         c.positive_up_to("safety.cut_in_weight", self.cut_in_weight, 1.0, "")?;
+        if self.cut_in_hard_brake_mps2 != 0.0 {
+            let expected = format!("0 (off) or a number in [{}, 15] m/s^2 (follower_brake_mps2 up)", show(self.follower_brake_mps2));
+            c.check("safety.cut_in_hard_brake_mps2", self.cut_in_hard_brake_mps2, (self.follower_brake_mps2..=15.0).contains(&self.cut_in_hard_brake_mps2), &expected)?;
+        }
         c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")
     }
 
@@ -351,6 +360,11 @@ impl SafetyConfig {
             w_shortfall: self.w_shortfall,
             cut_in_grading_m: self.cut_in_grading_m,
             cut_in_weight: self.cut_in_weight,
+            cut_in_hard: (self.cut_in_hard_brake_mps2 > 0.0).then_some(GapRule {
+                reaction_s: self.follower_reaction_s,
+                rear_brake: self.cut_in_hard_brake_mps2,
+                front_brake: self.follower_brake_mps2,
+            }),
         }
     }
 
@@ -546,6 +560,8 @@ mod tests {
         assert!(err("[safety]\ncut_in_grading_m = -0.5\n").contains("`safety.cut_in_grading_m`: -0.5 is out of range, expected a number in [0, 10] m"));
         assert!(err("[safety]\ngap_approach_s = 0.1\n").contains("`safety.gap_approach_s`: 0.1 is out of range, expected a number in [0.5, 60] s"));
         assert!(err("[safety]\ncut_in_weight = 0.0\n").contains("`safety.cut_in_weight`: 0 is out of range, expected a number in (0, 1]"));
+        assert!(err("[safety]\ncut_in_hard_brake_mps2 = 2.0\n")
+            .contains("`safety.cut_in_hard_brake_mps2`: 2 is out of range, expected 0 (off) or a number in [3, 15] m/s^2"));
         assert!(err("[reward]\nw_collision = nan\n").contains("`reward.w_collision`: NaN is out of range"));
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[belief]\nnoise = 0.0\n").contains("`belief.noise`: 0 is out of range, expected a number in (0, 10]"));

@@ -27,6 +27,7 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
         assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in && s.core.safety.lateral_reaction, "{name}");
         assert_eq!(s.core.safety.cut_in_grading_m, 2.5, "{name}");
         assert_eq!(s.core.safety.cut_in_weight, 0.2, "{name}");
+        assert_eq!(s.core.safety.cut_in_hard_brake_mps2, 5.5, "{name}");
         assert!(!s.core.safety.gap_seeking, "{name}");
         assert!(s.flow.as_ref().unwrap().safe_insertion, "{name}");
     }
@@ -34,7 +35,7 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
         assert_eq!(load(name, &[]).scenario.core.safety, SafetyConfig::default(), "{name}");
     }
     let paper = SafetyConfig::default();
-    assert!(!paper.safe_distance_ahead && !paper.cut_in && !paper.lateral_reaction && paper.cut_in_grading_m == 0.0 && paper.cut_in_weight == 1.0 && !paper.gap_seeking);
+    assert!(!paper.safe_distance_ahead && !paper.cut_in && !paper.lateral_reaction && paper.cut_in_grading_m == 0.0 && paper.cut_in_weight == 1.0 && paper.cut_in_hard_brake_mps2 == 0.0 && !paper.gap_seeking);
     // A flow scenario written from scratch, with no [core] at all, gets the mode too...
     let text = "version = 1\nname = \"mine\"\nkind = \"flow\"\n[flow]\ndensity_veh_h_lane = 800\ninsert_x_m = 500\nsection_m = 500\n[sumo]\nconfig = \"../motorway3/bare.sumocfg\"\n";
     let mine = LoadedScenario::from_toml(text, &scenario_path("mine.toml")).unwrap().scenario;

@@ -243,6 +243,7 @@ safe_distance_ahead = true
 cut_in = true
 cut_in_grading_m = 2.5
 cut_in_weight = 0.2
+cut_in_hard_brake_mps2 = 5.5
 lateral_reaction = true
 ";
 

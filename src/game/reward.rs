@@ -389,7 +389,7 @@ mod tests {
         let (cfg, _, z) = setup();
         let road = Road { lanes: 3, lane_width: 3.5 };
         let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
-        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0, cut_in_weight: 1.0 };
+        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0, cut_in_weight: 1.0, cut_in_hard: None };
         let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);
         let c = z.c_at(&ego);
         let s = z.s_of(&c);

@@ -58,6 +58,11 @@ pub struct SafeGaps {
     pub cut_in_grading_m: f64,
     /// Weight of a cut-in shortfall relative to one ahead (in (0, 1]; 1: the same).
     pub cut_in_weight: f64,
+    /// The cut-in rule with the follower braking hard instead of comfortably, if on: the
+    /// part of a cut-in shortfall that this rule also finds, room the follower would lack
+    /// even braking hard, weighs in full whatever `cut_in_weight` is (its braking at least
+    /// the comfortable rule's, so that it never asks for more).
+    pub cut_in_hard: Option<GapRule>,
 }
 
 /// One obstacle as the safe-distance rules see it at one prediction step.
@@ -79,23 +84,26 @@ impl SafeGaps {
     /// The shortfall in metres of the ego (collision zone box `ego`, speed `v_ego` along
     /// the road) against one obstacle whose position is uncertain by `grow` (half-extents):
     /// the largest over the box, i.e. the gap measured from the obstacle moved towards the
-    /// ego; a cut-in shortfall weighs `cut_in_weight`. Zero when the two do not overlap
+    /// ego; a cut-in shortfall weighs `cut_in_weight`, except the part of it that the hard
+    /// cut-in rule finds too, which weighs in full. Zero when the two do not overlap
     /// laterally or the relevant rule is off.
     #[must_use]
     pub fn shortfall(&self, ego: &Aabb, v_ego: f64, o: &GapObstacle, grow_x: f64, grow_y: f64) -> f64 {
         if self.lateral_overlap(ego, o, o.c_box.centre.y, grow_y) <= 0.0 {
             return 0.0;
         }
-        let (need, gap, weight) = if o.c_box.centre.x > ego.centre.x {
+        let short = |need: f64, gap: f64| (need + self.min_gap_m - gap.max(0.0)).max(0.0);
+        if o.c_box.centre.x > ego.centre.x {
             let Some(rule) = self.ahead else { return 0.0 };
             let gap = (o.c_box.centre.x - o.c_box.half.x - grow_x) - (ego.centre.x + ego.half.x);
-            (rule.required(v_ego, o.v_x), gap, 1.0)
+            short(rule.required(v_ego, o.v_x), gap)
         } else {
             let Some(rule) = self.cut_in.filter(|_| o.cut_in_guarded) else { return 0.0 };
             let gap = (ego.centre.x - ego.half.x) - (o.c_box.centre.x + o.c_box.half.x + grow_x);
-            (rule.required(o.v_x, v_ego), gap, self.cut_in_weight)
-        };
-        weight * (need + self.min_gap_m - gap.max(0.0)).max(0.0)
+            let comfortable = short(rule.required(o.v_x, v_ego), gap);
+            let hard = self.cut_in_hard.map_or(0.0, |h| short(h.required(o.v_x, v_ego), gap).min(comfortable));
+            hard + self.cut_in_weight * (comfortable - hard)
+        }
     }
 
     /// The shortfall against the obstacle where it is predicted (no disturbance), with a
@@ -126,7 +134,8 @@ impl SafeGaps {
     #[must_use]
     pub fn reach(&self, v_ego_min: f64, v_ego_max: f64, v_other_max: f64) -> (f64, f64) {
         let ahead = self.ahead.map_or(0.0, |r| r.required(v_ego_max, 0.0) + self.min_gap_m);
-        let behind = self.cut_in.map_or(0.0, |r| r.required(v_other_max, v_ego_min) + self.min_gap_m);
+        let need = |r: Option<GapRule>| r.map_or(0.0, |r| r.required(v_other_max, v_ego_min) + self.min_gap_m);
+        let behind = if self.cut_in.is_some() { need(self.cut_in).max(need(self.cut_in_hard)) } else { 0.0 };
         (ahead, behind)
     }
 }
@@ -145,6 +154,7 @@ mod tests {
             w_shortfall: 1e4,
             cut_in_grading_m: 0.0,
             cut_in_weight: 1.0,
+            cut_in_hard: None,
         }
     }
 
@@ -251,6 +261,30 @@ mod tests {
         assert!((g.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 10.8).abs() < 1e-12);
         assert!((g.nominal_shortfall(&ego, 30.0, &follower) - 10.8).abs() < 1e-12);
         // The rule ahead keeps its full weight: the leader 12 m short stays 12 m.
+        let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false, lane_y: 5.25 };
+        assert!((g.shortfall(&ego, 30.0, &leader, 0.0, 0.0) - 12.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn room_lacking_even_with_hard_braking_weighs_in_full() {
+        let hard = GapRule { reaction_s: 1.0, rear_brake: 6.0, front_brake: 3.0 };
+        let g = SafeGaps { cut_in_weight: 0.2, cut_in_hard: Some(hard), ..rules() };
+        let ego = zone(0.0, 5.25);
+        // The rule's follower, 36 m/s behind the ego at 30, 50 m between the zones: the
+        // comfortable rule asks 36 + 216 - 150 = 102 m (+2), 54 m short; braking hard it
+        // needs 36 + 108 - 150 < 0, i.e. 2 m: none short, so a fifth counts, 10.8 m.
+        let follower = GapObstacle { c_box: zone(-55.5, 5.25), v_x: 36.0, cut_in_guarded: true, lane_y: 5.25 };
+        assert!((g.shortfall(&ego, 30.0, &follower, 0.0, 0.0) - 10.8).abs() < 1e-12);
+        // At 50 m/s, 20 m/s faster: comfortable 50 + 2500/6 - 150 = 316.67 m (+2), 268.67 m
+        // short; hard 50 + 2500/12 - 150 = 108.33 m (+2), 60.33 m short, which counts in
+        // full: 60.33 + 0.2 * (268.67 - 60.33) = 102 m.
+        let fast = GapObstacle { v_x: 50.0, ..follower };
+        let (comfortable, lacking) = (50.0 + 2500.0 / 6.0 - 150.0 + 2.0 - 50.0, 50.0 + 2500.0 / 12.0 - 150.0 + 2.0 - 50.0);
+        assert!((g.shortfall(&ego, 30.0, &fast, 0.0, 0.0) - (lacking + 0.2 * (comfortable - lacking))).abs() < 1e-9);
+        assert!((g.shortfall(&ego, 30.0, &fast, 0.0, 0.0) - 102.0).abs() < 1e-9);
+        // Without the hard rule a fifth of it all; the rule ahead is untouched.
+        let soft = SafeGaps { cut_in_hard: None, ..g };
+        assert!((soft.shortfall(&ego, 30.0, &fast, 0.0, 0.0) - 0.2 * comfortable).abs() < 1e-9);
         let leader = GapObstacle { c_box: zone(25.5, 5.25), v_x: 30.0, cut_in_guarded: false, lane_y: 5.25 };
         assert!((g.shortfall(&ego, 30.0, &leader, 0.0, 0.0) - 12.0).abs() < 1e-12);
     }
