@@ -24,7 +24,7 @@ fn lanegame(args: &[&str]) -> Output {
 fn scenario_text(config: &Path) -> String {
     let flow = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow.toml");
     format!(
-        "base = {flow:?}\nversion = 1\nname = \"sumo-game-ramp\"\ntarget_lane = 1\nduration_s = 20.0\n\n[flow]\ndemand = \"config\"\ninsert_x_m = 500.0\ninsert_lane = 0\nsection_m = 1000.0\n\n[sumo]\nconfig = {config:?}\nroute = \"highway\"\nego_type = \"passenger\"\nextra_args = [\"--step-length\", \"0.1\", \"--lateral-resolution\", \"0.8\", \"--collision.action\", \"warn\", \"--collision.mingap-factor\", \"0\"]\n\n[core.vehicle]\nwidth_m = 1.8\n"
+        "base = {flow:?}\nversion = 1\nname = \"sumo-game-ramp\"\ntarget_lane = 1\nduration_s = 20.0\n\n[flow]\ndemand = \"config\"\ninsert_x_m = 500.0\ninsert_lane = 0\nsection_m = 1000.0\n\n[sumo]\nconfig = {config:?}\nroute = \"highway\"\nego_type = \"passenger\"\nextra_args = [\"--step-length\", \"0.1\", \"--lateral-resolution\", \"0.8\", \"--collision.action\", \"warn\", \"--collision.mingap-factor\", \"0\"]\n"
     )
 }
 
@@ -51,6 +51,9 @@ fn every_strategy_runs_on_the_foreign_net_with_its_own_demand() {
         assert!(err.contains("flow.density_veh_h_lane is not used"), "{strategy}: {err}");
         let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
         assert_eq!(r["status"].as_str(), Some("completed"), "{strategy}: {}", r["status"]);
+        // The ego is a `passenger` of the config, 5 m x 1.8 m, and the planner models that car.
+        let vehicle = &r["config"]["vehicle"];
+        assert_eq!((vehicle["length_m"].as_f64(), vehicle["width_m"].as_f64()), (Some(5.0), Some(1.8)), "{strategy}");
         if strategy == "sumo" {
             continue; // SUMO's own model drives the ego and keeps no beliefs
         }
@@ -62,4 +65,17 @@ fn every_strategy_runs_on_the_foreign_net_with_its_own_demand() {
             assert!(["passenger", "truck"].contains(&kind), "{strategy}: {id} is a {kind}");
         }
     }
+}
+
+#[test]
+fn the_modelled_size_is_kept_and_checked_when_the_scenario_asks() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("game-ramp-core.toml");
+    let text = scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", "ego_type = \"passenger\"\nego_size = \"core\"\n");
+    std::fs::write(&file, text).unwrap();
+    let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("sumo.ego_type") && err.contains("`passenger` is 5 m x 1.8 m but the modelled car is 5 m x 2 m"), "{err}");
 }

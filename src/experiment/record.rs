@@ -83,7 +83,8 @@ pub struct RunRecord {
     pub actions: Vec<(f64, ActionKind)>,
     /// The ego's belief over every neighbour it saw, with ground-truth types.
     pub beliefs: BTreeMap<String, BeliefHistory>,
-    /// The decision-core configuration used.
+    /// The decision-core configuration used (in SUMO runs with the ego's size taken from
+    /// its SUMO type, unless `sumo.ego_size = "core"`).
     pub config: CoreConfig,
     /// Wall-clock timing.
     pub timing: Timing,

@@ -8,11 +8,13 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::record::{digest, RunRecord, RunStatus, ScenarioInfo, Timing, RECORD_FORMAT};
-use super::scenario::{FlowDemand, LoadedScenario, ScenarioKind};
+use super::scenario::{EgoSize, FlowDemand, LoadedScenario, ScenarioKind};
+use crate::config::CoreConfig;
 use super::EGO_ID;
 use crate::cosim::{run_episode, EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow};
 use crate::planner::Planner;
 use crate::game::Level;
+use crate::model::VehicleDims;
 use crate::sim::kinematic::KinematicWorld;
 use crate::sim::levelk::{EgoAsSeen, LevelKSpec};
 use crate::sim::sumo_world::{FlowTraffic, GuiSetup, SafeInsertion, Started, SumoDriverStart, SumoSetup, SumoWorld};
@@ -78,7 +80,6 @@ pub struct RunOutput {
 pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let started = Instant::now();
     let s = &req.scenario.scenario;
-    let planner = Planner::new(s.core.clone());
     let mut setup = EpisodeSetup {
         ego_id: EGO_ID.into(),
         strategy: req.strategy.clone(),
@@ -90,10 +91,11 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
         trace: req.trace,
     };
     let mut warnings = Vec::new();
+    let mut core = s.core.clone();
     let (status, episode) = match req.backend {
         Backend::Kinematic => {
             let mut world = kinematic_world(&req.scenario, req.seed)?;
-            (RunStatus::Completed, Some(run_episode(&mut world, &planner, &setup)?))
+            (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(s.core.clone()), &setup)?))
         }
         Backend::Sumo => {
             let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
@@ -108,6 +110,8 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
                     if s.flow.as_ref().is_some_and(|f| f.demand == FlowDemand::Config && f.density_veh_h_lane.is_some()) {
                         warnings.push("flow.density_veh_h_lane is not used: flow.demand = \"config\" runs the config's own traffic".into());
                     }
+                    core = core_with_size(&s.core, world.ego_dims());
+                    let planner = Planner::new(core.clone());
                     let episode = run_episode(world.as_mut(), &planner, &setup)?;
                     world.close()?;
                     (RunStatus::Completed, Some(episode))
@@ -117,8 +121,17 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
         }
     };
     let mut out = output(req, status, episode, started.elapsed().as_secs_f64());
+    out.record.config = core;
     out.warnings = warnings;
     Ok(out)
+}
+
+/// The core configuration with the ego's body size `dims` (a SUMO type's).
+fn core_with_size(core: &CoreConfig, dims: VehicleDims) -> CoreConfig {
+    let mut core = core.clone();
+    core.vehicle.length_m = dims.length;
+    core.vehicle.width_m = dims.width;
+    core
 }
 
 /// The output of a run that failed, for its record.
@@ -245,6 +258,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         ego_id: EGO_ID.into(),
         ego_type: sumo.ego_type.clone(),
         ego_dims: s.core.dims(),
+        ego_size_from_type: sumo.ego_size == EgoSize::Type,
         ego_start: if s.kind == ScenarioKind::Flow { None } else { ego_start },
         ego_target_lane: s.target_lane,
         level_k,

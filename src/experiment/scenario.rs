@@ -71,7 +71,7 @@ pub struct Scenario {
     /// The SUMO side.
     #[serde(default)]
     pub sumo: Option<SumoSetup>,
-    /// The traffic of a `flow` scenario.
+/// The traffic of a `flow` scenario.
     #[serde(default)]
     pub flow: Option<FlowSetup>,
     /// Decision-core parameters (defaults from DESIGN; override any field).
@@ -131,12 +131,37 @@ pub struct SumoSetup {
     /// SUMO vehicle type of the ego.
     #[serde(default = "defaults::ego_type")]
     pub ego_type: String,
+    /// Where the ego's size comes from in SUMO runs (left out of the scenario's digest
+    /// when the default, so that sweeps from before the field resume).
+    #[serde(default, skip_serializing_if = "EgoSize::is_type")]
+    pub ego_size: EgoSize,
     /// SUMO vehicle type of the humans of `paper_sumo`.
     #[serde(default = "defaults::human_type")]
     pub human_type: String,
     /// More SUMO options, appended to the command line.
     #[serde(default)]
     pub extra_args: Vec<String>,
+}
+
+/// Where the ego's length and width come from in a SUMO run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EgoSize {
+    /// The size of `sumo.ego_type`: the planner models the car SUMO draws and judges
+    /// (its axle distances stay `core.vehicle`'s).
+    #[default]
+    Type,
+    /// `core.vehicle`'s size, as the kinematic backend uses it; an `ego_type` of another
+    /// size is refused.
+    Core,
+}
+
+impl EgoSize {
+    /// Whether this is the default, the SUMO type's size.
+    #[must_use]
+    pub fn is_type(&self) -> bool {
+        *self == EgoSize::Type
+    }
 }
 
 /// The traffic of a `flow` scenario.

@@ -109,8 +109,11 @@ pub struct SumoSetup {
     pub ego_id: String,
     /// The ego's SUMO vehicle type.
     pub ego_type: String,
-    /// The modelled car's size; the ego's type must match it.
+    /// The modelled car's size (with `ego_size_from_type`, only its axle distances count).
     pub ego_dims: VehicleDims,
+    /// Take the ego's length and width from its SUMO type; otherwise the type must have
+    /// `ego_dims`'s size.
+    pub ego_size_from_type: bool,
     /// The ego's start (`paper` kinds); `None` for `flow`.
     pub ego_start: Option<LaneStart>,
     /// The lane the ego is heading for (what level-k humans assume of it).
@@ -205,6 +208,7 @@ impl SumoWorld {
             options = options.with_args(["--fcd-output".into(), path("fcd.xml"), "--collision-output".into(), path("collisions.xml")]);
         }
         let sumo = Sumo::start(&options)?;
+        let setup = SumoSetup { ego_dims: ego_dims(&sumo, &setup)?, ..setup };
         let geometry = route_geometry(&sumo, &setup.route)?;
         let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
         let step = sumo.step_length_s();
@@ -212,7 +216,6 @@ impl SumoWorld {
             let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
             return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
         }
-        check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
         let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road, sumo.step_length_s())).transpose()?;
         let mut world = SumoWorld {
             frame: geometry.frame,
@@ -290,6 +293,12 @@ impl SumoWorld {
     #[must_use]
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// The ego's size in this run (its SUMO type's unless the scenario says otherwise).
+    #[must_use]
+    pub fn ego_dims(&self) -> VehicleDims {
+        self.ego_dims
     }
 
     /// Add a remote-controlled vehicle and place it at `state`.
@@ -678,6 +687,7 @@ pub fn check_setup(setup: &SumoSetup) -> Result<Vec<String>> {
         return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
     }
     let mut sumo = Sumo::start(&StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned()))?;
+    let setup = &SumoSetup { ego_dims: ego_dims(&sumo, setup)?, ..setup.clone() };
     let geometry = route_geometry(&sumo, &setup.route)?;
     let warnings = check_starts(setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
     let step = sumo.step_length_s();
@@ -685,7 +695,6 @@ pub fn check_setup(setup: &SumoSetup) -> Result<Vec<String>> {
         let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
         return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
     }
-    check_ego_type(&sumo, &setup.ego_type, &setup.ego_dims)?;
     sumo.close()?;
     Ok(warnings)
 }
@@ -763,20 +772,30 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     Ok(RouteGeometry { frame, road, edges: starts, lane_offsets })
 }
 
-/// An error unless the ego's SUMO type has the modelled car's size.
-fn check_ego_type(sumo: &Sumo, type_id: &str, dims: &VehicleDims) -> Result<()> {
+/// The ego's size in the run: its SUMO type's (with the modelled axle distances) when
+/// the setup says so, else the modelled car's, which the type must then have; an error
+/// when the type is unknown.
+fn ego_dims(sumo: &Sumo, setup: &SumoSetup) -> Result<VehicleDims> {
+    let (type_id, dims) = (&setup.ego_type, setup.ego_dims);
     let known = sumo.vehicle_type_ids()?;
     if !known.iter().any(|t| t == type_id) {
         return Err(Error::invalid("sumo.ego_type", format!("`{type_id}` is not a vehicle type of the loaded files (known: {})", known.join(", "))));
     }
     let (l, w) = (sumo.vehicle_type_length_m(type_id)?, sumo.vehicle_type_width_m(type_id)?);
+    if setup.ego_size_from_type {
+        if !(0.5..=30.0).contains(&l) || !(0.5..=5.0).contains(&w) {
+            let reason = format!("`{type_id}` is {l} m x {w} m, expected a length in [0.5, 30] m and a width in [0.5, 5] m for the modelled car");
+            return Err(Error::invalid("sumo.ego_type", reason));
+        }
+        return Ok(VehicleDims { length: l, width: w, ..dims });
+    }
     if (l - dims.length).abs() > 0.01 || (w - dims.width).abs() > 0.01 {
         return Err(Error::invalid(
             "sumo.ego_type",
-            format!("`{type_id}` is {l} m x {w} m but the modelled car is {} m x {} m (core.vehicle)", dims.length, dims.width),
+            format!("`{type_id}` is {l} m x {w} m but the modelled car is {} m x {} m (core.vehicle, with sumo.ego_size = \"core\")", dims.length, dims.width),
         ));
     }
-    Ok(())
+    Ok(dims)
 }
 
 /// The route file of a flow on the network `options` loads: the flows need the lane
