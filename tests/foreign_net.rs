@@ -79,3 +79,32 @@ fn the_modelled_size_is_kept_and_checked_when_the_scenario_asks() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("sumo.ego_type") && err.contains("`passenger` is 5 m x 1.8 m but the modelled car is 5 m x 2 m"), "{err}");
 }
+
+#[test]
+fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("game-ramp-truth.toml");
+    let mapped = "ego_type = \"passenger\"\ndriver_levels = { passenger = \"level1\", truck = \"level0\" }\n";
+    std::fs::write(&file, scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", mapped)).unwrap();
+    let record = dir.path().join("adaptive.json");
+    let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--seed", "1", "--quiet", "--record", record.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: lanegame::experiment::RunRecord = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    // Every updated neighbour is scored, trucks as level-0-like and cars as level-1-like.
+    let updated: Vec<_> = r.beliefs.values().filter(|b| b.updates >= 1).collect();
+    let trucks = updated.iter().filter(|b| b.kind == "truck").count();
+    let scores = lanegame::report::neighbour_scores(&r);
+    assert!(!updated.is_empty());
+    assert_eq!(scores.len(), updated.len());
+    assert_eq!(scores.iter().filter(|s| s.1).count(), trucks);
+    // Without the mapping the same neighbours are seen but not scored.
+    let unmapped = lanegame::experiment::RunRecord { driver_levels: Default::default(), ..r.clone() };
+    assert!(lanegame::report::neighbour_scores(&unmapped).is_empty());
+    // A type the config does not have is refused in one line naming the field.
+    std::fs::write(&file, scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", "ego_type = \"passenger\"\ndriver_levels = { lorry = \"level0\" }\n")).unwrap();
+    let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("sumo.driver_levels.lorry") && err.contains("`lorry` is not a vehicle type of the loaded files"), "{err}");
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::scenario::ScenarioKind;
+use super::scenario::{DriverLevel, ScenarioKind};
 use crate::config::CoreConfig;
 use crate::cosim::{BeliefHistory, Latency, Measures, Outcome};
 use crate::model::ActionKind;
@@ -88,9 +88,19 @@ pub struct RunRecord {
     pub config: CoreConfig,
     /// Wall-clock timing.
     pub timing: Timing,
+    /// The scenario's ground truth for its own vehicle types (`sumo.driver_levels`).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub driver_levels: BTreeMap<String, DriverLevel>,
 }
 
 impl RunRecord {
+    /// Whether a neighbour of kind `kind` is truly level-0-like (`None`: not scored), by
+    /// the scenario's `sumo.driver_levels` first and the built-in truth otherwise.
+    #[must_use]
+    pub fn level0_truth(&self, kind: &str) -> Option<bool> {
+        self.driver_levels.get(kind).copied().unwrap_or_else(|| DriverLevel::built_in(kind)).is_level0()
+    }
+
     /// The record as pretty JSON.
     #[must_use]
     pub fn to_json(&self) -> String {
@@ -144,6 +154,20 @@ pub fn digest(bytes: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_scenario_truth_comes_before_the_built_in_one() {
+        use super::super::scenario::DriverLevel::{Level0, Level1, Unscored};
+        let latency = serde_json::to_value(Latency::default()).unwrap();
+        let text = serde_json::json!({"record_format": 1, "scenario": {"name": "s", "kind": "flow", "version": 1, "file": "f", "digest": "d"}, "backend": "sumo", "strategy": "adaptive", "seed": 0, "parameters": {}, "status": "completed", "outcome": null, "measures": null, "actions": [], "beliefs": {}, "config": {}, "timing": {"wall_s": 0.0, "latency": latency}});
+        let mut r: RunRecord = serde_json::from_value(text).unwrap();
+        // Built in: aggressive and level0 level-0-like, cautious and level1 level-1-like, others not scored.
+        assert_eq!((r.level0_truth("aggressive"), r.level0_truth("level1"), r.level0_truth("truck")), (Some(true), Some(false), None));
+        r.driver_levels = [("truck".to_string(), Level0), ("passenger".to_string(), Level1), ("aggressive".to_string(), Unscored)].into();
+        assert_eq!((r.level0_truth("truck"), r.level0_truth("passenger"), r.level0_truth("aggressive")), (Some(true), Some(false), None));
+        // A type the mapping does not name keeps the built-in truth.
+        assert_eq!(r.level0_truth("cautious"), Some(false));
+    }
 
     #[test]
     fn digest_is_fnv1a() {

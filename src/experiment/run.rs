@@ -168,6 +168,7 @@ fn output(req: &RunRequest, status: RunStatus, episode: Option<Episode>, wall_s:
         beliefs,
         config: s.core.clone(),
         timing: Timing { wall_s, latency },
+        driver_levels: s.sumo.as_ref().map(|m| m.driver_levels.clone()).unwrap_or_default(),
     };
     RunOutput { record, trace, warnings: vec![] }
 }
@@ -259,6 +260,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         ego_type: sumo.ego_type.clone(),
         ego_dims: s.core.dims(),
         ego_size_from_type: sumo.ego_size == EgoSize::Type,
+        truth_types: sumo.driver_levels.keys().cloned().collect(),
         ego_start: if s.kind == ScenarioKind::Flow { None } else { ego_start },
         ego_target_lane: s.target_lane,
         level_k,

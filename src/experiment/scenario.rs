@@ -5,6 +5,7 @@
 //! same start with SUMO drivers as humans; `flow`, realistic traffic from SUMO flows
 //! with the ego inserted after a warm-up. Paths are relative to the scenario file.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -141,6 +142,47 @@ pub struct SumoSetup {
     /// More SUMO options, appended to the command line.
     #[serde(default)]
     pub extra_args: Vec<String>,
+    /// The classifier's ground truth for the config's own vehicle types, by type id: which
+    /// are level-0-like, level-1-like or not scored. Types not named keep the built-in
+    /// truth (`aggressive` level-0-like, `cautious` level-1-like, any other not scored).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub driver_levels: BTreeMap<String, DriverLevel>,
+}
+
+/// What a SUMO vehicle type is to the classifier's evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriverLevel {
+    /// Level-0-like (aggressive): a high final `P0` is right.
+    Level0,
+    /// Level-1-like (cautious): a low final `P0` is right.
+    Level1,
+    /// Seen and predicted, not scored.
+    Unscored,
+}
+
+impl DriverLevel {
+    /// The built-in truth of a neighbour's kind (its SUMO type, or its level when
+    /// remote-controlled): `aggressive` and `level0` level-0-like, `cautious` and
+    /// `level1` level-1-like, any other not scored.
+    #[must_use]
+    pub fn built_in(kind: &str) -> Self {
+        match kind {
+            "aggressive" | "level0" => Self::Level0,
+            "cautious" | "level1" => Self::Level1,
+            _ => Self::Unscored,
+        }
+    }
+
+    /// `Some(true)` for level-0-like, `Some(false)` for level-1-like, `None` if not scored.
+    #[must_use]
+    pub fn is_level0(self) -> Option<bool> {
+        match self {
+            Self::Level0 => Some(true),
+            Self::Level1 => Some(false),
+            Self::Unscored => None,
+        }
+    }
 }
 
 /// Where the ego's length and width come from in a SUMO run.

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 pub use collisions::{CollisionCounts, KindCount, PhaseCount};
 pub use load::{Loaded, LoadedRun, VersionPolicy, load};
 pub use summary::{
-    Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, level0_truth, neighbour_scores,
+    Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, neighbour_scores,
     summarise,
 };
 

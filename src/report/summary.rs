@@ -253,18 +253,6 @@ impl Group {
     }
 }
 
-/// The ground truth of a neighbour's driver type: `true` for level-0-like drivers
-/// (`aggressive`, `level0`), `false` for level-1-like ones (`cautious`, `level1`),
-/// `None` for any other type.
-#[must_use]
-pub fn level0_truth(kind: &str) -> Option<bool> {
-    match kind {
-        "aggressive" | "level0" => Some(true),
-        "cautious" | "level1" => Some(false),
-        _ => None,
-    }
-}
-
 /// The final `P0` of every neighbour of a run that got at least one belief update and
 /// has a known type, with whether it is truly level-0-like.
 #[must_use]
@@ -272,7 +260,7 @@ pub fn neighbour_scores(r: &RunRecord) -> Vec<Scored> {
     r.beliefs
         .values()
         .filter(|b| b.updates >= 1)
-        .filter_map(|b| level0_truth(&b.kind).map(|t| (b.final_p0, t)))
+        .filter_map(|b| r.level0_truth(&b.kind).map(|t| (b.final_p0, t)))
         .collect()
 }
 

@@ -114,6 +114,9 @@ pub struct SumoSetup {
     /// Take the ego's length and width from its SUMO type; otherwise the type must have
     /// `ego_dims`'s size.
     pub ego_size_from_type: bool,
+    /// Vehicle types the scenario gives a ground truth for (`sumo.driver_levels`); each
+    /// must be a type of the loaded files.
+    pub truth_types: Vec<String>,
     /// The ego's start (`paper` kinds); `None` for `flow`.
     pub ego_start: Option<LaneStart>,
     /// The lane the ego is heading for (what level-k humans assume of it).
@@ -208,7 +211,7 @@ impl SumoWorld {
             options = options.with_args(["--fcd-output".into(), path("fcd.xml"), "--collision-output".into(), path("collisions.xml")]);
         }
         let sumo = Sumo::start(&options)?;
-        let setup = SumoSetup { ego_dims: ego_dims(&sumo, &setup)?, ..setup };
+        let setup = SumoSetup { ego_dims: check_types(&sumo, &setup)?, ..setup };
         let geometry = route_geometry(&sumo, &setup.route)?;
         let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
         let step = sumo.step_length_s();
@@ -687,7 +690,7 @@ pub fn check_setup(setup: &SumoSetup) -> Result<Vec<String>> {
         return Err(Error::invalid("SUMO config", format!("{} does not exist", setup.config.display())));
     }
     let mut sumo = Sumo::start(&StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned()))?;
-    let setup = &SumoSetup { ego_dims: ego_dims(&sumo, setup)?, ..setup.clone() };
+    let setup = &SumoSetup { ego_dims: check_types(&sumo, setup)?, ..setup.clone() };
     let geometry = route_geometry(&sumo, &setup.route)?;
     let warnings = check_starts(setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
     let step = sumo.step_length_s();
@@ -774,12 +777,16 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
 
 /// The ego's size in the run: its SUMO type's (with the modelled axle distances) when
 /// the setup says so, else the modelled car's, which the type must then have; an error
-/// when the type is unknown.
-fn ego_dims(sumo: &Sumo, setup: &SumoSetup) -> Result<VehicleDims> {
+/// when the ego's type or a type with a ground truth is not a type of the loaded files.
+fn check_types(sumo: &Sumo, setup: &SumoSetup) -> Result<VehicleDims> {
     let (type_id, dims) = (&setup.ego_type, setup.ego_dims);
     let known = sumo.vehicle_type_ids()?;
-    if !known.iter().any(|t| t == type_id) {
-        return Err(Error::invalid("sumo.ego_type", format!("`{type_id}` is not a vehicle type of the loaded files (known: {})", known.join(", "))));
+    let unknown = |field: &str, t: &str| Error::invalid(field, format!("`{t}` is not a vehicle type of the loaded files (known: {})", known.join(", ")));
+    if let Some(t) = setup.truth_types.iter().find(|t| !known.contains(t)) {
+        return Err(unknown(&format!("sumo.driver_levels.{t}"), t));
+    }
+    if !known.contains(type_id) {
+        return Err(unknown("sumo.ego_type", type_id));
     }
     let (l, w) = (sumo.vehicle_type_length_m(type_id)?, sumo.vehicle_type_width_m(type_id)?);
     if setup.ego_size_from_type {
