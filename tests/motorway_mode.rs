@@ -86,3 +86,22 @@ fn the_ego_is_inserted_where_both_rules_hold() {
     }
     assert!(checked >= 4, "only {checked} vehicles next to the ego in its lane over 4 seeds");
 }
+
+#[test]
+fn speeds_from_the_lane_limit_match_the_hand_scaled_160_scenario() {
+    use lanegame::experiment::run::{check_on_net, with_limit_speeds};
+    let on_160 = [("sumo.config", "../motorway160/bare.sumocfg")];
+    // The 120 km/h flow scenario on the 160 km/h net: the check warns that the ego is slow.
+    let own = load("flow.toml", &on_160);
+    let warnings = check_on_net(&own).unwrap();
+    assert!(warnings.iter().any(|w| w.contains("far below the lane speed limit of 160 km/h")), "{warnings:?}");
+    assert!(with_limit_speeds(&own).unwrap().is_none());
+    // With the limit's speeds: what flow-160.toml sets by hand, and no warning.
+    let limited = load("flow.toml", &[on_160[0], ("flow.speeds", "limit")]);
+    let core = with_limit_speeds(&limited).unwrap().unwrap().scenario.core;
+    let by_hand = load("flow-160.toml", &[]).scenario.core;
+    assert!((core.vehicle.v_max_kmh - 160.0).abs() < 0.1 && (core.reward.v_ref_kmh - 160.0).abs() < 0.1, "{:?}", core.vehicle);
+    assert_eq!(core.vehicle.v_min_kmh, 0.0);
+    assert!((core.actions.steer_nom - by_hand.actions.steer_nom).abs() < 1e-5 && (core.actions.steer_max - by_hand.actions.steer_max).abs() < 1e-5, "{:?}", core.actions);
+    assert!(check_on_net(&limited).unwrap().iter().all(|w| !w.contains("speed limit")));
+}

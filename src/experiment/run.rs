@@ -8,7 +8,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::record::{digest, RunRecord, RunStatus, ScenarioInfo, Timing, RECORD_FORMAT};
-use super::scenario::{EgoSize, FlowDemand, LoadedScenario, ScenarioKind};
+use super::scenario::{EgoSize, FlowDemand, FlowSpeeds, LoadedScenario, ScenarioKind};
 use crate::config::CoreConfig;
 use super::EGO_ID;
 use crate::cosim::{run_episode, EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow};
@@ -79,7 +79,12 @@ pub struct RunOutput {
 /// Run one scenario with one strategy and seed.
 pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let started = Instant::now();
-    let s = &req.scenario.scenario;
+    let limited = match req.backend {
+        Backend::Sumo => with_limit_speeds(&req.scenario)?,
+        Backend::Kinematic => None,
+    };
+    let loaded = limited.as_ref().unwrap_or(&req.scenario);
+    let s = &loaded.scenario;
     let mut setup = EpisodeSetup {
         ego_id: EGO_ID.into(),
         strategy: req.strategy.clone(),
@@ -94,13 +99,13 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let mut core = s.core.clone();
     let (status, episode) = match req.backend {
         Backend::Kinematic => {
-            let mut world = kinematic_world(&req.scenario, req.seed)?;
+            let mut world = kinematic_world(loaded, req.seed)?;
             (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(s.core.clone()), &setup)?))
         }
         Backend::Sumo => {
             let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
             let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
-            let world = SumoSetup { gui: req.gui.clone(), ..sumo_setup(&req.scenario, req.seed, work_dir, req.sumo_outputs.clone())? };
+            let world = SumoSetup { gui: req.gui.clone(), ..sumo_setup(loaded, req.seed, work_dir, req.sumo_outputs.clone())? };
             if let Some(f) = &s.flow {
                 setup.end_x_m = Some(f.insert_x_m + f.section_m);
             }
@@ -124,6 +129,29 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
     out.record.config = core;
     out.warnings = warnings;
     Ok(out)
+}
+
+/// The scenario with `flow.speeds = "limit"` resolved on its network (see
+/// [`FlowSpeeds::Limit`]): `None` when its speeds are its own.
+pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenario>> {
+    let (Some(flow), Some(sumo)) = (&loaded.scenario.flow, &loaded.scenario.sumo) else { return Ok(None) };
+    if flow.speeds != FlowSpeeds::Limit {
+        return Ok(None);
+    }
+    let options = crate::sim::sumo::StartOptions::config(&loaded.sumo_config()?).with_args(sumo.extra_args.iter().cloned());
+    let (from, to) = (flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m);
+    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, from, to)?
+        .ok_or_else(|| Error::config(loaded.path.display().to_string(), "flow.speeds", format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", sumo.route)))?;
+    let mut out = loaded.clone();
+    let (core, paper) = (&mut out.scenario.core, CoreConfig::default());
+    let kmh = limit * 3.6;
+    core.vehicle.v_min_kmh = 0.0;
+    core.vehicle.v_max_kmh = kmh;
+    core.reward.v_ref_kmh = kmh;
+    let scale = (paper.reward.v_ref_kmh / kmh).powi(2);
+    core.actions.steer_nom = paper.actions.steer_nom * scale;
+    core.actions.steer_max = paper.actions.steer_max * scale;
+    Ok(Some(out))
 }
 
 /// The core configuration with the ego's body size `dims` (a SUMO type's).
@@ -222,7 +250,8 @@ pub fn flow_route_file(loaded: &LoadedScenario) -> Result<String> {
 /// [`crate::sim::sumo_world::check_setup`]): the one-line error a run would end with, or
 /// the warnings it would give.
 pub fn check_on_net(loaded: &LoadedScenario) -> Result<Vec<String>> {
-    let setup = sumo_setup(loaded, 0, std::env::temp_dir(), None)?;
+    let limited = with_limit_speeds(loaded)?;
+    let setup = sumo_setup(limited.as_ref().unwrap_or(loaded), 0, std::env::temp_dir(), None)?;
     crate::sim::sumo_world::check_setup(&setup)
 }
 

@@ -238,6 +238,30 @@ pub struct FlowSetup {
     /// `false`: a 1 s headway each side at the neighbours' mean speed).
     #[serde(default = "defaults::safe_insertion")]
     pub safe_insertion: bool,
+    /// Where the ego's speeds come from.
+    #[serde(default, skip_serializing_if = "FlowSpeeds::is_scenario")]
+    pub speeds: FlowSpeeds,
+}
+
+/// Where a flow scenario's ego speeds come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowSpeeds {
+    /// `core.vehicle` and `core.reward` as the scenario sets them.
+    #[default]
+    Scenario,
+    /// The lane speed limit: before the run the highest limit along the ego's section
+    /// becomes its top and reference speed, its least speed 0, and the paper's steering
+    /// angles are scaled to keep the paper's lateral acceleration at that speed.
+    Limit,
+}
+
+impl FlowSpeeds {
+    /// Whether this is the default, the scenario's own speeds.
+    #[must_use]
+    pub fn is_scenario(&self) -> bool {
+        *self == FlowSpeeds::Scenario
+    }
 }
 
 /// Where a `flow` scenario's traffic comes from.

@@ -805,6 +805,15 @@ fn check_types(sumo: &Sumo, setup: &SumoSetup) -> Result<VehicleDims> {
     Ok(dims)
 }
 
+/// The highest lane speed limit (m/s) along `route` between `from_m` and `to_m` (along
+/// the route from its start), on the network `options` loads; `None` if no edge is there.
+pub fn speed_limit_mps(options: &StartOptions, route: &str, from_m: f64, to_m: f64) -> Result<Option<f64>> {
+    let mut probe = Sumo::start(options)?;
+    let limit = route_profile(&probe, route)?.max_speed_between_mps(from_m, to_m);
+    probe.close()?;
+    Ok(limit)
+}
+
 /// The route file of a flow on the network `options` loads: the flows need the lane
 /// count, which only the network knows, so SUMO is started once to read it.
 pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) -> Result<String> {
