@@ -4,12 +4,20 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 use lanegame::config::SafetyConfig;
 use lanegame::cosim::EgoStrategy;
 use lanegame::experiment::run::{run, scenario_digest, Backend, RunRequest};
 use lanegame::experiment::{LoadedScenario, RunStatus};
 use lanegame::planner::Strategy;
+
+/// libsumo runs one simulation per process: the tests that start SUMO take turns.
+static SUMO: Mutex<()> = Mutex::new(());
+
+fn lock() -> MutexGuard<'static, ()> {
+    SUMO.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
 fn scenario_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name)
@@ -52,6 +60,7 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
 /// speed, the ego's need behind the leader), up to the distance one 0.1 s step moves.
 #[test]
 fn the_ego_is_inserted_where_both_rules_hold() {
+    let _sumo = lock();
     let mut checked = 0;
     for seed in 0..4 {
         let scenario = load("flow.toml", &[("flow.density_veh_h_lane", "1600"), ("duration_s", "0.5")]);
@@ -90,6 +99,7 @@ fn the_ego_is_inserted_where_both_rules_hold() {
 #[test]
 fn speeds_from_the_lane_limit_match_the_hand_scaled_160_scenario() {
     use lanegame::experiment::run::{check_on_net, with_limit_speeds};
+    let _sumo = lock();
     let on_160 = [("sumo.config", "../motorway160/bare.sumocfg")];
     // The 120 km/h flow scenario on the 160 km/h net: the check warns that the ego is slow.
     let own = load("flow.toml", &on_160);

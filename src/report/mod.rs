@@ -171,7 +171,7 @@ pub fn write(
         w.files.push(path);
     } else {
         w.notes.push(
-            "no strategy scored neighbours of both aggressive and cautious types: no roc.png"
+            "no strategy scored neighbours of both classes (level-0-like, level-1-like): no roc.png"
                 .into(),
         );
     }
