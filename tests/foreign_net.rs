@@ -100,6 +100,15 @@ fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
     // Without the mapping the same neighbours are seen but not scored.
     let unmapped = lanegame::experiment::RunRecord { driver_levels: Default::default(), ..r.clone() };
     assert!(lanegame::report::neighbour_scores(&unmapped).is_empty());
+    // The report scores by the mapping and says so.
+    let report = dir.path().join("report");
+    let out = lanegame(&["report", record.to_str().unwrap(), "--out", report.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let tables = std::fs::read_to_string(report.join("tables.md")).unwrap();
+    assert!(tables.contains("The scenarios' `sumo.driver_levels` come first: `passenger` negative, `truck` positive."), "{tables}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap()).unwrap();
+    let c = &summary["classifiers"][0]["classifier"];
+    assert_eq!((c["positives"].as_u64(), c["negatives"].as_u64()), (Some(trucks as u64), Some((updated.len() - trucks) as u64)));
     // A type the config does not have is refused in one line naming the field.
     std::fs::write(&file, scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", "ego_type = \"passenger\"\ndriver_levels = { lorry = \"level0\" }\n")).unwrap();
     let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--quiet"]);

@@ -14,6 +14,7 @@ use serde::Serialize;
 use super::collisions::CollisionCounts;
 use super::load::{Loaded, LoadedRun};
 use super::stats::{Classifier, Rate, Scored, Spread, roc_curve};
+use crate::experiment::scenario::DriverLevel;
 use crate::experiment::{RunRecord, RunStatus};
 
 /// Version of the `summary.json` layout.
@@ -292,6 +293,10 @@ pub struct Summary {
     pub groups: Vec<Group>,
     /// Classifier quality per scenario, backend and strategy.
     pub classifiers: Vec<PooledClassifier>,
+    /// The ground truth the records' scenarios give their own vehicle types
+    /// (`sumo.driver_levels`, the union over the records), by type.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub driver_levels: BTreeMap<String, DriverLevel>,
 }
 
 /// Group and aggregate the records.
@@ -326,9 +331,11 @@ pub fn summarise(loaded: &Loaded) -> Summary {
             .or_default()
             .insert((r.record.scenario.version, &r.record.scenario.digest));
     }
+    let driver_levels = loaded.runs.iter().flat_map(|r| r.record.driver_levels.iter().map(|(t, l)| (t.clone(), *l))).collect();
     Summary {
         summary_format: SUMMARY_FORMAT,
         records: loaded.runs.len(),
+        driver_levels,
         skipped: loaded
             .skipped
             .iter()

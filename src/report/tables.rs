@@ -9,6 +9,7 @@ use super::load::Loaded;
 use super::stats::{Rate, Spread};
 use super::summary::{Group, RunFacts, Summary, swept, value_label};
 use crate::cosim::{CollisionKind, CollisionPhase};
+use crate::experiment::scenario::DriverLevel;
 use crate::experiment::RunStatus;
 use crate::{Error, Result};
 
@@ -173,9 +174,18 @@ fn classifier_table(summary: &Summary) -> Option<Table> {
             ]
         })
         .collect();
-    let notes = vec![
+    let mut notes = vec![
         "Score: the ego's final P0 of each neighbour with at least one belief update. Positive: type `aggressive` or `level0`; negative: `cautious` or `level1`; other types are not scored. AUC counts ties as one half; at 0.5, P0 >= 0.5 means level-0.".into(),
     ];
+    if !summary.driver_levels.is_empty() {
+        let name = |l: &DriverLevel| match l {
+            DriverLevel::Level0 => "positive",
+            DriverLevel::Level1 => "negative",
+            DriverLevel::Unscored => "not scored",
+        };
+        let mapped: Vec<String> = summary.driver_levels.iter().map(|(t, l)| format!("`{t}` {}", name(l))).collect();
+        notes.push(format!("The scenarios' `sumo.driver_levels` come first: {}.", mapped.join(", ")));
+    }
     Some(Table {
         title: "Classifier: final P0 against the true driver type".into(),
         header,
