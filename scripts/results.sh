@@ -2,7 +2,7 @@
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
 # results/. About two hours on 2 cores with the default seed counts (FLOW_SEEDS=200,
-# SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=60). Every step is resumable: run it again after an
+# SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=200). Every step is resumable: run it again after an
 # interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
 # (steps 1-3), which the motorway mode does not touch.
 set -euo pipefail
@@ -88,7 +88,7 @@ rm -rf results/motorway/ablation
 
 # 6. The curved net (flow-curved.toml) and a 160 km/h limit (flow-160.toml), adaptive and
 #    SUMO's model at 1200 veh/h/lane, NET_SEEDS seeds each.
-NET_SEEDS="${NET_SEEDS:-60}"
+NET_SEEDS="${NET_SEEDS:-200}"
 for net in curved 160; do
   "$L" sweep --scenario "$S/flow-$net.toml" --strategies adaptive,sumo --seeds "$NET_SEEDS" \
     --grid flow.density_veh_h_lane=1200 --out "$raw/flow-$net"
