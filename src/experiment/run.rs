@@ -100,7 +100,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let (status, episode) = match req.backend {
         Backend::Kinematic => {
             let mut world = kinematic_world(loaded, req.seed)?;
-            (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(s.core.clone()), &setup)?))
+            (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(core.clone()), &setup)?))
         }
         Backend::Sumo => {
             let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
