@@ -397,6 +397,10 @@ fn unit_suffix(unit: &str) -> String {
 
 /// Highest speed of any speed field (km/h): motorway traffic with margin.
 pub const MAX_SPEED_KMH: f64 = 300.0;
+/// Plausible body length of the modelled car (m).
+pub const VEHICLE_LENGTH_M: std::ops::RangeInclusive<f64> = 0.5..=30.0;
+/// Plausible body width of the modelled car (m).
+pub const VEHICLE_WIDTH_M: std::ops::RangeInclusive<f64> = 0.5..=5.0;
 /// Decision periods the planner accepts (s).
 pub const DECISION_PERIOD_S: (f64, f64) = (0.05, 5.0);
 /// Highest reward weight: far above the defaults (1e6), far below overflow.
@@ -422,8 +426,8 @@ impl CoreConfig {
         c.within("timing.discount", t.discount, 0.0, 1.0, "")?;
 
         let v = &self.vehicle;
-        c.within("vehicle.length_m", v.length_m, 0.5, 30.0, "m")?;
-        c.within("vehicle.width_m", v.width_m, 0.5, 5.0, "m")?;
+        c.within("vehicle.length_m", v.length_m, *VEHICLE_LENGTH_M.start(), *VEHICLE_LENGTH_M.end(), "m")?;
+        c.within("vehicle.width_m", v.width_m, *VEHICLE_WIDTH_M.start(), *VEHICLE_WIDTH_M.end(), "m")?;
         c.within("vehicle.l_r_m", v.l_r_m, 0.1, 20.0, "m")?;
         c.within("vehicle.l_f_m", v.l_f_m, 0.1, 20.0, "m")?;
         c.within("vehicle.v_min_kmh", v.v_min_kmh, 0.0, MAX_SPEED_KMH, "km/h")?;

@@ -125,8 +125,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             }
         }
     };
-    let mut out = output(req, status, episode, started.elapsed().as_secs_f64());
-    out.record.config = core;
+    let mut out = output(req, status, episode, started.elapsed().as_secs_f64(), core);
     out.warnings = warnings;
     Ok(out)
 }
@@ -165,11 +164,11 @@ fn core_with_size(core: &CoreConfig, dims: VehicleDims) -> CoreConfig {
 /// The output of a run that failed, for its record.
 #[must_use]
 pub fn failed_output(req: &RunRequest, status: RunStatus) -> RunOutput {
-    output(req, status, None, 0.0)
+    output(req, status, None, 0.0, req.scenario.scenario.core.clone())
 }
 
-/// The record of a run.
-fn output(req: &RunRequest, status: RunStatus, episode: Option<Episode>, wall_s: f64) -> RunOutput {
+/// The record of a run whose decision core was `config`.
+fn output(req: &RunRequest, status: RunStatus, episode: Option<Episode>, wall_s: f64, config: CoreConfig) -> RunOutput {
     let s = &req.scenario.scenario;
     let scenario = ScenarioInfo {
         name: s.name.clone(),
@@ -194,7 +193,7 @@ fn output(req: &RunRequest, status: RunStatus, episode: Option<Episode>, wall_s:
         measures,
         actions,
         beliefs,
-        config: s.core.clone(),
+        config,
         timing: Timing { wall_s, latency },
         driver_levels: s.sumo.as_ref().map(|m| m.driver_levels.clone()).unwrap_or_default(),
     };

@@ -72,7 +72,7 @@ pub struct Scenario {
     /// The SUMO side.
     #[serde(default)]
     pub sumo: Option<SumoSetup>,
-/// The traffic of a `flow` scenario.
+    /// The traffic of a `flow` scenario.
     #[serde(default)]
     pub flow: Option<FlowSetup>,
     /// Decision-core parameters (defaults from DESIGN; override any field).

@@ -134,8 +134,8 @@ impl SafeGaps {
     #[must_use]
     pub fn reach(&self, v_ego_min: f64, v_ego_max: f64, v_other_max: f64) -> (f64, f64) {
         let ahead = self.ahead.map_or(0.0, |r| r.required(v_ego_max, 0.0) + self.min_gap_m);
-        let need = |r: Option<GapRule>| r.map_or(0.0, |r| r.required(v_other_max, v_ego_min) + self.min_gap_m);
-        let behind = if self.cut_in.is_some() { need(self.cut_in).max(need(self.cut_in_hard)) } else { 0.0 };
+        // The hard tier counts at most the comfortable rule's shortfall: it adds no reach.
+        let behind = self.cut_in.map_or(0.0, |r| r.required(v_other_max, v_ego_min) + self.min_gap_m);
         (ahead, behind)
     }
 }

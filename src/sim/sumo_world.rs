@@ -790,8 +790,10 @@ fn check_types(sumo: &Sumo, setup: &SumoSetup) -> Result<VehicleDims> {
     }
     let (l, w) = (sumo.vehicle_type_length_m(type_id)?, sumo.vehicle_type_width_m(type_id)?);
     if setup.ego_size_from_type {
-        if !(0.5..=30.0).contains(&l) || !(0.5..=5.0).contains(&w) {
-            let reason = format!("`{type_id}` is {l} m x {w} m, expected a length in [0.5, 30] m and a width in [0.5, 5] m for the modelled car");
+        use crate::config::{VEHICLE_LENGTH_M as LEN, VEHICLE_WIDTH_M as WID};
+        if !LEN.contains(&l) || !WID.contains(&w) {
+            let (lo_l, hi_l, lo_w, hi_w) = (LEN.start(), LEN.end(), WID.start(), WID.end());
+            let reason = format!("`{type_id}` is {l} m x {w} m, expected a length in [{lo_l}, {hi_l}] m and a width in [{lo_w}, {hi_w}] m for the modelled car");
             return Err(Error::invalid("sumo.ego_type", reason));
         }
         return Ok(VehicleDims { length: l, width: w, ..dims });
