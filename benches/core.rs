@@ -86,7 +86,7 @@ fn decision(c: &mut Criterion) {
     let mut group = c.benchmark_group("decision");
     group.sample_size(10);
     let paper = Road::paper();
-    let lanes35 = Road { lanes: 3, lane_width: 3.5 };
+    let lanes35 = Road::uniform(3, 3.5);
     let cases = [("paper", paper, 1.0, vec![2, 3], vec![3, 8, 16]), ("motorway", lanes35, 1.6, vec![2, 3, 4], vec![3, 8, 16, 32])];
     for (mode, road, scale, horizons, counts) in cases {
         for horizon in horizons {

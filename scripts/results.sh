@@ -2,7 +2,7 @@
 # Regenerate everything results/ shows: the documented full run. The raw run records go
 # to out/results/ (not committed); the reports (tables, CSV, summary.json, plots) to
 # results/. About two hours on 2 cores with the default seed counts (FLOW_SEEDS=200,
-# SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=200). Every step is resumable: run it again after an
+# SIDE_SEEDS=30, ABLATION_SEEDS=60, NET_SEEDS=200, RAMP_SEEDS=60). Every step is resumable: run it again after an
 # interruption and only missing runs are done. FLOWS_ONLY=1 skips the paper's scenarios
 # (steps 1-3), which the motorway mode does not touch.
 set -euo pipefail
@@ -100,6 +100,16 @@ done
 "$L" sweep --scenario "$S/flow-ramp.toml" --strategies nominal,adaptive,robust,sumo --seeds "$SIDE_SEEDS" \
   --out "$raw/flow-ramp"
 report "$raw/flow-ramp" results/motorway/ramp
+
+# 7b. The ego merging from ramp3's on-ramp (flow-onramp.toml): every strategy on RAMP_SEEDS
+#     seeds, and adaptive without the stop at the lane's end (core.safety.lane_ends = false).
+RAMP_SEEDS="${RAMP_SEEDS:-60}"
+"$L" sweep --scenario "$S/flow-onramp.toml" --strategies nominal,adaptive,robust,sumo --seeds "$RAMP_SEEDS" \
+  --out "$raw/flow-onramp"
+report "$raw/flow-onramp" results/motorway/onramp
+"$L" sweep --scenario "$S/flow-onramp.toml" --strategies adaptive --seeds "$RAMP_SEEDS" \
+  --grid core.safety.lane_ends=false --out "$raw/flow-onramp-lane-ends-off"
+report "$raw/flow-onramp-lane-ends-off" results/motorway/onramp-lane-ends-off
 
 # 8. A network the project did not make: SUMO's own "ramp" game scenario with its own demand
 #    (scripts/lib/sumo-game-ramp.toml, its paths made this checkout's), every strategy.

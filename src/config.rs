@@ -281,6 +281,18 @@ pub struct SafetyConfig {
     pub gap_seeking: bool,
     /// Time in which gap seeking aims to close the distance to the gap (s).
     pub gap_approach_s: f64,
+    /// Where the ego's lane ends ahead (an acceleration lane, a lane before a drop: the
+    /// road's [`crate::geometry::LaneSpan`]s), the ego's own tree sees a standing vehicle
+    /// at the end, so that the collision zone, terminal braking and the rule ahead stop it
+    /// there when it cannot leave the lane, as SUMO's drivers stop; `false`: the end is
+    /// only the off-road term, seen one horizon ahead. No effect on a road of one lane
+    /// count (the paper's).
+    #[serde(skip_serializing_if = "is_true")]
+    pub lane_ends: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for SafetyConfig {
@@ -301,6 +313,7 @@ impl Default for SafetyConfig {
             cut_in_hard_brake_mps2: 0.0,
             gap_seeking: false,
             gap_approach_s: 4.0,
+            lane_ends: true,
         }
     }
 }

@@ -66,36 +66,71 @@ fn adaptive_ego_changes_lane_on_every_network_placed_exactly() {
     }
 }
 
+/// From ramp3's on-ramp (lane -1 of route `ramp`) the ego merges into lane 0, the
+/// rightmost through lane, before the acceleration lane drops: placed by its bicycle model
+/// exactly where SUMO has it along the ramp, the junction and the acceleration lane, on
+/// the road throughout; SUMO's own model, handed the same start, merges too.
+#[test]
+fn the_ego_merges_from_the_on_ramp_placed_exactly() {
+    let _g = lock();
+    let light = [("flow.density_veh_h_lane", "400")];
+    let out = go(load("flow-onramp.toml", &light), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+    assert_eq!(out.record.status, RunStatus::Completed);
+    let o = out.record.outcome.as_ref().unwrap();
+    let first = &out.trace[0].ego;
+    assert!((first.y + 1.75).abs() < 0.01 && (first.x - 250.0).abs() < 150.0, "the start on the ramp: {first:?}");
+    let lc = o.lane_change.expect("merged");
+    // The acceleration lane ends where edge e1 starts, about 806 m along the route.
+    assert!(lc.x_m > 500.0 && lc.x_m < 800.0, "{lc:?}");
+    assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{o:?}");
+    for row in &out.trace {
+        let sensed = row.ego_sensed.expect("the ego is in SUMO");
+        let pos = (row.ego.x - sensed.x).hypot(row.ego.y - sensed.y);
+        assert!(pos < 0.02, "t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, row.ego.x, row.ego.y, sensed.x, sensed.y);
+    }
+    let baseline = go(load("flow-onramp.toml", &light), EgoStrategy::Sumo, 0, Backend::Sumo, false);
+    let o = baseline.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && !o.collided, "{o:?}");
+}
+
 /// The road frame of each bundled network, built from SUMO's lane shapes, puts every
 /// lane's centre line at its lane centre and maps poses there and back to within
-/// centimetres.
+/// centimetres; on ramp3 also along the route from the on-ramp, whose one lane is frame
+/// lane -1 and the reference line there the ramp's centre line moved one lane left.
 #[test]
 fn road_frame_of_every_network_matches_sumo_lanes() {
     use lanegame::sim::sumo::{StartOptions, Sumo};
     use lanegame::sim::sumo_world::route_geometry;
     let _g = lock();
-    for net in ["highway3", "motorway3", "motorway160", "curved3", "ramp3"] {
+    let routes = [("highway3", "main"), ("motorway3", "main"), ("motorway160", "main"), ("curved3", "main"), ("ramp3", "main"), ("ramp3", "ramp")];
+    for (net, route) in routes {
         let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sumo_nets/{net}/bare.sumocfg"));
         let mut sumo = Sumo::start(&StartOptions::config(&cfg)).unwrap();
-        let g = route_geometry(&sumo, "main").unwrap();
+        let g = route_geometry(&sumo, route).unwrap();
         let w = g.road.lane_width;
         assert_eq!(g.road.lanes, 3, "{net}");
-        // Every lane of every edge, the extra ones of ramp3's acceleration edge included:
-        // SUMO lane k of an edge with `offset` extra lanes is frame lane k - offset.
-        let mut extra_lanes = 0;
-        for ((edge, _), &offset) in g.edges.iter().zip(&g.lane_offsets) {
-            let n = sumo.lane_count(edge).unwrap() as u32;
-            assert_eq!(n, g.road.lanes + offset, "{net} {edge}");
-            extra_lanes += offset;
+        // Every lane of every edge, the extra ones of ramp3's acceleration edge and the
+        // ramp included: SUMO lane k of an edge is frame lane k - offset, and the road's
+        // drivable lanes there are the edge's.
+        let mut lanes_by_edge = Vec::new();
+        for ((edge, start), &offset) in g.edges.iter().zip(&g.lane_offsets) {
+            let n = sumo.lane_count(edge).unwrap() as i32;
+            assert_eq!(g.road.lanes_at(*start + 1.0), (i64::from(-offset), i64::from(n - 1 - offset)), "{net} {route} {edge}");
+            lanes_by_edge.push((edge.clone(), -offset, n - 1 - offset));
             for k in 0..n {
                 for (x, y) in sumo.lane_shape(&format!("{edge}_{k}")).unwrap() {
                     let p = g.frame.to_frame(lanegame::geometry::Vec2::new(x, y)).unwrap();
-                    let want = (f64::from(k) - f64::from(offset)) * w;
-                    assert!((p.d - want).abs() < 0.05, "{net} {edge}_{k} at ({x:.1}, {y:.1}): offset {:.3}, expected {want}", p.d);
+                    let want = f64::from(k - offset) * w;
+                    assert!((p.d - want).abs() < 0.05, "{net} {route} {edge}_{k} at ({x:.1}, {y:.1}): offset {:.3}, expected {want}", p.d);
                 }
             }
         }
-        assert_eq!(extra_lanes, if net == "ramp3" { 1 } else { 0 }, "{net}");
+        let e = |id: &str, lo: i32, hi: i32| (id.to_string(), lo, hi);
+        match (net, route) {
+            ("ramp3", "main") => assert_eq!(lanes_by_edge, vec![e("e0", 0, 2), e("acc", -1, 2), e("e1", 0, 2)]),
+            ("ramp3", "ramp") => assert_eq!(lanes_by_edge, vec![e("ramp", -1, -1), e("acc", -1, 2), e("e1", 0, 2)]),
+            _ => assert!(g.road.spans.is_empty(), "{net}"),
+        }
         let mut s = 10.0;
         while s < g.frame.length() - 10.0 {
             for d in [-1.0, 0.0, 3.3, 7.9, 9.0] {

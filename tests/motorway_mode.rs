@@ -114,4 +114,8 @@ fn speeds_from_the_lane_limit_match_the_hand_scaled_160_scenario() {
     assert_eq!(core.vehicle.v_min_kmh, 0.0);
     assert!((core.actions.steer_nom - by_hand.actions.steer_nom).abs() < 1e-5 && (core.actions.steer_max - by_hand.actions.steer_max).abs() < 1e-5, "{:?}", core.actions);
     assert!(check_on_net(&limited).unwrap().iter().all(|w| !w.contains("speed limit")));
+    // With the config's own demand the limit is the default; set, the scenario's speeds stay.
+    let own_demand = [on_160[0], ("flow.demand", "config")];
+    assert!(with_limit_speeds(&load("flow.toml", &own_demand)).unwrap().is_some());
+    assert!(with_limit_speeds(&load("flow.toml", &[own_demand[0], own_demand[1], ("flow.speeds", "scenario")])).unwrap().is_none());
 }

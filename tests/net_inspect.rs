@@ -69,16 +69,16 @@ fn inspect_a_config_profiles_its_loaded_route_along_the_curve() {
 }
 
 #[test]
-fn inspect_counts_lanes_from_the_left_along_a_ramp_route_and_refuses_the_ramp_route() {
+fn inspect_counts_lanes_by_where_they_lead_along_both_ramp_routes() {
     let net = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/ramp/ramp.net.xml");
     let out = stdout(&lanegame(&["inspect", net.to_str().unwrap()]));
     assert!(out.contains("through route 1: 3 edges, 2000.3 m, 3-4 lanes"), "{out}");
     assert!(out.contains("through route 2: 3 edges, 1404.1 m, 1-4 lanes, speed limit 80-120 km/h"), "{out}");
-    // Counted from the left, the motorway route keeps its three through lanes; B's extra
-    // (acceleration) lane lies right of the road. From the ramp, counting from the left
-    // would make B's leftmost lane the ramp's: refused with the lanes named.
-    assert!(out.contains("the road is the 3 lanes that go through; extra lanes right of it (y < 0, off the ego's road, their vehicles seen): B (1)"), "{out}");
-    assert!(out.contains("not runnable: invalid route through route 2: lane ramp_0 does not lead to B_3"), "{out}");
+    // Counted by where they lead, both routes have the three lanes of their last edge; B's
+    // extra (acceleration) lane is lane -1, and the ramp, which leads into it, lane -1 too.
+    assert!(out.contains("the road is the 3 lanes of the last edge; elsewhere B lanes -1 to 2 (lane -1"), "{out}");
+    assert!(out.contains("the road is the 3 lanes of the last edge; elsewhere ramp lane -1, B lanes -1 to 2 (lane -1"), "{out}");
+    assert!(!out.contains("not runnable"), "{out}");
 }
 
 #[test]

@@ -112,7 +112,7 @@ fn span(lo: f64, hi: f64, digits: usize) -> String {
 }
 
 /// One route: its edges, then what a scenario on it needs.
-pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std::result::Result<(u32, Vec<u32>), String>) -> String {
+pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std::result::Result<(u32, Vec<i32>), String>) -> String {
     let mut s = String::new();
     let length = p.length_m();
     let (lo, hi) = p.lane_range();
@@ -140,8 +140,15 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
             let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
             let _ = writeln!(s, "    lanes 0 to {} (0 the rightmost through lane): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}", through - 1, if *through < 2 { " (missing here)" } else { "" });
             if lo != hi {
-                let extra: Vec<String> = p.sections.iter().zip(offsets).filter(|(_, o)| **o > 0).map(|(e, o)| format!("{} ({o})", e.edge)).collect();
-                let _ = writeln!(s, "    lanes counted from the left: the road is the {through} lanes that go through; extra lanes right of it (y < 0, off the ego's road, their vehicles seen): {}", extra.join(", "));
+                let other: Vec<String> = p
+                    .sections
+                    .iter()
+                    .zip(offsets)
+                    .map(|(e, o)| (e, -o, e.lanes as i32 - 1 - o))
+                    .filter(|(_, lo, hi)| (*lo, *hi) != (0, *through as i32 - 1))
+                    .map(|(e, lo, hi)| if lo == hi { format!("{} lane {lo}", e.edge) } else { format!("{} lanes {lo} to {hi}", e.edge) })
+                    .collect();
+                let _ = writeln!(s, "    lanes counted by where they lead: the road is the {through} lanes of the last edge; elsewhere {} (lane -1 lies right of lane 0; the ego may drive a lane where it exists)", other.join(", "));
             }
             let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
         }

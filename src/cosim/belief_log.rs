@@ -47,7 +47,7 @@ pub struct Scene<'a> {
     /// The ego's body length (m).
     pub ego_length_m: f64,
     /// The road.
-    pub road: Road,
+    pub road: &'a Road,
 }
 
 impl UpdateRecord {
@@ -55,7 +55,7 @@ impl UpdateRecord {
     #[must_use]
     pub fn of(update: &BeliefUpdate, observed: Action, n: &Observed, scene: &Scene) -> Option<Self> {
         let (predicted, c) = update.compared?;
-        let (road, ego, others) = (&scene.road, &scene.ego, scene.neighbours);
+        let (road, ego, others) = (scene.road, &scene.ego, scene.neighbours);
         let lane = road.lane_of(n.state.y);
         let ahead = |s: &VehicleState, length: f64| (road.lane_of(s.y) == lane && s.x > n.state.x).then_some(s.x - n.state.x - 0.5 * (length + n.dims.length));
         let ego_gap = ahead(ego, scene.ego_length_m);
@@ -89,11 +89,11 @@ mod tests {
 
     #[test]
     fn the_record_names_the_nearest_leader_in_its_lane_and_where_the_ego_is() {
-        let road = Road { lanes: 3, lane_width: 3.5 };
+        let road = Road::uniform(3, 3.5);
         // n in the middle lane at x = 100; a car 40 m ahead in its lane, one 10 m ahead in
         // the left lane, the ego 20 m ahead in its lane.
         let others = [obs("n", 100.0, 5.25), obs("far", 140.0, 5.25), obs("left", 110.0, 8.75)];
-        let mut scene = Scene { time_s: 3.0, neighbours: &others, ego: VehicleState::new(120.0, 5.0, 0.0, 30.0), ego_length_m: 5.0, road };
+        let mut scene = Scene { time_s: 3.0, neighbours: &others, ego: VehicleState::new(120.0, 5.0, 0.0, 30.0), ego_length_m: 5.0, road: &road };
         let r = UpdateRecord::of(&update(true), Action::new(-0.3, 0.0), &others[0], &scene).unwrap();
         assert_eq!(r.leader_gap_m, Some(15.0));
         assert!(r.ego_is_leader);

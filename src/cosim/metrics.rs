@@ -106,11 +106,11 @@ impl MeasureAccumulator {
         self.prev_speed = Some(s.v);
 
         let body = s.body(&ego.dims);
-        let lane = road.lane_of(s.y);
+        let lane = road.lane_at(s.x, s.y);
         for n in neighbours {
             let gap = distance_obb_obb(&body, &n.state.body(&n.dims));
             self.m.min_gap_m = Some(self.m.min_gap_m.map_or(gap, |g| g.min(gap)));
-            if road.lane_of(n.state.y) != lane {
+            if road.lane_at(n.state.x, n.state.y) != lane {
                 continue;
             }
             let ahead = n.state.x > s.x;

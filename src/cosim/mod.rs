@@ -223,10 +223,10 @@ impl<'a> Loop<'a> {
         let ego = first.ego.as_ref().ok_or_else(|| Error::invalid("ego", format!("`{}` is not in the simulation at the start of the run", setup.ego_id)))?;
         let start = ego.state;
         start.validate("ego start state")?;
-        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road, end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], ego_collisions: vec![], off_road_at_s: None };
+        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road: road.clone(), end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], ego_collisions: vec![], off_road_at_s: None };
         let episode = Episode { outcome, measures: Measures::default(), actions: vec![], beliefs: BTreeMap::new(), latency_ms: vec![], trace: vec![] };
         Ok(Self {
-            road,
+            road: road.clone(),
             dt,
             steps_per_decision,
             dims: planner.config.dims(),
@@ -236,7 +236,7 @@ impl<'a> Loop<'a> {
             tracker: BeliefTracker::new(),
             seen_at_last_decision: BTreeMap::new(),
             observed_actions: BTreeMap::new(),
-            watch: LaneChangeWatch::new(road, setup.target_lane, start.x),
+            watch: LaneChangeWatch::new(road.clone(), setup.target_lane, start.x),
             measures: MeasureAccumulator::default(),
             collisions: vec![],
             taxonomy: Taxonomy::new(&setup.ego_id, planner.config.dims(), &road, &start, sim.time(), dt),
@@ -344,7 +344,7 @@ impl<'a> Loop<'a> {
         self.tracker.retain_present(sensing.neighbours.iter().map(|n| n.id.as_str()));
         let mut seen = BTreeMap::new();
         self.observed_actions.clear();
-        let scene = belief_log::Scene { time_s: t, neighbours: &sensing.neighbours, ego: self.ego, ego_length_m: self.dims.length, road: self.road };
+        let scene = belief_log::Scene { time_s: t, neighbours: &sensing.neighbours, ego: self.ego, ego_length_m: self.dims.length, road: &self.road };
         for n in &sensing.neighbours {
             let mut record = None;
             let update = self.seen_at_last_decision.get(&n.id).map(|before| {

@@ -296,7 +296,7 @@ impl Taxonomy {
             ego_dims,
             start_s,
             step_s,
-            start_lane_centre: road.lane_centre(road.lane_of(start.y)),
+            start_lane_centre: road.centre_of(road.lane_at(start.x, start.y)),
             departed_at_s: None,
             ring: VecDeque::with_capacity(capacity),
             capacity,

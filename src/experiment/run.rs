@@ -134,7 +134,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
 /// [`FlowSpeeds::Limit`]): `None` when its speeds are its own.
 pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenario>> {
     let (Some(flow), Some(sumo)) = (&loaded.scenario.flow, &loaded.scenario.sumo) else { return Ok(None) };
-    if flow.speeds != FlowSpeeds::Limit {
+    if flow.speeds() != FlowSpeeds::Limit {
         return Ok(None);
     }
     let options = crate::sim::sumo::StartOptions::config(&loaded.sumo_config()?).with_args(sumo.extra_args.iter().cloned());
@@ -227,12 +227,12 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
     if s.kind != ScenarioKind::Paper {
         return Err(Error::invalid("backend", format!("the kinematic backend runs `paper` scenarios only; `{}` needs SUMO", s.name)));
     }
-    let road = s.road;
+    let road = s.road.clone();
     loaded.check_on_road(&road, "the kinematic backend's road of")?;
     let ego_start = starts(loaded).0.expect("validated: paper scenarios have an ego");
     let ego = EgoAsSeen { state: ego_start.state(&road), dims: s.core.dims(), target_lane: s.target_lane };
     let step = s.kinematic_step_s.unwrap_or(s.core.timing.decision_period_s);
-    let drivers = level_k(loaded, seed).build(road, step)?;
+    let drivers = level_k(loaded, seed).build(road.clone(), step)?;
     KinematicWorld::new(road, step, EGO_ID, ego, drivers, s.sensor_radius_m)
 }
 
@@ -267,6 +267,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         insert_x_m: f.insert_x_m,
         section_m: f.section_m,
         insert_lane: f.insert_lane,
+        traffic_route: f.traffic_route.clone(),
         insert_timeout_s: f.insert_timeout_s,
         end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
         safe_insertion: f.safe_insertion.then(|| SafeInsertion { rules: s.core.safety.both_rules(s.core.actions.decel_max), v_max: s.core.vehicle.v_max_kmh / 3.6 }),

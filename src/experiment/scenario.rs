@@ -227,9 +227,10 @@ pub struct FlowSetup {
     pub insert_x_m: f64,
     /// Length of the road section within which the lane change counts (m).
     pub section_m: f64,
-    /// The lane the ego is inserted in (0 the rightmost through lane).
+    /// The lane the ego is inserted in (0 the rightmost through lane, -1 an on-ramp's or
+    /// acceleration lane, see `sumo_world::route_geometry`).
     #[serde(default = "defaults::insert_lane")]
-    pub insert_lane: u32,
+    pub insert_lane: i32,
     /// Longest wait for a free spot to insert the ego (s).
     #[serde(default = "defaults::insert_timeout")]
     pub insert_timeout_s: f64,
@@ -238,17 +239,21 @@ pub struct FlowSetup {
     /// `false`: a 1 s headway each side at the neighbours' mean speed).
     #[serde(default = "defaults::safe_insertion")]
     pub safe_insertion: bool,
-    /// Where the ego's speeds come from.
-    #[serde(default, skip_serializing_if = "FlowSpeeds::is_scenario")]
-    pub speeds: FlowSpeeds,
+    /// Where the ego's speeds come from (unset: the lane speed limit with the config's own
+    /// demand, the scenario's speeds with generated flows; see [`FlowSetup::speeds`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speeds: Option<FlowSpeeds>,
+    /// The route of the generated flows (default: the ego's, `sumo.route`); for an ego
+    /// that starts on an on-ramp, the motorway's route.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traffic_route: Option<String>,
 }
 
 /// Where a flow scenario's ego speeds come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FlowSpeeds {
     /// `core.vehicle` and `core.reward` as the scenario sets them.
-    #[default]
     Scenario,
     /// The lane speed limit: before the run the highest limit along the ego's section
     /// becomes its top and reference speed, its least speed 0, and the paper's steering
@@ -256,11 +261,17 @@ pub enum FlowSpeeds {
     Limit,
 }
 
-impl FlowSpeeds {
-    /// Whether this is the default, the scenario's own speeds.
+impl FlowSetup {
+    /// Where the ego's speeds come from: as set, else the lane speed limit when the traffic
+    /// is the config's own (a network of the user's, whose limits the scenario does not
+    /// know) and the scenario's own speeds with the generated flows of the bundled nets
+    /// (whose scenarios set them, with hand-rounded steering angles).
     #[must_use]
-    pub fn is_scenario(&self) -> bool {
-        *self == FlowSpeeds::Scenario
+    pub fn speeds(&self) -> FlowSpeeds {
+        self.speeds.unwrap_or(match self.demand {
+            FlowDemand::Config => FlowSpeeds::Limit,
+            FlowDemand::Generated => FlowSpeeds::Scenario,
+        })
     }
 }
 
@@ -311,7 +322,7 @@ mod defaults {
     pub fn aggressive_share() -> f64 {
         0.5
     }
-    pub fn insert_lane() -> u32 {
+    pub fn insert_lane() -> i32 {
         1
     }
     pub fn warmup() -> f64 {
@@ -567,7 +578,7 @@ impl LoadedScenario {
                     (FlowDemand::Generated, None) => return Err(self.err("flow.density_veh_h_lane", "missing: generated flows need a density (or set flow.demand = \"config\" for the config's own traffic)")),
                     (FlowDemand::Config, _) => {}
                 }
-                if f.insert_lane == s.target_lane {
+                if i64::from(f.insert_lane) == i64::from(s.target_lane) {
                     return Err(self.err("flow.insert_lane", format!("{} is the target lane: the ego would start where it is to go", f.insert_lane)));
                 }
                 self.within("flow.aggressive_share", f.aggressive_share, 0.0, 1.0, "")?;

@@ -204,12 +204,13 @@ impl<'a> Reward<'a> {
         let settled_c = Obb::new(Vec2::new(state.x, y_view), 0.0, c.half.x, c.half.y);
         let off = self.road.is_off_road(c) || self.road.is_off_road(&settled_c);
         let off_road = if off { -cfg.w_off_road } else { 0.0 };
-        let lane = self.road.lane_of(state.y);
+        // The lane it is in among those drivable here (an acceleration lane is lane -1).
+        let lane = self.road.lane_at(state.x, state.y);
         let y_ref = self.road.lane_centre(objective.target_lane);
-        let speed_weight = if lane == objective.target_lane { cfg.w_speed } else { cfg.w_speed * cfg.speed_factor_off_target };
+        let speed_weight = if lane == i64::from(objective.target_lane) { cfg.w_speed } else { cfg.w_speed * cfg.speed_factor_off_target };
         let soft = -cfg.w_progress * (state.x - objective.x_ref).abs()
             - cfg.w_target_lateral * (y_view - y_ref).abs()
-            - cfg.w_lane_centre * (y_view - self.road.lane_centre(lane)).abs()
+            - cfg.w_lane_centre * (y_view - self.road.centre_of(lane)).abs()
             - speed_weight * (state.v - objective.v_ref).abs();
         OwnTerms { off_road, soft }
     }
@@ -387,7 +388,7 @@ mod tests {
     fn safe_gaps_cost_their_shortfall_worst_case_and_nominal() {
         use crate::game::safety::{GapRule, SafeGaps};
         let (cfg, _, z) = setup();
-        let road = Road { lanes: 3, lane_width: 3.5 };
+        let road = Road::uniform(3, 3.5);
         let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
         let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0, cut_in_weight: 1.0, cut_in_hard: None };
         let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);

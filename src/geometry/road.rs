@@ -1,50 +1,130 @@
-//! The straight multi-lane road of the road frame: lanes, lane centres, road edges.
+//! The multi-lane road of the road frame: lanes, lane centres, road edges, and the
+//! stretches where the drivable lanes differ from the through lanes (an acceleration lane
+//! beside them, an on-ramp before them, a lane that has dropped).
 
 use serde::{Deserialize, Serialize};
 
 use super::Obb;
 
-/// A straight road of equal-width lanes; lane 0 is the rightmost, its right edge at `y = 0`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// A straight road of equal-width lanes; lane 0 is the rightmost through lane, its right
+/// edge at `y = 0`. Everywhere but in its [`LaneSpan`]s the drivable lanes are the through
+/// lanes `0..lanes`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Road {
-    /// Number of lanes (>= 1).
+    /// Number of through lanes (>= 1).
     pub lanes: u32,
     /// Width of every lane (m).
     pub lane_width: f64,
+    /// Stretches with other drivable lanes, in order along the road and not overlapping
+    /// (none on a road of one lane count).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spans: Vec<LaneSpan>,
+}
+
+/// A stretch `[from_x, to_x)` of the road where the drivable lanes are `lowest..=highest`
+/// (negative lanes lie right of lane 0: an acceleration lane is lane -1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaneSpan {
+    /// Where the stretch begins (m).
+    pub from_x: f64,
+    /// Where it ends (m).
+    pub to_x: f64,
+    /// Rightmost drivable lane.
+    pub lowest: i32,
+    /// Leftmost drivable lane.
+    pub highest: i32,
 }
 
 impl Road {
     /// The paper's road: three lanes of 4 m.
     #[must_use]
     pub const fn paper() -> Self {
-        Self { lanes: 3, lane_width: 4.0 }
+        Self::uniform(3, 4.0)
     }
 
-    /// Lateral position of the left road edge (m).
+    /// A road of `lanes` through lanes of `lane_width` and nothing else.
+    #[must_use]
+    pub const fn uniform(lanes: u32, lane_width: f64) -> Self {
+        Self { lanes, lane_width, spans: Vec::new() }
+    }
+
+    /// Lateral position of the left edge of the through lanes (m).
     #[must_use]
     pub fn width(&self) -> f64 {
         f64::from(self.lanes) * self.lane_width
     }
 
-    /// Lateral position of the centre of lane `lane` (m).
+    /// Lateral position of the centre of through lane `lane` (m).
     #[must_use]
     pub fn lane_centre(&self, lane: u32) -> f64 {
-        (f64::from(lane) + 0.5) * self.lane_width
+        self.centre_of(i64::from(lane))
     }
 
-    /// The lane a lateral position is in; positions off the road count as the nearest lane.
+    /// Lateral position of the centre of lane `lane`, negative lanes right of lane 0 (m).
+    #[must_use]
+    pub fn centre_of(&self, lane: i64) -> f64 {
+        (lane as f64 + 0.5) * self.lane_width
+    }
+
+    /// The through lane a lateral position is in; positions off them count as the nearest.
     #[must_use]
     pub fn lane_of(&self, y: f64) -> u32 {
         let k = (y / self.lane_width).floor();
         k.clamp(0.0, f64::from(self.lanes - 1)) as u32
     }
 
-    /// True when any part of the rectangle is off the paved road (touching an edge is on it).
+    /// The drivable lanes at `x` (rightmost, leftmost).
+    #[must_use]
+    pub fn lanes_at(&self, x: f64) -> (i64, i64) {
+        self.spans
+            .iter()
+            .find(|s| s.from_x <= x && x < s.to_x)
+            .map_or((0, i64::from(self.lanes) - 1), |s| (i64::from(s.lowest), i64::from(s.highest)))
+    }
+
+    /// The drivable lane at `x` that a lateral position is in; positions off them count as
+    /// the nearest.
+    #[must_use]
+    pub fn lane_at(&self, x: f64, y: f64) -> i64 {
+        let (lo, hi) = self.lanes_at(x);
+        ((y / self.lane_width).floor() as i64).clamp(lo, hi)
+    }
+
+    /// Where lane `lane`, drivable at `x`, ends ahead of `x`; `None` when it goes on to the
+    /// end of the road or is not drivable at `x`.
+    #[must_use]
+    pub fn lane_end(&self, x: f64, lane: i64) -> Option<f64> {
+        let has = |at: f64| {
+            let (lo, hi) = self.lanes_at(at);
+            (lo..=hi).contains(&lane)
+        };
+        if !has(x) {
+            return None;
+        }
+        let mut bounds: Vec<f64> = self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| *b > x && b.is_finite()).collect();
+        bounds.sort_by(f64::total_cmp);
+        bounds.into_iter().find(|b| !has(*b))
+    }
+
+    /// True when any part of the rectangle is off the drivable lanes of every stretch it
+    /// spans along the road (touching an edge is on it).
     #[must_use]
     pub fn is_off_road(&self, zone: &Obb) -> bool {
         let ry = zone.radius_along(&super::Vec2::y());
-        zone.centre.y - ry < 0.0 || zone.centre.y + ry > self.width()
+        let (lo, hi) = (zone.centre.y - ry, zone.centre.y + ry);
+        if self.spans.is_empty() {
+            return lo < 0.0 || hi > self.width();
+        }
+        let rx = zone.radius_along(&super::Vec2::x());
+        let (x0, x1) = (zone.centre.x - rx, zone.centre.x + rx);
+        let w = self.lane_width;
+        let off = |(a, b): (i64, i64)| lo < a as f64 * w || hi > (b + 1) as f64 * w;
+        // The ends, and every stretch boundary in between.
+        off(self.lanes_at(x0))
+            || off(self.lanes_at(x1))
+            || self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| x0 < *b && *b < x1).any(|b| off(self.lanes_at(b)) || off(self.lanes_at(b - 1e-9)))
     }
 }
 
@@ -65,5 +145,41 @@ mod tests {
         assert!(r.is_off_road(&Obb::new(Vec2::new(0.0, 10.76), 0.0, 2.75, 1.25)));
         // Heading matters: a yawed box sticks out with its corner.
         assert!(r.is_off_road(&Obb::new(Vec2::new(0.0, 10.5), 0.2, 2.75, 1.25)));
+    }
+
+    /// ramp3 in the frame of a route from its on-ramp: the ramp (lane -1 only) up to 500 m,
+    /// the acceleration lane beside the three through lanes up to 800 m, then those alone.
+    fn from_the_ramp() -> Road {
+        let span = |from_x, to_x, lowest, highest| LaneSpan { from_x, to_x, lowest, highest };
+        Road { spans: vec![span(-1e9, 500.0, -1, -1), span(500.0, 800.0, -1, 2)], ..Road::uniform(3, 3.5) }
+    }
+
+    #[test]
+    fn spans_set_the_drivable_lanes_by_stretch() {
+        let r = from_the_ramp();
+        assert_eq!([r.lanes_at(0.0), r.lanes_at(500.0), r.lanes_at(799.0), r.lanes_at(800.0)], [(-1, -1), (-1, 2), (-1, 2), (0, 2)]);
+        // The lane a position is in, clamped to the lanes there.
+        assert_eq!([r.lane_at(100.0, -1.75), r.lane_at(100.0, 5.0), r.lane_at(600.0, -1.75), r.lane_at(600.0, 5.0), r.lane_at(900.0, -1.75)], [-1, -1, -1, 1, 0]);
+        assert_eq!(r.centre_of(-1), -1.75);
+        // A 4 m x 2 m zone in the acceleration lane is on the road on the ramp and beside
+        // the through lanes, off it once any part passes the lane's end at 800 m.
+        let zone = |x: f64, y: f64| Obb::new(Vec2::new(x, y), 0.0, 2.0, 1.0);
+        assert!(!r.is_off_road(&zone(100.0, -1.75)));
+        assert!(!r.is_off_road(&zone(700.0, -1.75)));
+        assert!(!r.is_off_road(&zone(797.99, -1.75)));
+        assert!(r.is_off_road(&zone(798.01, -1.75)));
+        // In lane 0 it is off the ramp, also when only its front has left the ramp.
+        assert!(r.is_off_road(&zone(100.0, 1.75)));
+        assert!(r.is_off_road(&zone(499.0, 1.75)));
+        assert!(!r.is_off_road(&zone(502.0, 1.75)));
+        // A zone longer than a stretch is judged at the boundaries inside it too.
+        let long = Road { spans: vec![LaneSpan { from_x: 0.0, to_x: 10.0, lowest: 0, highest: 1 }], ..Road::uniform(3, 3.5) };
+        assert!(long.is_off_road(&Obb::new(Vec2::new(5.0, 8.75), 0.0, 20.0, 1.0)));
+        assert!(!long.is_off_road(&Obb::new(Vec2::new(30.0, 8.75), 0.0, 2.0, 1.0)));
+        // Where a lane ends ahead: the acceleration lane at 800 m (also seen from the
+        // ramp), the through lanes never; nothing for a lane not drivable where one is.
+        assert_eq!([r.lane_end(100.0, -1), r.lane_end(600.0, -1), r.lane_end(600.0, 2), r.lane_end(100.0, 0)], [Some(800.0), Some(800.0), None, None]);
+        // Without spans the through lanes are the road, as before.
+        assert_eq!(Road::uniform(3, 3.5).lanes_at(1e6), (0, 2));
     }
 }

@@ -13,7 +13,7 @@ use crate::game::safety::GapObstacle;
 use crate::game::search::{visit, Accumulate, Model, Sequence};
 use crate::game::{Belief, Reward};
 use crate::geometry::{Road, Vec2};
-use crate::model::ActionKind;
+use crate::model::{ActionKind, VehicleState};
 
 /// How large the disturbance sets are (DESIGN section 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -270,16 +270,16 @@ impl Planner {
         let safety = &self.config.safety;
         let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
         let model = &self.model;
-        let ego_lane = road.lane_of(ego.state.y);
+        let ego_lane = road.lane_at(ego.state.x, ego.state.y);
         // The cut-in rule guards every vehicle but one already behind the ego in its lane
         // while the ego is settled there (within 0.5 m of the lane centre).
-        let settled = (ego.state.y - road.lane_centre(ego_lane)).abs() <= 0.5;
-        let tracks: Vec<Track> = forecasts
+        let settled = (ego.state.y - road.centre_of(ego_lane)).abs() <= 0.5;
+        let mut tracks: Vec<Track> = forecasts
             .iter()
             .zip(neighbours)
             .flat_map(|(f, n)| {
-                let lane = road.lane_of(n.agent.state.y);
-                let (guarded, lane_y) = (!(settled && lane == ego_lane), road.lane_centre(lane));
+                let lane = road.lane_at(n.agent.state.x, n.agent.state.y);
+                let (guarded, lane_y) = (!(settled && lane == ego_lane), road.centre_of(lane));
                 [
                     predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step, f.belief.p0),
                     predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step, f.belief.p1()),
@@ -291,6 +291,11 @@ impl Planner {
             })
             .filter(|t| t[0].weight > 0.0)
             .collect();
+        if let Some(end) = road.lane_end(ego.state.x, ego_lane).filter(|_| safety.lane_ends) {
+            // The end of the ego's lane: a standing car of the ego's size just past it.
+            let wall = VehicleState::new(end + ego.zones.c_half.x, road.centre_of(ego_lane), 0.0, 0.0);
+            tracks.push(predicted_track(&ego.zones, &vec![wall; model.horizon], Vec2::zeros(), 1.0));
+        }
         let braking = self.config.reward.terminal_braking && model.actions.max_decel() > 0.0;
         let gaps = self.config.safety.gaps(model.actions.max_decel());
         // The checks can reach as far as braking from the fastest the ego can be behind

@@ -158,7 +158,7 @@ fn motorway() -> (CoreConfig, Road) {
     cfg.reward.v_ref_kmh = 120.0;
     cfg.actions.steer_nom = 0.00427;
     cfg.actions.steer_max = 0.00594;
-    (cfg, Road { lanes: 3, lane_width: 3.5 })
+    (cfg, Road::uniform(3, 3.5))
 }
 
 fn with_rules(mut cfg: CoreConfig, ahead: bool, cut_in: bool) -> CoreConfig {
@@ -300,4 +300,31 @@ fn gap_seeking_drops_the_ego_back_behind_a_car_beside_it() {
     let arrived = agent(&cfg, &road, 0.0, road.lane_centre(2), 30.0, 2);
     assert_eq!(seeking.seeking_gap(&road, &arrived, &others), arrived);
     assert_eq!(seeking.seeking_gap(&road, &ego, &others[1..]), ego);
+}
+
+/// An acceleration lane (lane -1) that ends 60 m ahead of the ego at 25 m/s, with a car
+/// beside it in lane 0 at the same speed: with lane ends on, the end is a standing car and
+/// the rule ahead (which asks 12.5 + 25^2 / 12 + 2 = 66.6 m) brakes hard; with them off the
+/// end is only the off-road term, beyond the one-second horizon, and the ego keeps on.
+#[test]
+fn the_end_of_the_ego_lane_stops_it_when_the_lane_beside_is_taken() {
+    let (cfg, _) = motorway();
+    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 60.0 + 2.5, lowest: -1, highest: 2 };
+    let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
+    let ego = agent(&cfg, &road, 0.0, road.centre_of(-1), 25.0, 0);
+    let beside = vec![neighbour(&cfg, &road, "b", 0.0, 0, 25.0, 0.0)];
+    assert_eq!(road.lane_end(0.0, -1), Some(62.5));
+    let brakes = |k: ActionKind| matches!(k, ActionKind::Decelerate | ActionKind::MaxDecelerate);
+    let on = Planner::new(with_rules(cfg, true, true));
+    let mut rules = on.config.clone();
+    rules.safety.lane_ends = false;
+    let off = Planner::new(rules);
+    let d = on.decide(Strategy::Nominal, &road, &ego, &beside).unwrap();
+    assert_eq!(d.action, ActionKind::MaxDecelerate, "{:?}", d.sequence.kinds());
+    let d = off.decide(Strategy::Nominal, &road, &ego, &beside).unwrap();
+    assert!(!brakes(d.action), "{:?}", d.sequence.kinds());
+    // Out of the lane that ends, nothing is added: in lane 0 both decide alike.
+    let in_lane0 = agent(&on.config, &road, 0.0, road.centre_of(0), 25.0, 0);
+    let (a, b) = (on.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap());
+    assert_eq!((a.sequence, a.values), (b.sequence, b.values));
 }

@@ -49,7 +49,7 @@ impl Simulator for KinematicWorld {
     }
 
     fn road(&self) -> Road {
-        self.road
+        self.road.clone()
     }
 
     fn place_ego(&mut self, state: &VehicleState) -> Result<()> {

@@ -19,7 +19,7 @@ use super::view::{action_colour, p0_colour, SceneView, PLAN_COLOUR};
 use super::{Collision, CollisionSource, EgoPresence, LaneStart, Observed, Sensing, Simulator, StepReport};
 use crate::game::safety::SafeGaps;
 use crate::game::Level;
-use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
+use crate::geometry::{LaneSpan, Road, RoadFrame, Vec2, WorldPose};
 use crate::model::{VehicleDims, VehicleState};
 use crate::{Error, Result};
 
@@ -65,8 +65,10 @@ pub struct FlowTraffic {
     pub insert_x_m: f64,
     /// Length of the section after the insertion point within which the lane change counts (m).
     pub section_m: f64,
-    /// Lane the ego is inserted in.
-    pub insert_lane: u32,
+    /// Lane the ego is inserted in (frame lane: -1 an on-ramp's or acceleration lane).
+    pub insert_lane: i32,
+    /// The route of the generated flows (`None`: the ego's).
+    pub traffic_route: Option<String>,
     /// Longest wait for a free spot (s).
     pub insert_timeout_s: f64,
     /// Until when the flows insert vehicles (s).
@@ -175,7 +177,7 @@ pub struct SumoWorld {
     frame: RoadFrame,
     road: Road,
     edges: Vec<(String, f64)>,
-    lane_offsets: Vec<u32>,
+    lane_offsets: Vec<i32>,
     origin_m: f64,
     ego_id: String,
     ego_dims: VehicleDims,
@@ -219,10 +221,16 @@ impl SumoWorld {
             let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
             return Err(Error::config(&setup.scenario_file, "core.timing.decision_period_s", reason));
         }
-        let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road, sumo.step_length_s())).transpose()?;
+        let level_k = setup.level_k.as_ref().map(|k| k.build(geometry.road.clone(), sumo.step_length_s())).transpose()?;
+        // The road in scenario coordinates: its stretches from the scenario's origin.
+        let mut road = geometry.road;
+        for span in &mut road.spans {
+            span.from_x -= setup.origin_m;
+            span.to_x -= setup.origin_m;
+        }
         let mut world = SumoWorld {
             frame: geometry.frame,
-            road: geometry.road,
+            road,
             edges: geometry.edges,
             lane_offsets: geometry.lane_offsets,
             origin_m: setup.origin_m,
@@ -277,7 +285,7 @@ impl SumoWorld {
             let own_route = format!("{}_route", d.id);
             let tail: Vec<&str> = self.edges[k..].iter().map(|(e, _)| e.as_str()).collect();
             self.sumo.add_route(&own_route, &tail)?;
-            let departure = Departure { lane: (d.start.lane + self.lane_offsets[k]) as usize, pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
+            let departure = Departure { lane: self.sumo_index(k, i64::from(d.start.lane)), pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
             self.sumo.add_vehicle(&d.id, &own_route, &d.type_id, departure)?;
         }
         self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
@@ -306,7 +314,7 @@ impl SumoWorld {
 
     /// Add a remote-controlled vehicle and place it at `state`.
     fn add_remote(&mut self, id: &str, type_id: &str, route: &str, state: &VehicleState) -> Result<()> {
-        let lane = (self.road.lane_of(state.y) + self.lane_offsets.first().copied().unwrap_or(0)) as usize;
+        let lane = self.sumo_index(0, self.road.lane_at(state.x, state.y));
         self.sumo.add_vehicle(id, route, type_id, Departure { lane, pos_m: 0.0, speed_mps: state.v })?;
         self.sumo.set_speed_mode(id, 0)?;
         self.sumo.set_lane_change_mode(id, 0)?;
@@ -352,7 +360,8 @@ impl SumoWorld {
     /// The point nearest the insertion point in a gap of the insertion lane that is long
     /// enough for the ego (see [`FlowTraffic::safe_insertion`]), within 150 m of it.
     fn find_gap(&self, flow: &FlowTraffic) -> Result<Option<VehicleState>> {
-        let centre = self.road.lane_centre(flow.insert_lane);
+        let lane = i64::from(flow.insert_lane);
+        let centre = self.road.centre_of(lane);
         let step = self.sumo.step_length_s();
         let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
         for id in self.sumo.vehicle_ids()? {
@@ -360,7 +369,7 @@ impl SumoWorld {
             if let Some(o) = self.observe(&r, String::new()) {
                 let inside = match &flow.safe_insertion {
                     Some(safe) => (o.state.y - centre).abs() < 0.5 * (o.dims.width + self.ego_dims.width) + safe.rules.lateral_margin_m,
-                    None => self.road.lane_of(o.state.y) == flow.insert_lane,
+                    None => self.road.lane_at(o.state.x, o.state.y) == lane,
                 };
                 if inside && (o.state.x - flow.insert_x_m).abs() < 300.0 {
                     // The ego is placed at the end of the coming step: where will they be?
@@ -401,7 +410,8 @@ impl SumoWorld {
             }
             let x = flow.insert_x_m.clamp(lo_x, hi_x);
             let off = (x - flow.insert_x_m).abs();
-            if off < 150.0 && best.is_none_or(|(b, _)| off < b) {
+            let (lowest, highest) = self.road.lanes_at(x);
+            if off < 150.0 && (lowest..=highest).contains(&lane) && best.is_none_or(|(b, _)| off < b) {
                 best = Some((off, VehicleState::new(x, centre, 0.0, v)));
             }
         }
@@ -488,7 +498,7 @@ impl Simulator for SumoWorld {
     }
 
     fn road(&self) -> Road {
-        self.road
+        self.road.clone()
     }
 
     fn place_ego(&mut self, state: &VehicleState) -> Result<()> {
@@ -504,8 +514,11 @@ impl Simulator for SumoWorld {
         self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
         self.sumo.set_lane_change_mode(&id, BASELINE_LANE_CHANGE_MODE)?;
         self.sumo.release_speed(&id)?;
-        let lane = self.sumo_lane(target_lane);
-        self.sumo.change_lane(&id, lane, LANE_CHANGE_REQUEST_S)
+        match self.sumo_lane(target_lane) {
+            Some(lane) => self.sumo.change_lane(&id, lane, LANE_CHANGE_REQUEST_S),
+            // Not on this edge (an on-ramp): asked for once the ego is where it is.
+            None => Ok(()),
+        }
     }
 
     fn advance(&mut self) -> Result<StepReport> {
@@ -558,7 +571,7 @@ impl SumoWorld {
     fn renew_lane_change_request(&mut self) -> Result<()> {
         let Some(target) = self.handover_target else { return Ok(()) };
         let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
-        let sumo_target = self.sumo_lane(target);
+        let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
         if lane.is_some_and(|l| l != sumo_target) {
             let id = self.ego_id.clone();
             self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
@@ -566,16 +579,25 @@ impl SumoWorld {
         Ok(())
     }
 
+    /// The SUMO index of frame lane `lane` on the route's edge `k` (the nearest lane there
+    /// if it has none of that frame number).
+    fn sumo_index(&self, k: usize, lane: i64) -> usize {
+        let off = i64::from(self.lane_offsets.get(k).copied().unwrap_or(0));
+        usize::try_from(lane + off).unwrap_or(0)
+    }
+
     /// The SUMO index of frame lane `lane` on the edge the ego is on (the route's first
-    /// edge before it is anywhere, the last edge it was on while on a junction).
-    fn sumo_lane(&self, lane: u32) -> usize {
+    /// edge before it is anywhere, the last edge it was on while on a junction); `None`
+    /// when that edge has no such lane (the target lane seen from an on-ramp).
+    fn sumo_lane(&self, lane: u32) -> Option<usize> {
         let edge = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).and_then(|l| l.lane_id.rsplit_once('_')).map(|(edge, _)| edge);
         let k = edge.and_then(|e| self.edges.iter().position(|(id, _)| id == e)).unwrap_or_else(|| {
             // On a junction or unknown: the edge whose stretch holds the ego's frame position.
             let s = self.ego_now.x + self.origin_m;
             self.edges.iter().rposition(|(_, start)| *start <= s).unwrap_or(0)
         });
-        (lane + self.lane_offsets.get(k).copied().unwrap_or(0)) as usize
+        let (lo, hi) = self.edges.get(k).map_or((0, i64::from(self.road.lanes) - 1), |(_, start)| self.road.lanes_at(start - self.origin_m));
+        (lo..=hi).contains(&i64::from(lane)).then(|| self.sumo_index(k, i64::from(lane)))
     }
 
     fn collision(&self, c: &SumoCollision) -> Collision {
@@ -601,8 +623,9 @@ pub struct RouteGeometry {
     pub road: Road,
     /// Each edge with the frame distance where its lane 0 starts.
     pub edges: Vec<(String, f64)>,
-    /// Per edge, the SUMO index of frame lane 0 (its lanes beyond the through lanes).
-    pub lane_offsets: Vec<u32>,
+    /// Per edge, the SUMO index of frame lane 0: frame lane `k` is SUMO lane `k + offset`
+    /// (1 on an acceleration lane's edge, 1 on an on-ramp, whose one lane is frame lane -1).
+    pub lane_offsets: Vec<i32>,
 }
 
 /// Check every start against the route: its lane exists, and the vehicle lies on the route
@@ -640,8 +663,9 @@ fn check_starts(setup: &SumoSetup, geometry: &RouteGeometry, profile: &super::su
     // The stretch of road the run is about, in frame distance from the route start.
     let span = match (&setup.flow, &setup.ego_start) {
         (Some(flow), _) => {
-            if flow.insert_lane >= lanes {
-                return Err(bad("flow", format!("the ego is inserted in lane {}, which does not exist on {on_route}", flow.insert_lane)));
+            let (lowest, highest) = geometry.road.lanes_at(flow.insert_x_m + setup.origin_m);
+            if !(lowest..=highest).contains(&i64::from(flow.insert_lane)) {
+                return Err(bad("flow.insert_lane", format!("lane {} does not exist at flow.insert_x_m = {} m of {on_route}, expected {lowest} to {highest} there", flow.insert_lane, flow.insert_x_m)));
             }
             if !(lo..=hi).contains(&flow.insert_x_m) {
                 return Err(bad("flow.insert_x_m", format!("{} m is off {on_route}, expected x in [{lo:.1}, {hi:.1}] m", flow.insert_x_m)));
@@ -711,68 +735,110 @@ pub fn route_profile(sumo: &Sumo, route: &str) -> Result<super::sumo_net::RouteP
 }
 
 /// The geometry of a route: the road frame along the centre line of the route's rightmost
-/// through lane, and the road (through-lane count and width).
+/// through lane, the road (through-lane count and width, and the stretches where other lanes
+/// are drivable), and where each edge starts.
 ///
-/// Lanes are counted from the left (issue 10): the road has as many lanes as the route's
-/// narrowest edge, the ones that go through from the first edge to the last, and on an edge
-/// with more lanes (an on-ramp's acceleration lane, lanes before a lane drop) the extra ones
-/// are the rightmost, so that frame lane `k` is SUMO lane `k + offset` there, offset the
-/// edge's extra lanes. The frame's lane 0 is then the rightmost through lane everywhere and a
-/// target lane keeps its meaning along the route; the extra lanes lie right of the road
-/// (`y < 0`): their vehicles are seen and predicted like any other, and the ego treats them
-/// as off its road. On a route of one lane count every offset is 0.
+/// Lanes are aligned by the network's links (issue 10): the through lanes are the lanes of
+/// the route's last edge, frame lane `k` being its SUMO lane `k`; going back along the route,
+/// each edge's lanes get the frame numbers of the lanes they lead to (the offset most of its
+/// links agree on). On an on-ramp's acceleration lane, or a lane before a drop, the extra
+/// lane is then frame lane -1 (`y < 0`), and an on-ramp itself holds lane -1 only: its
+/// vehicles are seen and predicted like any other, and the road's [`LaneSpan`]s let the ego
+/// drive there, so a route may start on the ramp. A frame lane on two consecutive edges
+/// must go on from one to the other. Where an edge has no frame lane 0 (an on-ramp), the
+/// reference line is its nearest lane's centre line offset to where lane 0 would be. On a
+/// route of one lane count every offset is 0 and there are no spans.
 pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let edges = sumo.route_edges(route).map_err(|e| match e {
         Error::Sumo { message, .. } => Error::invalid("sumo.route", format!("`{route}` is not a route of the loaded SUMO files ({message})")),
         other => other,
     })?;
-    let first = edges.first().ok_or_else(|| Error::invalid(format!("route {route}"), "has no edges"))?;
-    let counts: Vec<usize> = edges.iter().map(|e| sumo.lane_count(e)).collect::<Result<_>>()?;
-    let lanes = counts.iter().copied().min().unwrap_or(0);
-    if lanes == 0 {
-        return Err(Error::invalid(format!("route {route}"), "has an edge without lanes"));
+    let bad_route = |reason: String| Error::invalid(format!("route {route}"), reason);
+    let last = edges.last().ok_or_else(|| bad_route("has no edges".into()))?;
+    let counts: Vec<i32> = edges.iter().map(|e| sumo.lane_count(e).map(|n| i32::try_from(n).unwrap_or(i32::MAX))).collect::<Result<_>>()?;
+    if counts.iter().any(|n| *n == 0) {
+        return Err(bad_route("has an edge without lanes".into()));
     }
-    let width = sumo.lane_width_m(&format!("{first}_{}", counts[0] - lanes))?;
-    let mut points: Vec<Vec2> = Vec::new();
-    let mut starts = Vec::new();
-    let mut lane_offsets = Vec::new();
-    let mut length = 0.0;
+    let width = sumo.lane_width_m(&format!("{last}_0"))?;
     for (e, &n) in edges.iter().zip(&counts) {
-        let offset = n - lanes;
         for k in 0..n {
             let w = sumo.lane_width_m(&format!("{e}_{k}"))?;
             if (w - width).abs() > 0.01 {
-                return Err(Error::invalid(format!("route {route}"), format!("lane {e}_{k} is {w} m wide, {first}_{} is {width} m: the road frame needs one lane width", counts[0] - lanes)));
+                return Err(bad_route(format!("lane {e}_{k} is {w} m wide, {last}_0 is {width} m: the road frame needs one lane width")));
             }
         }
-        if let Some((prev, prev_offset)) = starts.last().map(|(p, _): &(String, f64)| p.clone()).zip(lane_offsets.last().copied()) {
-            // Every through lane goes on into the same through lane of this edge: else the
-            // extra lanes are not where counting from the left puts them (a route from an
-            // on-ramp, whose lane joins the carriageway on the right).
-            for k in 0..lanes {
-                let (from, to) = (format!("{prev}_{}", prev_offset as usize + k), format!("{e}_{}", offset + k));
-                if !sumo.lane_successor_lanes(&from)?.contains(&to) {
-                    return Err(Error::invalid(
-                        format!("route {route}"),
-                        format!("lane {from} does not lead to {to}: counting the {lanes} through lanes from the left needs them to go on from edge to edge, and the extra lanes (acceleration lanes, lanes before a drop) on the right"),
-                    ));
+    }
+    // Offsets (the SUMO index of frame lane 0 on each edge), from the last edge back.
+    let mut offsets = vec![0i32; edges.len()];
+    for i in (0..edges.len().saturating_sub(1)).rev() {
+        let mut votes: std::collections::BTreeMap<i32, usize> = std::collections::BTreeMap::new();
+        for j in 0..counts[i] {
+            for to in sumo.lane_successor_lanes(&format!("{}_{j}", edges[i]))? {
+                if let Some(k) = to.strip_prefix(&format!("{}_", edges[i + 1])).and_then(|k| k.parse::<i32>().ok()) {
+                    *votes.entry(j - k + offsets[i + 1]).or_default() += 1;
                 }
             }
         }
-        let shape: Vec<Vec2> = sumo.lane_shape(&format!("{e}_{offset}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        // The most votes; a tie goes to the larger offset (the extra lanes on the right).
+        offsets[i] = votes.iter().max_by_key(|(off, n)| (**n, **off)).map(|(off, _)| *off).ok_or_else(|| bad_route(format!("no lane of {} leads to {}", edges[i], edges[i + 1])))?;
+        // Every frame lane on both edges goes on into itself.
+        let both = (-offsets[i]).max(-offsets[i + 1])..=(counts[i] - 1 - offsets[i]).min(counts[i + 1] - 1 - offsets[i + 1]);
+        for f in both {
+            let (from, to) = (format!("{}_{}", edges[i], f + offsets[i]), format!("{}_{}", edges[i + 1], f + offsets[i + 1]));
+            if !sumo.lane_successor_lanes(&from)?.contains(&to) {
+                return Err(bad_route(format!("lane {from} does not lead to {to}: lanes are counted by where they lead, and a lane that is on both edges must go on from one to the other")));
+            }
+        }
+    }
+    let lanes = counts[counts.len() - 1];
+    let mut points: Vec<Vec2> = Vec::new();
+    let mut starts = Vec::new();
+    let mut length = 0.0;
+    for (i, e) in edges.iter().enumerate() {
+        let (n, off) = (counts[i], offsets[i]);
+        let nearest = off.clamp(0, n - 1);
+        let centre: Vec<Vec2> = sumo.lane_shape(&format!("{e}_{nearest}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        let shape = if nearest == off { centre } else { offset_line(&centre, f64::from(off - nearest) * width)? };
         if let (Some(last), Some(first)) = (points.last(), shape.first()) {
             length += (first - last).norm();
         }
         starts.push((e.clone(), length));
-        lane_offsets.push(u32::try_from(offset).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?);
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
     }
-    let lanes = u32::try_from(lanes).map_err(|_| Error::invalid(format!("route {route}"), "too many lanes"))?;
-    let road = Road { lanes, lane_width: width };
-    let extra = lane_offsets.iter().copied().max().unwrap_or(0);
-    let frame = RoadFrame::new(&points, road.width() + f64::from(extra) * width + 20.0)?;
+    // Each edge's lanes hold from its start until the next edge starts.
+    let mut spans: Vec<LaneSpan> = Vec::new();
+    for (i, off) in offsets.iter().enumerate() {
+        let (lowest, highest) = (-off, counts[i] - 1 - off);
+        let from_x = if i == 0 { f64::NEG_INFINITY } else { starts[i].1 };
+        let to_x = starts.get(i + 1).map_or(f64::INFINITY, |(_, x)| *x);
+        match spans.last_mut() {
+            _ if (lowest, highest) == (0, lanes - 1) => {}
+            Some(s) if s.to_x == from_x && (s.lowest, s.highest) == (lowest, highest) => s.to_x = to_x,
+            _ => spans.push(LaneSpan { from_x, to_x, lowest, highest }),
+        }
+    }
+    let lanes_u = u32::try_from(lanes).map_err(|_| bad_route("too many lanes".into()))?;
+    let road = Road { spans, ..Road::uniform(lanes_u, width) };
+    let right = offsets.iter().copied().max().unwrap_or(0).max(0);
+    let left = edges.iter().zip(&counts).zip(&offsets).map(|((_, n), off)| n - off).max().unwrap_or(lanes).max(lanes);
+    let frame = RoadFrame::new(&points, f64::from(left + right) * width + 20.0)?;
+    let lane_offsets = offsets;
     Ok(RouteGeometry { frame, road, edges: starts, lane_offsets })
+}
+/// A lane's centre line moved `left_m` to its left (negative: to its right) with mitred
+/// corners, as SUMO builds an edge's lanes side by side.
+fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
+    let frame = RoadFrame::new(centre, left_m.abs() + 1.0)?;
+    let mut s = 0.0;
+    let mut out = Vec::with_capacity(centre.len());
+    for (k, p) in centre.iter().enumerate() {
+        if k > 0 {
+            s += (p - centre[k - 1]).norm();
+        }
+        out.push(frame.to_world(s.min(frame.length()), left_m).0);
+    }
+    Ok(out)
 }
 
 /// The ego's size in the run: its SUMO type's (with the modelled axle distances) when
@@ -822,22 +888,31 @@ pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) 
     let Some(density) = flow.density_veh_h_lane else {
         return Err(Error::invalid("flow.demand", "`config` runs the config's own traffic: there are no generated flows"));
     };
+    let route = flow.traffic_route.as_deref().unwrap_or(route);
     let mut probe = Sumo::start(options)?;
     let geometry = route_geometry(&probe, route)?;
     probe.close()?;
-    Ok(flow_routes(flow, density, route, geometry.road.lanes, geometry.lane_offsets.first().copied().unwrap_or(0)))
+    // The through lanes on the route's first edge, as SUMO numbers them there.
+    let offset = geometry.lane_offsets.first().copied().unwrap_or(0);
+    let (lowest, highest) = geometry.road.lanes_at(f64::NEG_INFINITY);
+    let lanes: Vec<i32> = (lowest.max(0)..=highest.min(i64::from(geometry.road.lanes) - 1)).filter_map(|f| i32::try_from(f).ok()).map(|f| f + offset).collect();
+    if lanes.is_empty() {
+        let reason = format!("route `{route}` starts with no through lane (an on-ramp?): set flow.traffic_route to the motorway's route for the generated flows");
+        return Err(Error::invalid("flow.traffic_route", reason));
+    }
+    Ok(flow_routes(flow, density, route, &lanes))
 }
 
-/// The route file of a flow: one flow per through lane (SUMO lanes `offset` to
-/// `offset + lanes - 1` of the route's first edge) with exponential headways, drivers drawn
-/// from `aggressive` and `cautious` in the given shares (types from `vtypes.add.xml`).
+/// The route file of a flow: one flow per through lane (`sumo_lanes`, SUMO's indices of
+/// them on the route's first edge) with exponential headways, drivers drawn from
+/// `aggressive` and `cautious` in the given shares (types from `vtypes.add.xml`).
 #[must_use]
-pub fn flow_routes(flow: &FlowTraffic, density_veh_h_lane: f64, route: &str, lanes: u32, offset: u32) -> String {
+pub fn flow_routes(flow: &FlowTraffic, density_veh_h_lane: f64, route: &str, sumo_lanes: &[i32]) -> String {
     let rate = density_veh_h_lane / 3600.0;
     let p = flow.aggressive_share;
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- Generated by lanegame for one flow run. -->\n<routes>\n");
     s.push_str(&format!("    <vTypeDistribution id=\"flow_mix\" vTypes=\"aggressive cautious\" probabilities=\"{p} {}\"/>\n", 1.0 - p));
-    for lane in offset..offset + lanes {
+    for lane in sumo_lanes {
         s.push_str(&format!(
             "    <flow id=\"lane{lane}\" route=\"{route}\" type=\"flow_mix\" begin=\"0\" end=\"{}\" period=\"exp({rate})\" departLane=\"{lane}\" departPos=\"base\" departPosLat=\"center\" departSpeed=\"max\"/>\n",
             flow.end_s

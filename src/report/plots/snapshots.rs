@@ -108,7 +108,7 @@ pub(in crate::report) fn choose<'a>(
 
 /// The road of a run, as its simulator had it.
 fn road_of(run: &LoadedRun) -> Road {
-    run.record.outcome.as_ref().map_or(Road::paper(), |o| o.road)
+    run.record.outcome.as_ref().map_or(Road::paper(), |o| o.road.clone())
 }
 
 /// The convex polygon `obb (+) [-hx, hx] x [-hy, hy]` (a rectangle grown by an
