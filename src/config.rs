@@ -33,6 +33,38 @@ pub struct CoreConfig {
     pub disturbance: DisturbanceConfig,
     /// Safe-distance rules of the ego's planner, beyond the paper (all off by default).
     pub safety: SafetyConfig,
+    /// The level-k predictions (the paper's by default; left out of the digest then).
+    #[serde(skip_serializing_if = "PredictionConfig::is_paper")]
+    pub prediction: PredictionConfig,
+}
+
+/// The level-k predictions (DESIGN sections 5 and 10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct PredictionConfig {
+    /// What a level-0 driver takes the others to do.
+    pub level0_others: Level0Others,
+}
+
+impl PredictionConfig {
+    /// Whether these are the paper's predictions.
+    #[must_use]
+    pub fn is_paper(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// What a level-0 driver takes the others to do over the horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Level0Others {
+    /// They stand where they are (the paper).
+    #[default]
+    Frozen,
+    /// They keep their speed along the road and their place across it: moving traffic is
+    /// not taken for standing still, and a level-0 driver still expects no one to move
+    /// into its way, nor to react to it.
+    ConstantSpeed,
 }
 
 /// Decision period, horizon and discount (DESIGN section 2).

@@ -34,7 +34,35 @@ fn inspect_reads_the_foreign_net_with_its_ramps() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(text.contains("route `highway`: 6 edges") && text.contains("2-3 lanes"), "{text}");
-    assert!(text.contains("extra lanes right of it"), "{text}");
+    // Lanes counted by where they lead: the off-ramp's and the on-ramp's routes run too.
+    assert!(text.contains("the road is the 2 lanes of the last edge; elsewhere gneE2 lanes -1 to 1"), "{text}");
+    assert!(text.contains("elsewhere gneE15 lane -1,"), "{text}");
+    assert!(!text.contains("not runnable"), "{text}");
+}
+
+/// On every route of the net, its on-ramp's and off-ramp's included, the road frame puts
+/// every lane of every edge within 5 cm of its frame lane's centre line.
+#[test]
+fn the_road_frame_matches_every_lane_of_every_route() {
+    use lanegame::sim::sumo::{StartOptions, Sumo};
+    use lanegame::sim::sumo_world::route_geometry;
+    let mut sumo = Sumo::start(&StartOptions::config(&game_ramp())).unwrap();
+    for route in ["highway", "offramp", "onramp"] {
+        let g = route_geometry(&sumo, route).unwrap();
+        let mut points = 0;
+        for ((edge, _), &offset) in g.edges.iter().zip(&g.lane_offsets) {
+            for k in 0..sumo.lane_count(edge).unwrap() as i32 {
+                for (x, y) in sumo.lane_shape(&format!("{edge}_{k}")).unwrap() {
+                    let p = g.frame.to_frame(lanegame::geometry::Vec2::new(x, y)).unwrap();
+                    let want = f64::from(k - offset) * g.road.lane_width;
+                    assert!((p.d - want).abs() < 0.05, "{route} {edge}_{k} at ({x:.1}, {y:.1}): {:.3} from lane 0's centre, expected {want}", p.d);
+                    points += 1;
+                }
+            }
+        }
+        assert!(points >= 20, "{route}: {points}");
+    }
+    sumo.close().unwrap();
 }
 
 #[test]

@@ -290,6 +290,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         ego_dims: s.core.dims(),
         ego_size_from_type: sumo.ego_size == EgoSize::Type,
         truth_types: sumo.driver_levels.keys().cloned().collect(),
+        announce_lane_change: sumo.announce_lane_change,
         ego_start: if s.kind == ScenarioKind::Flow { None } else { ego_start },
         ego_target_lane: s.target_lane,
         level_k,

@@ -147,6 +147,13 @@ pub struct SumoSetup {
     /// truth (`aggressive` level-0-like, `cautious` level-1-like, any other not scored).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub driver_levels: BTreeMap<String, DriverLevel>,
+    /// While the remote-controlled ego is out of its target lane, ask SUMO's own
+    /// lane-change model of the ego for the change (placed by `moveToXY` all the same), so
+    /// that SUMO's cooperative drivers (`lcCooperative` > 0) make room in anticipation, as
+    /// for any SUMO driver that wants to change lane (`results/sumo-response/`); `false`:
+    /// SUMO's drivers react to the ego only once its body reaches into their lane.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub announce_lane_change: bool,
 }
 
 /// What a SUMO vehicle type is to the classifier's evaluation.

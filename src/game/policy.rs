@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::reward::{EgoChecks, Interaction, Objective, ObstacleZone, OwnTerms, Reward, ZoneShape};
 use super::search::{visit, Model, Sequence, Trajectory};
+use crate::config::Level0Others;
 use crate::geometry::{Aabb, Vec2};
 use crate::model::{VehicleDims, VehicleState};
 
@@ -54,6 +55,19 @@ pub type Track = Vec<ObstacleZone>;
 #[must_use]
 pub fn frozen_track(agent: &Agent, horizon: usize) -> Track {
     vec![ObstacleZone::new(&agent.zones, &agent.state, Vec2::zeros(), 1.0); horizon]
+}
+
+/// The track of a vehicle that keeps its speed along the road and its place across it,
+/// one zone per step of `dt`.
+#[must_use]
+pub fn cruising_track(agent: &Agent, dt: f64, horizon: usize) -> Track {
+    let s = agent.state;
+    (1..=horizon)
+        .map(|j| {
+            let at = VehicleState { x: s.x + s.v * s.psi.cos() * j as f64 * dt, ..s };
+            ObstacleZone::new(&agent.zones, &at, Vec2::zeros(), 1.0)
+        })
+        .collect()
 }
 
 /// The track of a vehicle following a predicted trajectory, grown at step `j` by
@@ -134,10 +148,16 @@ pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Tr
     Plan { sequence, value, trajectory }
 }
 
-/// Level-0 plan of `agents[i]`: every other agent frozen.
+/// Level-0 plan of `agents[i]`: every other agent frozen (the paper), or keeping its speed
+/// along the road and its place across it (`prediction.level0_others`).
 #[must_use]
 pub fn level0(model: &Model, reward: &Reward, agents: &[Agent], i: usize) -> Plan {
-    let tracks: Vec<Track> = others(agents, i).map(|(_, a)| frozen_track(a, model.horizon)).collect();
+    let tracks: Vec<Track> = others(agents, i)
+        .map(|(_, a)| match model.level0_others {
+            Level0Others::Frozen => frozen_track(a, model.horizon),
+            Level0Others::ConstantSpeed => cruising_track(a, model.dt, model.horizon),
+        })
+        .collect();
     best_response(model, reward, &agents[i], &tracks)
 }
 
@@ -278,6 +298,38 @@ mod tests {
         for (f, m) in b1.trajectory.iter().zip(&l0[0].trajectory) {
             assert!(!intersects_obb_obb(&follower.zones.c_at(f), &merger.zones.c_at(m)));
         }
+    }
+
+    /// A follower 23 m behind its leader (bumper to bumper), both at 70 km/h in lane II:
+    /// the paper's level-0 follower takes the leader for a standing car, which its zones
+    /// would reach within the horizon, and brakes hard; with the others at
+    /// constant speed (along the road, keeping their place across it) it keeps on, as its
+    /// level-1 plan does.
+    #[test]
+    fn level0_with_the_others_at_constant_speed_follows_a_moving_leader() {
+        let mut cfg = CoreConfig::default();
+        let road = Road::paper();
+        let v = 70.0 / 3.6;
+        let leader = agent(&cfg, &road, 28.0, 1, v, 1);
+        let follower = agent(&cfg, &road, 0.0, 1, v, 1);
+        let brakes = |p: &Plan| matches!(p.sequence.first(), ActionKind::Decelerate | ActionKind::MaxDecelerate);
+        let plan = |cfg: &CoreConfig, agents: &[Agent]| {
+            let model = Model::new(cfg);
+            let reward = Reward::new(&cfg.reward, &road, &model.actions);
+            let l0 = level0_all(&model, &reward, agents);
+            let l1 = level1(&model, &reward, agents, &l0, 1);
+            (l0[1].clone(), l1)
+        };
+        let (frozen0, frozen1) = plan(&cfg, &[leader, follower]);
+        assert!(brakes(&frozen0), "{:?}", frozen0.sequence.kinds());
+        assert!(!brakes(&frozen1), "{:?}", frozen1.sequence.kinds());
+        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
+        let (moving0, _) = plan(&cfg, &[leader, follower]);
+        assert!(!brakes(&moving0), "{:?}", moving0.sequence.kinds());
+        // The constant-speed track: 0.5 s steps along the heading.
+        let model = Model::new(&cfg);
+        let track = cruising_track(&leader, model.dt, model.horizon);
+        assert!((track[0].c.centre.x - (28.0 + 0.5 * v)).abs() < 1e-9 && (track[1].c.centre.x - (28.0 + v)).abs() < 1e-9);
     }
 
     prop_compose! {

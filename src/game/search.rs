@@ -75,6 +75,8 @@ pub struct Model {
     pub horizon: usize,
     /// Discount `lambda`.
     pub discount: f64,
+    /// What a level-0 driver takes the others to do.
+    pub level0_others: crate::config::Level0Others,
 }
 
 impl Model {
@@ -87,6 +89,7 @@ impl Model {
             dt: cfg.timing.decision_period_s,
             horizon: cfg.timing.horizon,
             discount: cfg.timing.discount,
+            level0_others: cfg.prediction.level0_others,
         }
     }
 

@@ -8,7 +8,7 @@ mod road;
 
 pub use obb::{distance_obb_obb, intersects_obb_grown, intersects_obb_obb, Aabb, Obb};
 pub use frame::{FramePoint, RoadFrame, WorldPose};
-pub use road::{LaneSpan, Road};
+pub use road::{LaneSpan, Road, UNBOUNDED_M};
 
 /// A 2-D vector (m).
 pub type Vec2 = nalgebra::Vector2<f64>;

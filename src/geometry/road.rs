@@ -22,6 +22,10 @@ pub struct Road {
     pub spans: Vec<LaneSpan>,
 }
 
+/// Where a stretch is unbounded: `from_x = -UNBOUNDED_M` reaches back past the road's
+/// start, `to_x = UNBOUNDED_M` on past its end (finite, so that records stay valid JSON).
+pub const UNBOUNDED_M: f64 = f64::MAX;
+
 /// A stretch `[from_x, to_x)` of the road where the drivable lanes are `lowest..=highest`
 /// (negative lanes lie right of lane 0: an acceleration lane is lane -1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -103,7 +107,7 @@ impl Road {
         if !has(x) {
             return None;
         }
-        let mut bounds: Vec<f64> = self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| *b > x && b.is_finite()).collect();
+        let mut bounds: Vec<f64> = self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| *b > x && b.abs() < UNBOUNDED_M).collect();
         bounds.sort_by(f64::total_cmp);
         bounds.into_iter().find(|b| !has(*b))
     }
@@ -151,7 +155,7 @@ mod tests {
     /// the acceleration lane beside the three through lanes up to 800 m, then those alone.
     fn from_the_ramp() -> Road {
         let span = |from_x, to_x, lowest, highest| LaneSpan { from_x, to_x, lowest, highest };
-        Road { spans: vec![span(-1e9, 500.0, -1, -1), span(500.0, 800.0, -1, 2)], ..Road::uniform(3, 3.5) }
+        Road { spans: vec![span(-UNBOUNDED_M, 500.0, -1, -1), span(500.0, 800.0, -1, 2)], ..Road::uniform(3, 3.5) }
     }
 
     #[test]
@@ -179,6 +183,10 @@ mod tests {
         // Where a lane ends ahead: the acceleration lane at 800 m (also seen from the
         // ramp), the through lanes never; nothing for a lane not drivable where one is.
         assert_eq!([r.lane_end(100.0, -1), r.lane_end(600.0, -1), r.lane_end(600.0, 2), r.lane_end(100.0, 0)], [Some(800.0), Some(800.0), None, None]);
+        // A road with an unbounded stretch goes into a record and back (JSON has no infinity).
+        let json = serde_json::to_string(&r).unwrap();
+        assert_eq!(serde_json::from_str::<Road>(&json).unwrap(), r, "{json}");
+        assert!(!serde_json::to_string(&Road::uniform(3, 3.5)).unwrap().contains("spans"));
         // Without spans the through lanes are the road, as before.
         assert_eq!(Road::uniform(3, 3.5).lanes_at(1e6), (0, 2));
     }

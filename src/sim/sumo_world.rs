@@ -19,7 +19,7 @@ use super::view::{action_colour, p0_colour, SceneView, PLAN_COLOUR};
 use super::{Collision, CollisionSource, EgoPresence, LaneStart, Observed, Sensing, Simulator, StepReport};
 use crate::game::safety::SafeGaps;
 use crate::game::Level;
-use crate::geometry::{LaneSpan, Road, RoadFrame, Vec2, WorldPose};
+use crate::geometry::{LaneSpan, Road, RoadFrame, Vec2, WorldPose, UNBOUNDED_M};
 use crate::model::{VehicleDims, VehicleState};
 use crate::{Error, Result};
 
@@ -31,6 +31,12 @@ const BASELINE_LANE_CHANGE_MODE: u32 = 0b0110_0001_0101;
 /// How long each lane-change request lasts (s): SUMO centres the vehicle in the new
 /// lane only once the request is over, so it is renewed while the ego is not there yet.
 const LANE_CHANGE_REQUEST_S: f64 = 3.0;
+/// The lane-change mode of an ego that announces its lane change: SUMO's lane-change
+/// model follows requests (respecting others' gaps) and its strategic and cooperative
+/// wishes where they do not conflict, in sublanes; speed and position stay the planner's.
+const ANNOUNCE_LANE_CHANGE_MODE: u32 = 0b0110_0000_0101;
+/// How often an announced lane change is asked for again (s).
+const ANNOUNCE_PERIOD_S: f64 = 1.0;
 /// SUMO's default speed mode (every safety check on).
 const DEFAULT_SPEED_MODE: u32 = 31;
 
@@ -119,6 +125,9 @@ pub struct SumoSetup {
     /// Vehicle types the scenario gives a ground truth for (`sumo.driver_levels`); each
     /// must be a type of the loaded files.
     pub truth_types: Vec<String>,
+    /// Ask SUMO's lane-change model of the remote-controlled ego for the change to the
+    /// target lane while it is out of it (`sumo.announce_lane_change`).
+    pub announce_lane_change: bool,
     /// The ego's start (`paper` kinds); `None` for `flow`.
     pub ego_start: Option<LaneStart>,
     /// The lane the ego is heading for (what level-k humans assume of it).
@@ -184,6 +193,7 @@ pub struct SumoWorld {
     ego_target_lane: u32,
     ego_remote: bool,
     handover_target: Option<u32>,
+    announce_target: Option<u32>,
     ego_now: VehicleState,
     ego_next: Option<VehicleState>,
     level_k: Option<LevelKDrivers>,
@@ -239,6 +249,7 @@ impl SumoWorld {
             ego_target_lane: setup.ego_target_lane,
             ego_remote: true,
             handover_target: None,
+            announce_target: setup.announce_lane_change.then_some(setup.ego_target_lane),
             ego_now: VehicleState::new(0.0, 0.0, 0.0, 0.0),
             ego_next: None,
             level_k,
@@ -287,6 +298,9 @@ impl SumoWorld {
             self.sumo.add_route(&own_route, &tail)?;
             let departure = Departure { lane: self.sumo_index(k, i64::from(d.start.lane)), pos_m: (front - self.edges[k].1).max(0.0), speed_mps: state.v };
             self.sumo.add_vehicle(&d.id, &own_route, &d.type_id, departure)?;
+        }
+        if self.announce_target.is_some() {
+            self.sumo.set_lane_change_mode(&self.ego_id.clone(), ANNOUNCE_LANE_CHANGE_MODE)?;
         }
         self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
         self.sumo.step()?;
@@ -509,6 +523,7 @@ impl Simulator for SumoWorld {
 
     fn hand_over_ego(&mut self, target_lane: u32) -> Result<()> {
         self.ego_remote = false;
+        self.announce_target = None;
         let id = self.ego_id.clone();
         self.handover_target = Some(target_lane);
         self.sumo.set_speed_mode(&id, DEFAULT_SPEED_MODE)?;
@@ -548,6 +563,7 @@ impl Simulator for SumoWorld {
         self.sumo.step()?;
         self.after_step()?;
         self.renew_lane_change_request()?;
+        self.announce_lane_change()?;
         let collisions = self.collisions.iter().map(|c| self.collision(c)).collect();
         let ego = if self.arrived {
             EgoPresence::Arrived
@@ -573,6 +589,22 @@ impl SumoWorld {
         let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
         let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
         if lane.is_some_and(|l| l != sumo_target) {
+            let id = self.ego_id.clone();
+            self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
+        }
+        Ok(())
+    }
+
+    /// While the remote-controlled ego announces its lane change and is not yet in the
+    /// target lane, ask its SUMO lane-change model for the change, once per request
+    /// [`ANNOUNCE_PERIOD_S`]: SUMO then asks the blocking followers to cooperate.
+    fn announce_lane_change(&mut self) -> Result<()> {
+        let Some(target) = self.announce_target else { return Ok(()) };
+        let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
+        let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
+        let period = (ANNOUNCE_PERIOD_S / self.sumo.step_length_s()).round().max(1.0) as u64;
+        let step = (self.time_s / self.sumo.step_length_s()).round() as u64;
+        if lane.is_some_and(|l| l != sumo_target) && step % period == 0 {
             let id = self.ego_id.clone();
             self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
         }
@@ -793,15 +825,46 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let lanes = counts[counts.len() - 1];
     let mut points: Vec<Vec2> = Vec::new();
     let mut starts = Vec::new();
-    let mut length = 0.0;
+    // Each edge's lane nearest frame lane 0, and how far lane 0 lies left of it.
+    let mut shapes: Vec<(Vec<Vec2>, i32)> = Vec::with_capacity(edges.len());
     for (i, e) in edges.iter().enumerate() {
-        let (n, off) = (counts[i], offsets[i]);
-        let nearest = off.clamp(0, n - 1);
-        let centre: Vec<Vec2> = sumo.lane_shape(&format!("{e}_{nearest}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
-        let shape = if nearest == off { centre } else { offset_line(&centre, f64::from(off - nearest) * width)? };
-        if let (Some(last), Some(first)) = (points.last(), shape.first()) {
-            length += (first - last).norm();
+        let nearest = offsets[i].clamp(0, counts[i] - 1);
+        let centre = sumo.lane_shape(&format!("{e}_{nearest}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        shapes.push((centre, offsets[i] - nearest));
+    }
+    // Consecutive edges moved by the same number of lanes are moved as one line, so that
+    // the corners at their junctions are mitred as SUMO's lanes are.
+    let mut k = 0;
+    while k < shapes.len() {
+        let shift = shapes[k].1;
+        let run = shapes[k..].iter().take_while(|(_, s)| *s == shift).count();
+        if shift != 0 {
+            let joined: Vec<Vec2> = shapes[k..k + run].iter().flat_map(|(p, _)| p.iter().copied()).collect();
+            let mut moved = offset_line(&joined, f64::from(shift) * width)?.into_iter();
+            for (p, _) in &mut shapes[k..k + run] {
+                *p = moved.by_ref().take(p.len()).collect();
+            }
         }
+        k += run;
+    }
+    let mut length = 0.0;
+    let mut last_shift = None;
+    for (e, (shape, shift)) in edges.iter().zip(shapes) {
+        if let (Some(&a), Some(&b)) = (points.last(), shape.first()) {
+            let mut gap = vec![a];
+            if last_shift != Some(shift) && points.len() >= 2 && shape.len() >= 2 {
+                // Where a moved line meets a lane of its own (an on-ramp joining), the
+                // junction may turn sharply: each side goes on straight for a third of the
+                // gap first, so that both edges' ends keep their own normals in the frame.
+                let third = (b - a).norm() / 3.0;
+                gap.push(a + (a - points[points.len() - 2]).normalize() * third);
+                gap.push(b - (shape[1] - b).normalize() * third);
+            }
+            gap.push(b);
+            length += gap.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+            points.extend(&gap[1..gap.len() - 1]);
+        }
+        last_shift = Some(shift);
         starts.push((e.clone(), length));
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
@@ -810,8 +873,8 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let mut spans: Vec<LaneSpan> = Vec::new();
     for (i, off) in offsets.iter().enumerate() {
         let (lowest, highest) = (-off, counts[i] - 1 - off);
-        let from_x = if i == 0 { f64::NEG_INFINITY } else { starts[i].1 };
-        let to_x = starts.get(i + 1).map_or(f64::INFINITY, |(_, x)| *x);
+        let from_x = if i == 0 { -UNBOUNDED_M } else { starts[i].1 };
+        let to_x = starts.get(i + 1).map_or(UNBOUNDED_M, |(_, x)| *x);
         match spans.last_mut() {
             _ if (lowest, highest) == (0, lanes - 1) => {}
             Some(s) if s.to_x == from_x && (s.lowest, s.highest) == (lowest, highest) => s.to_x = to_x,
@@ -894,7 +957,7 @@ pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) 
     probe.close()?;
     // The through lanes on the route's first edge, as SUMO numbers them there.
     let offset = geometry.lane_offsets.first().copied().unwrap_or(0);
-    let (lowest, highest) = geometry.road.lanes_at(f64::NEG_INFINITY);
+    let (lowest, highest) = geometry.road.lanes_at(0.0);
     let lanes: Vec<i32> = (lowest.max(0)..=highest.min(i64::from(geometry.road.lanes) - 1)).filter_map(|f| i32::try_from(f).ok()).map(|f| f + offset).collect();
     if lanes.is_empty() {
         let reason = format!("route `{route}` starts with no through lane (an on-ramp?): set flow.traffic_route to the motorway's route for the generated flows");
