@@ -127,7 +127,7 @@ fn control_step(c: &mut Criterion) {
         .iter()
         .map(|h| Neighbour { id: h.id.clone(), agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane), belief: Belief::default() })
         .collect();
-    let mut drivers = LevelKDrivers::new(humans, &cfg, road, 0.5, 0.0, 0).unwrap();
+    let mut drivers = LevelKDrivers::new(humans, &cfg, road.clone(), 0.5, 0.0, 0).unwrap();
     let seen = EgoAsSeen { state: ego.state, dims: ego.dims, target_lane: 2 };
     c.bench_function("control_step/paper_N2", |bn| {
         bn.iter(|| {

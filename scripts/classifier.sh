@@ -8,7 +8,8 @@
 # interruption and only missing runs are done.
 #
 #   SEEDS   seeds per density (default 150 at 800, 90 at 1200, 60 at 1600: about 500 scored
-#           neighbours each, from 69, 117 and 174 per 20 seeds of the paper rule)
+#           neighbours each, from 69, 117 and 174 per 20 seeds of the paper rule);
+#           SEEDS_800, SEEDS_1200, SEEDS_1600 set one density's
 #   SHARE_SEEDS  seeds per aggressive_share (default 40)
 #   JOBS    runs at once (default: lanegame's, the number of cores)
 #   RULES   space-separated names of the rules below to run (default: all)
@@ -19,7 +20,7 @@ cd "$root"
 [ -n "${LANEGAME:-}" ] || cargo build --release --quiet
 L="${LANEGAME:-target/release/lanegame}"
 seeds_for() { # seeds_for <density>
-  case "$1" in 800) echo "${SEEDS:-150}" ;; 1200) echo "${SEEDS:-90}" ;; *) echo "${SEEDS:-60}" ;; esac
+  case "$1" in 800) echo "${SEEDS_800:-${SEEDS:-150}}" ;; 1200) echo "${SEEDS_1200:-${SEEDS:-90}}" ;; *) echo "${SEEDS_1600:-${SEEDS:-60}}" ;; esac
 }
 SHARE_SEEDS="${SHARE_SEEDS:-40}"
 jobs=()
@@ -33,8 +34,12 @@ declare -A RULE=(
   [paper]=""
   [share]="--grid core.belief.update=share"
   [likelihood]="--grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.05"
+  # The levels' meaning in SUMO (results/README.md, "The classifier"): the ego announces its
+  # lane change to SUMO's model, level-0 drivers take the others to keep their speed, and
+  # the likelihood rule on accelerations.
+  [levels]="--grid sumo.announce_lane_change=true --grid core.prediction.level0_others=constant_speed --grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.05"
 )
-RULES="${RULES:-paper share likelihood}"
+RULES="${RULES:-paper share likelihood levels}"
 
 sweep() { # sweep <folder> <seeds> <grid...>
   local to="$1" seeds="$2"

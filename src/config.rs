@@ -313,9 +313,9 @@ pub struct SafetyConfig {
     pub gap_seeking: bool,
     /// Time in which gap seeking aims to close the distance to the gap (s).
     pub gap_approach_s: f64,
-    /// Where the ego's lane ends ahead (an acceleration lane, a lane before a drop: the
-    /// road's [`crate::geometry::LaneSpan`]s), the ego's own tree sees a standing vehicle
-    /// at the end, so that the collision zone, terminal braking and the rule ahead stop it
+    /// Where a lane the ego's collision zone is in ends ahead (an acceleration lane, a lane
+    /// before a drop: the road's [`crate::geometry::LaneSpan`]s), the ego's own tree sees a
+    /// standing vehicle at the end, so that the collision zone, terminal braking and the rule ahead stop it
     /// there when it cannot leave the lane, as SUMO's drivers stop; `false`: the end is
     /// only the off-road term, seen one horizon ahead. No effect on a road of one lane
     /// count (the paper's).

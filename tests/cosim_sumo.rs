@@ -93,6 +93,23 @@ fn the_ego_merges_from_the_on_ramp_placed_exactly() {
     assert!(o.lane_change.is_some() && !o.collided, "{o:?}");
 }
 
+/// With its lane change announced to SUMO's own lane-change model (`changeLane` every
+/// second while out of the target lane), the ego is still exactly where its bicycle model
+/// puts it, every step, and still changes lane.
+#[test]
+fn an_announced_lane_change_keeps_the_ego_where_its_model_puts_it() {
+    let _g = lock();
+    let s = load("flow.toml", &[("flow.density_veh_h_lane", "400"), ("sumo.announce_lane_change", "true")]);
+    assert!(s.scenario.sumo.as_ref().unwrap().announce_lane_change);
+    let out = go(s, EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && !o.collided, "{o:?}");
+    for row in &out.trace {
+        let sensed = row.ego_sensed.expect("the ego is in SUMO");
+        assert!((row.ego.x - sensed.x).hypot(row.ego.y - sensed.y) < 0.02, "t={}: model {:?} SUMO {:?}", row.time_s, row.ego, sensed);
+    }
+}
+
 /// The road frame of each bundled network, built from SUMO's lane shapes, puts every
 /// lane's centre line at its lane centre and maps poses there and back to within
 /// centimetres; on ramp3 also along the route from the on-ramp, whose one lane is frame

@@ -103,6 +103,15 @@ fn a_scenario_is_checked_against_its_net_with_the_field_named() {
     let paper = scenario("paper-sumo.toml");
     assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "ego.lane=3"]), &["field `ego.lane`", "lane 3 does not exist on route `main` (3 lanes", "expected 0 to 2"]);
     assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"]);
+    // From the on-ramp: the ramp has lane -1 only, and the flows need a route that exists.
+    let onramp = scenario("flow-onramp.toml");
+    let ok = lanegame(&["inspect", "--scenario", &onramp]);
+    assert!(stdout(&ok).contains("fits route `ramp`") && stderr(&ok).is_empty(), "{}{}", stdout(&ok), stderr(&ok));
+    let o = lanegame(&["inspect", "--scenario", &onramp, "--set", "flow.insert_lane=1"]);
+    assert_one_line_error(&o, &["field `flow.insert_lane`", "lane 1 does not exist at flow.insert_x_m = 250 m of route `ramp`", "expected -1 to -1 there"]);
+    let dir = tempfile::tempdir().unwrap();
+    let o = lanegame(&["run", "--scenario", &onramp, "--set", "flow.traffic_route=nope", "--out", dir.path().to_str().unwrap()]);
+    assert_one_line_error(&o, &["flow.traffic_route", "`nope` is not a route of the loaded SUMO files"]);
 }
 
 #[test]

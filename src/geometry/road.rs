@@ -80,6 +80,7 @@ impl Road {
     }
 
     /// The drivable lanes at `x` (rightmost, leftmost).
+    #[inline]
     #[must_use]
     pub fn lanes_at(&self, x: f64) -> (i64, i64) {
         self.spans
@@ -90,6 +91,7 @@ impl Road {
 
     /// The drivable lane at `x` that a lateral position is in; positions off them count as
     /// the nearest.
+    #[inline]
     #[must_use]
     pub fn lane_at(&self, x: f64, y: f64) -> i64 {
         let (lo, hi) = self.lanes_at(x);
@@ -114,6 +116,7 @@ impl Road {
 
     /// True when any part of the rectangle is off the drivable lanes of every stretch it
     /// spans along the road (touching an edge is on it).
+    #[inline]
     #[must_use]
     pub fn is_off_road(&self, zone: &Obb) -> bool {
         let ry = zone.radius_along(&super::Vec2::y());
@@ -121,11 +124,16 @@ impl Road {
         if self.spans.is_empty() {
             return lo < 0.0 || hi > self.width();
         }
+        self.off_stretches(zone, lo, hi)
+    }
+
+    /// [`Road::is_off_road`] with stretches: judged at the zone's ends along the road and
+    /// at every stretch boundary in between.
+    fn off_stretches(&self, zone: &Obb, lo: f64, hi: f64) -> bool {
         let rx = zone.radius_along(&super::Vec2::x());
         let (x0, x1) = (zone.centre.x - rx, zone.centre.x + rx);
         let w = self.lane_width;
         let off = |(a, b): (i64, i64)| lo < a as f64 * w || hi > (b + 1) as f64 * w;
-        // The ends, and every stretch boundary in between.
         off(self.lanes_at(x0))
             || off(self.lanes_at(x1))
             || self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| x0 < *b && *b < x1).any(|b| off(self.lanes_at(b)) || off(self.lanes_at(b - 1e-9)))

@@ -291,10 +291,16 @@ impl Planner {
             })
             .filter(|t| t[0].weight > 0.0)
             .collect();
-        if let Some(end) = road.lane_end(ego.state.x, ego_lane).filter(|_| safety.lane_ends) {
-            // The end of the ego's lane: a standing car of the ego's size just past it.
-            let wall = VehicleState::new(end + ego.zones.c_half.x, road.centre_of(ego_lane), 0.0, 0.0);
-            tracks.push(predicted_track(&ego.zones, &vec![wall; model.horizon], Vec2::zeros(), 1.0));
+        if safety.lane_ends {
+            // The end of every lane the ego's collision zone is in (also one it is leaving):
+            // a standing car of the ego's size just past it.
+            let (lo, hi) = (road.lane_at(ego.state.x, ego.state.y - ego.zones.c_half.y), road.lane_at(ego.state.x, ego.state.y + ego.zones.c_half.y));
+            for lane in lo..=hi {
+                if let Some(end) = road.lane_end(ego.state.x, lane) {
+                    let wall = VehicleState::new(end + ego.zones.c_half.x, road.centre_of(lane), 0.0, 0.0);
+                    tracks.push(predicted_track(&ego.zones, &vec![wall; model.horizon], Vec2::zeros(), 1.0));
+                }
+            }
         }
         let braking = self.config.reward.terminal_braking && model.actions.max_decel() > 0.0;
         let gaps = self.config.safety.gaps(model.actions.max_decel());

@@ -323,6 +323,11 @@ fn the_end_of_the_ego_lane_stops_it_when_the_lane_beside_is_taken() {
     assert_eq!(d.action, ActionKind::MaxDecelerate, "{:?}", d.sequence.kinds());
     let d = off.decide(Strategy::Nominal, &road, &ego, &beside).unwrap();
     assert!(!brakes(d.action), "{:?}", d.sequence.kinds());
+    // Straddling the lane line, its centre in lane 0 but its zone still in the lane that
+    // ends, the ego sees the end too: its values change with the switch.
+    let straddling = agent(&on.config, &road, 0.0, 0.3, 25.0, 0);
+    let (a, b) = (on.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap());
+    assert!(a.values.worst < b.values.worst, "{:?} {:?}", a.values, b.values);
     // Out of the lane that ends, nothing is added: in lane 0 both decide alike.
     let in_lane0 = agent(&on.config, &road, 0.0, road.centre_of(0), 25.0, 0);
     let (a, b) = (on.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap());

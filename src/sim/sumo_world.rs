@@ -953,6 +953,9 @@ pub fn flow_route_file(options: &StartOptions, route: &str, flow: &FlowTraffic) 
     };
     let route = flow.traffic_route.as_deref().unwrap_or(route);
     let mut probe = Sumo::start(options)?;
+    if flow.traffic_route.is_some() && probe.route_edges(route).is_err() {
+        return Err(Error::invalid("flow.traffic_route", format!("`{route}` is not a route of the loaded SUMO files")));
+    }
     let geometry = route_geometry(&probe, route)?;
     probe.close()?;
     // The through lanes on the route's first edge, as SUMO numbers them there.
