@@ -61,6 +61,12 @@ fn the_road_frame_matches_every_lane_of_every_route() {
             }
         }
         assert!(points >= 20, "{route}: {points}");
+        if route == "highway" {
+            // The exit lane before the off-ramp leads off the route: not part of the road;
+            // the acceleration lane after the on-ramp is.
+            let at = |edge: &str| g.road.lanes_at(g.edges.iter().find(|(e, _)| e == edge).unwrap().1 + 1.0);
+            assert_eq!((at("gneE2"), at("offramp"), at("gneE7"), at("gneE11")), ((0, 1), (0, 1), (-1, 1), (0, 1)));
+        }
     }
     sumo.close().unwrap();
 }

@@ -148,7 +148,7 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
                     .filter(|(_, lo, hi)| (*lo, *hi) != (0, *through as i32 - 1))
                     .map(|(e, lo, hi)| if lo == hi { format!("{} lane {lo}", e.edge) } else { format!("{} lanes {lo} to {hi}", e.edge) })
                     .collect();
-                let _ = writeln!(s, "    lanes counted by where they lead: the road is the {through} lanes of the last edge; elsewhere {} (lane -1 lies right of lane 0; the ego may drive a lane where it exists)", other.join(", "));
+                let _ = writeln!(s, "    lanes counted by where they lead: the road is the {through} lanes of the last edge; elsewhere {} (lane -1 lies right of lane 0; the ego may drive a lane where it exists, except an exit lane, which leads off the route)", other.join(", "));
             }
             let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
         }

@@ -776,7 +776,8 @@ pub fn route_profile(sumo: &Sumo, route: &str) -> Result<super::sumo_net::RouteP
 /// links agree on). On an on-ramp's acceleration lane, or a lane before a drop, the extra
 /// lane is then frame lane -1 (`y < 0`), and an on-ramp itself holds lane -1 only: its
 /// vehicles are seen and predicted like any other, and the road's [`LaneSpan`]s let the ego
-/// drive there, so a route may start on the ramp. A frame lane on two consecutive edges
+/// drive there, so a route may start on the ramp; an exit lane, which leads off the route,
+/// is no part of the road. A frame lane on two consecutive edges
 /// must go on from one to the other. Where an edge has no frame lane 0 (an on-ramp), the
 /// reference line is its nearest lane's centre line offset to where lane 0 would be. On a
 /// route of one lane count every offset is 0 and there are no spans.
@@ -869,10 +870,30 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
     }
+    // The lanes a vehicle can drive on along the route: on the last edge all; before it,
+    // those that lead into one of them on the next edge, or end (an acceleration lane).
+    // An exit lane, which leads off the route, is not: the ego in it would leave its route.
+    let mut drivable: Vec<(i32, i32)> = vec![(0, 0); edges.len()];
+    let mut next: Vec<String> = (0..counts[counts.len() - 1]).map(|k| format!("{last}_{k}")).collect();
+    drivable[edges.len() - 1] = (0, lanes - 1);
+    for i in (0..edges.len().saturating_sub(1)).rev() {
+        let mut keep = Vec::new();
+        for j in 0..counts[i] {
+            let succ: Vec<String> = sumo.lane_successor_lanes(&format!("{}_{j}", edges[i]))?.into_iter().filter(|l| !l.starts_with(':')).collect();
+            if succ.is_empty() || succ.iter().any(|l| next.contains(l)) {
+                keep.push(j);
+            }
+        }
+        let (lo, hi) = match (keep.first(), keep.last()) {
+            (Some(&lo), Some(&hi)) => (lo, hi),
+            _ => (0, counts[i] - 1),
+        };
+        drivable[i] = (lo - offsets[i], hi - offsets[i]);
+        next = (lo..=hi).map(|j| format!("{}_{j}", edges[i])).collect();
+    }
     // Each edge's lanes hold from its start until the next edge starts.
     let mut spans: Vec<LaneSpan> = Vec::new();
-    for (i, off) in offsets.iter().enumerate() {
-        let (lowest, highest) = (-off, counts[i] - 1 - off);
+    for (i, &(lowest, highest)) in drivable.iter().enumerate() {
         let from_x = if i == 0 { -UNBOUNDED_M } else { starts[i].1 };
         let to_x = starts.get(i + 1).map_or(UNBOUNDED_M, |(_, x)| *x);
         match spans.last_mut() {
