@@ -10,7 +10,7 @@ constant speed, a lane change of `LC_S` seconds. Per
 SUMO step the script logs F's acceleration and the ego's lateral position; it reports
 when F first brakes by `BRAKE` m/s^2 or more and when it has lost `SLOWED` m/s (where the
 ego's body is then, relative to F's lane), its least speed, and the least gap. Variants: F's type, the ego's left turn
-signal on or off, F's `lcCooperative`, the change also asked of SUMO's own lane-change
+signal on or off, F's `lcCooperative` (with `lcCooperativeSpeed`), the change also asked of SUMO's own lane-change
 model of the ego (`changeLane`, the ego still placed by moveToXY: SUMO then asks the
 blocking follower to cooperate), and a control in which the ego stays in its lane.
 
@@ -46,10 +46,12 @@ def run(cfg, seed, ftype, gap, signal, cooperative, stay, request=False):
         ts.vehicle.add("F", "main", typeID=ftype, departLane="0", departPos="50", departSpeed="25")
         ts.simulationStep()
         if cooperative is not None:
-            # Set on the vehicle: a type's lane-change parameters set through TraCI do not
-            # reach the vehicles of that type.
-            ts.vehicle.setParameter("F", "laneChangeModel.lcCooperative", str(cooperative))
-            assert float(ts.vehicle.getParameter("F", "laneChangeModel.lcCooperative")) == cooperative
+            # Set on the vehicle (a type's lane-change parameters set through TraCI do not
+            # reach the vehicles of that type), with lcCooperativeSpeed, which defaults to
+            # lcCooperative when the type is built and would otherwise keep the type's value.
+            for key in ["lcCooperative", "lcCooperativeSpeed"]:
+                ts.vehicle.setParameter("F", f"laneChangeModel.{key}", str(cooperative))
+                assert float(ts.vehicle.getParameter("F", f"laneChangeModel.{key}")) == cooperative
         t = ts.simulation.getTime()
         while t < SETTLE_S:
             ts.simulationStep()
