@@ -3,7 +3,7 @@
 //! ego's route.
 //!
 //! The road frame runs along the centre line of the route's rightmost through lane (lanes
-//! counted from the left where the lane count changes, see [`route_geometry`]); `x` is
+//! counted by where they lead where the lane count changes, see [`route_geometry`]); `x` is
 //! the distance along it minus the scenario's origin and `y` the lateral offset from
 //! the road's right edge. Remote-controlled vehicles (the ego, and the level-k humans
 //! of the `paper` scenario) are placed every step with `moveToXY` and their speed set,
