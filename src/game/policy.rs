@@ -62,12 +62,8 @@ pub fn frozen_track(agent: &Agent, horizon: usize) -> Track {
 #[must_use]
 pub fn cruising_track(agent: &Agent, dt: f64, horizon: usize) -> Track {
     let s = agent.state;
-    (1..=horizon)
-        .map(|j| {
-            let at = VehicleState { x: s.x + s.v * s.psi.cos() * j as f64 * dt, ..s };
-            ObstacleZone::new(&agent.zones, &at, Vec2::zeros(), 1.0)
-        })
-        .collect()
+    let states: Trajectory = (1..=horizon).map(|j| VehicleState { x: s.x + s.v * s.psi.cos() * j as f64 * dt, ..s }).collect();
+    predicted_track(&agent.zones, &states, Vec2::zeros(), 1.0)
 }
 
 /// The track of a vehicle following a predicted trajectory, grown at step `j` by

@@ -586,9 +586,8 @@ impl SumoWorld {
     /// While SUMO drives the ego and it is not yet in the target lane, keep the request alive.
     fn renew_lane_change_request(&mut self) -> Result<()> {
         let Some(target) = self.handover_target else { return Ok(()) };
-        let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
         let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
-        if lane.is_some_and(|l| l != sumo_target) {
+        if self.ego_lane_index().is_some_and(|l| l != sumo_target) {
             let id = self.ego_id.clone();
             self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
         }
@@ -600,19 +599,25 @@ impl SumoWorld {
     /// [`ANNOUNCE_PERIOD_S`]: SUMO then asks the blocking followers to cooperate.
     fn announce_lane_change(&mut self) -> Result<()> {
         let Some(target) = self.announce_target else { return Ok(()) };
-        let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
-        let lane = self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index);
         let period = (ANNOUNCE_PERIOD_S / self.sumo.step_length_s()).round().max(1.0) as u64;
-        let step = (self.time_s / self.sumo.step_length_s()).round() as u64;
-        if lane.is_some_and(|l| l != sumo_target) && step % period == 0 {
+        if (self.time_s / self.sumo.step_length_s()).round() as u64 % period != 0 {
+            return Ok(());
+        }
+        let Some(sumo_target) = self.sumo_lane(target) else { return Ok(()) };
+        if self.ego_lane_index().is_some_and(|l| l != sumo_target) {
             let id = self.ego_id.clone();
             self.sumo.change_lane(&id, sumo_target, LANE_CHANGE_REQUEST_S)?;
         }
         Ok(())
     }
 
-    /// The SUMO index of frame lane `lane` on the route's edge `k` (the nearest lane there
-    /// if it has none of that frame number).
+    /// SUMO's index of the lane the ego is on, `None` on a junction or before it is in.
+    fn ego_lane_index(&self) -> Option<usize> {
+        self.context.ego.as_ref().and_then(|e| e.lane.as_ref()).filter(|l| !l.lane_id.starts_with(':')).map(|l| l.index)
+    }
+
+    /// The SUMO index of frame lane `lane` on the route's edge `k` (0 for a frame lane right
+    /// of the edge's lanes).
     fn sumo_index(&self, k: usize, lane: i64) -> usize {
         let off = i64::from(self.lane_offsets.get(k).copied().unwrap_or(0));
         usize::try_from(lane + off).unwrap_or(0)
@@ -801,31 +806,52 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
             }
         }
     }
-    // Offsets (the SUMO index of frame lane 0 on each edge), from the last edge back.
+    // Every lane's successor lanes, read once.
+    let links: Vec<Vec<Vec<String>>> = edges.iter().zip(&counts).map(|(e, &n)| (0..n).map(|j| sumo.lane_successor_lanes(&format!("{e}_{j}"))).collect::<Result<_>>()).collect::<Result<_>>()?;
+    let offsets = lane_offsets(&edges, &counts, &links).map_err(bad_route)?;
+    let lanes = counts[counts.len() - 1];
+    let (points, starts) = reference_line(sumo, &edges, &counts, &offsets, width)?;
+    let spans = drivable_spans(&edges, &counts, &offsets, &links, &starts);
+    let lanes_u = u32::try_from(lanes).map_err(|_| bad_route("too many lanes".into()))?;
+    let road = Road { spans, ..Road::uniform(lanes_u, width) };
+    let right = offsets.iter().copied().max().unwrap_or(0).max(0);
+    let left = counts.iter().zip(&offsets).map(|(n, off)| n - off).max().unwrap_or(lanes).max(lanes);
+    let frame = RoadFrame::new(&points, f64::from(left + right) * width + 20.0)?;
+    Ok(RouteGeometry { frame, road, edges: starts, lane_offsets: offsets })
+}
+
+/// Each edge's offset (the SUMO index of frame lane 0), from the last edge (0) back: the
+/// offset most of its links to the next edge agree on, a tie to the larger one (the extra
+/// lanes on the right); an error when a frame lane on both edges does not go on into
+/// itself. `links[i][j]` are the successor lanes of SUMO lane `j` of edge `i`.
+fn lane_offsets(edges: &[String], counts: &[i32], links: &[Vec<Vec<String>>]) -> std::result::Result<Vec<i32>, String> {
     let mut offsets = vec![0i32; edges.len()];
     for i in (0..edges.len().saturating_sub(1)).rev() {
+        let next = format!("{}_", edges[i + 1]);
         let mut votes: std::collections::BTreeMap<i32, usize> = std::collections::BTreeMap::new();
-        for j in 0..counts[i] {
-            for to in sumo.lane_successor_lanes(&format!("{}_{j}", edges[i]))? {
-                if let Some(k) = to.strip_prefix(&format!("{}_", edges[i + 1])).and_then(|k| k.parse::<i32>().ok()) {
-                    *votes.entry(j - k + offsets[i + 1]).or_default() += 1;
-                }
+        for (j, succ) in (0..counts[i]).zip(&links[i]) {
+            for k in succ.iter().filter_map(|to| to.strip_prefix(&next).and_then(|k| k.parse::<i32>().ok())) {
+                *votes.entry(j - k + offsets[i + 1]).or_default() += 1;
             }
         }
-        // The most votes; a tie goes to the larger offset (the extra lanes on the right).
-        offsets[i] = votes.iter().max_by_key(|(off, n)| (**n, **off)).map(|(off, _)| *off).ok_or_else(|| bad_route(format!("no lane of {} leads to {}", edges[i], edges[i + 1])))?;
-        // Every frame lane on both edges goes on into itself.
+        offsets[i] = votes.iter().max_by_key(|(off, n)| (**n, **off)).map(|(off, _)| *off).ok_or_else(|| format!("no lane of {} leads to {}", edges[i], edges[i + 1]))?;
         let both = (-offsets[i]).max(-offsets[i + 1])..=(counts[i] - 1 - offsets[i]).min(counts[i + 1] - 1 - offsets[i + 1]);
         for f in both {
             let (from, to) = (format!("{}_{}", edges[i], f + offsets[i]), format!("{}_{}", edges[i + 1], f + offsets[i + 1]));
-            if !sumo.lane_successor_lanes(&from)?.contains(&to) {
-                return Err(bad_route(format!("lane {from} does not lead to {to}: lanes are counted by where they lead, and a lane that is on both edges must go on from one to the other")));
+            if !links[i][(f + offsets[i]) as usize].contains(&to) {
+                return Err(format!("lane {from} does not lead to {to}: lanes are counted by where they lead, and a lane that is on both edges must go on from one to the other"));
             }
         }
     }
-    let lanes = counts[counts.len() - 1];
-    let mut points: Vec<Vec2> = Vec::new();
-    let mut starts = Vec::new();
+    Ok(offsets)
+}
+
+/// The road frame's reference line, frame lane 0's centre line edge by edge, and the frame
+/// distance where each edge starts. Where an edge has no frame lane 0 (an on-ramp), its
+/// nearest lane's centre line is moved to where lane 0 would be; consecutive edges moved
+/// by the same number of lanes are moved as one line, so that the corners at their
+/// junctions are mitred as SUMO's lanes are.
+fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, Vec<(String, f64)>)> {
     // Each edge's lane nearest frame lane 0, and how far lane 0 lies left of it.
     let mut shapes: Vec<(Vec<Vec2>, i32)> = Vec::with_capacity(edges.len());
     for (i, e) in edges.iter().enumerate() {
@@ -833,8 +859,6 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         let centre = sumo.lane_shape(&format!("{e}_{nearest}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
         shapes.push((centre, offsets[i] - nearest));
     }
-    // Consecutive edges moved by the same number of lanes are moved as one line, so that
-    // the corners at their junctions are mitred as SUMO's lanes are.
     let mut k = 0;
     while k < shapes.len() {
         let shift = shapes[k].1;
@@ -848,6 +872,8 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         }
         k += run;
     }
+    let mut points: Vec<Vec2> = Vec::new();
+    let mut starts = Vec::with_capacity(edges.len());
     let mut length = 0.0;
     let mut last_shift = None;
     for (e, (shape, shift)) in edges.iter().zip(shapes) {
@@ -870,20 +896,21 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
         points.extend(shape);
     }
-    // The lanes a vehicle can drive on along the route: on the last edge all; before it,
-    // those that lead into one of them on the next edge, or end (an acceleration lane).
-    // An exit lane, which leads off the route, is not: the ego in it would leave its route.
-    let mut drivable: Vec<(i32, i32)> = vec![(0, 0); edges.len()];
-    let mut next: Vec<String> = (0..counts[counts.len() - 1]).map(|k| format!("{last}_{k}")).collect();
-    drivable[edges.len() - 1] = (0, lanes - 1);
-    for i in (0..edges.len().saturating_sub(1)).rev() {
-        let mut keep = Vec::new();
-        for j in 0..counts[i] {
-            let succ: Vec<String> = sumo.lane_successor_lanes(&format!("{}_{j}", edges[i]))?.into_iter().filter(|l| !l.starts_with(':')).collect();
-            if succ.is_empty() || succ.iter().any(|l| next.contains(l)) {
-                keep.push(j);
-            }
-        }
+    Ok((points, starts))
+}
+
+/// The stretches where the drivable lanes differ from the through lanes. Drivable are, on
+/// the last edge, all its lanes; before it, those that lead into a drivable lane of the
+/// next edge or end (an acceleration lane); an exit lane, which leads off the route, is
+/// not: the ego in it would leave its route. Each edge's lanes hold from its start until
+/// the next edge starts.
+fn drivable_spans(edges: &[String], counts: &[i32], offsets: &[i32], links: &[Vec<Vec<String>>], starts: &[(String, f64)]) -> Vec<LaneSpan> {
+    let n = edges.len();
+    let lanes = counts[n - 1];
+    let mut drivable: Vec<(i32, i32)> = vec![(0, lanes - 1); n];
+    let mut next: Vec<String> = (0..lanes).map(|k| format!("{}_{k}", edges[n - 1])).collect();
+    for i in (0..n.saturating_sub(1)).rev() {
+        let keep: Vec<i32> = (0..counts[i]).zip(&links[i]).filter(|(_, succ)| succ.is_empty() || succ.iter().any(|l| next.contains(l))).map(|(j, _)| j).collect();
         let (lo, hi) = match (keep.first(), keep.last()) {
             (Some(&lo), Some(&hi)) => (lo, hi),
             _ => (0, counts[i] - 1),
@@ -891,7 +918,6 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         drivable[i] = (lo - offsets[i], hi - offsets[i]);
         next = (lo..=hi).map(|j| format!("{}_{j}", edges[i])).collect();
     }
-    // Each edge's lanes hold from its start until the next edge starts.
     let mut spans: Vec<LaneSpan> = Vec::new();
     for (i, &(lowest, highest)) in drivable.iter().enumerate() {
         let from_x = if i == 0 { -UNBOUNDED_M } else { starts[i].1 };
@@ -902,14 +928,9 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
             _ => spans.push(LaneSpan { from_x, to_x, lowest, highest }),
         }
     }
-    let lanes_u = u32::try_from(lanes).map_err(|_| bad_route("too many lanes".into()))?;
-    let road = Road { spans, ..Road::uniform(lanes_u, width) };
-    let right = offsets.iter().copied().max().unwrap_or(0).max(0);
-    let left = edges.iter().zip(&counts).zip(&offsets).map(|((_, n), off)| n - off).max().unwrap_or(lanes).max(lanes);
-    let frame = RoadFrame::new(&points, f64::from(left + right) * width + 20.0)?;
-    let lane_offsets = offsets;
-    Ok(RouteGeometry { frame, road, edges: starts, lane_offsets })
+    spans
 }
+
 /// A lane's centre line moved `left_m` to its left (negative: to its right) with mitred
 /// corners, as SUMO builds an edge's lanes side by side.
 fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
