@@ -13,6 +13,12 @@
 #   SHARE_SEEDS  seeds per aggressive_share (default 40)
 #   JOBS    runs at once (default: lanegame's, the number of cores)
 #   RULES   space-separated names of the rules below to run (default: all)
+#   PAYOFF_RULES  rules whose runs are repeated with robust, same seeds and settings, for
+#           adaptive against robust (a report per density: payoff-<rule>-<density>/;
+#           default: rss)
+#   TRACE   seeds whose runs keep traces and the per-comparison log: "some" (0-4, the
+#           default) or "all" (about 0.8 MB per run; the AUC over the follower in the ego's
+#           new lane needs the log)
 #   LANEGAME  a frozen binary to use instead of building
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -38,29 +44,48 @@ declare -A RULE=(
   # lane change to SUMO's model, level-0 drivers take the others to keep their speed, and
   # the likelihood rule on accelerations.
   [levels]="--grid sumo.announce_lane_change=true --grid core.prediction.level0_others=constant_speed --grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.05"
+  # `levels`, and a level-1 plan keeps the safe distance ahead (so a cautious driver makes
+  # room for a car it expects to cut in, and does not follow closely); the likelihood with
+  # the observation noise measured where the levels agree (0.2), an uninformative prior
+  # and no clamp short of certainty (results/README.md, "The classifier").
+  [rss]="--grid sumo.announce_lane_change=true --grid core.prediction.level0_others=constant_speed --grid core.prediction.safe_distance_ahead=level1 --grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.2 --grid core.belief.p_min=1e-6 --grid core.belief.prior_p0=0.5"
 )
-RULES="${RULES:-paper share likelihood levels}"
+RULES="${RULES:-paper share likelihood levels rss}"
+PAYOFF_RULES="${PAYOFF_RULES:-rss}"
 
-sweep() { # sweep <folder> <seeds> <grid...>
-  local to="$1" seeds="$2"
-  shift 2
-  # The first five seeds keep traces, whose records carry the per-comparison log.
-  "$L" sweep --scenario sumo_nets/scenarios/flow.toml --strategies adaptive --seeds "$seeds" \
-    --trace-seeds 0,1,2,3,4 "${jobs[@]}" "$@" --out "$to" > /dev/null
+sweep() { # sweep <folder> <strategy> <seeds> <grid...>
+  local to="$1" strategy="$2" seeds="$3" traced=0,1,2,3,4
+  shift 3
+  # Traced seeds' records carry the per-comparison log.
+  [ "${TRACE:-some}" != all ] || traced="$(seq -s, 0 $((seeds - 1)))"
+  "$L" sweep --scenario sumo_nets/scenarios/flow.toml --strategies "$strategy" --seeds "$seeds" \
+    --trace-seeds "$traced" "${jobs[@]}" "$@" --out "$to" > /dev/null
 }
 
-specs=()
 for rule in $RULES; do
   # shellcheck disable=SC2086 # the rule's settings are separate words
   for d in 800 1200 1600; do
-    sweep "$raw/$rule-$d" "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
+    sweep "$raw/$rule-$d" adaptive "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
     rm -rf "$out/$rule-$d"
     "$L" report "$raw/$rule-$d/runs" --out "$out/$rule-$d" > /dev/null
-    specs+=("$raw/$rule-$d/runs:$rule, $d veh/h/lane")
+    if [[ " $PAYOFF_RULES " == *" $rule "* ]]; then
+      sweep "$raw/$rule-$d-robust" robust "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[$rule]}
+      rm -rf "$out/payoff-$rule-$d"
+      "$L" report "$raw/$rule-$d/runs" "$raw/$rule-$d-robust/runs" --out "$out/payoff-$rule-$d" > /dev/null
+    fi
   done
   for share in 0.2 0.8; do # 0.5, the flow's default, is the 1200 row above
-    sweep "$raw/$rule-share$share" "$SHARE_SEEDS" --grid flow.density_veh_h_lane=1200 --grid flow.aggressive_share=$share ${RULE[$rule]}
-    specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
+    sweep "$raw/$rule-share$share" adaptive "$SHARE_SEEDS" --grid flow.density_veh_h_lane=1200 --grid flow.aggressive_share=$share ${RULE[$rule]}
+  done
+done
+# The summary covers every rule whose records are in out/classifier/, run now or before.
+specs=()
+for rule in paper share likelihood levels rss; do
+  for d in 800 1200 1600; do
+    [ ! -d "$raw/$rule-$d/runs" ] || specs+=("$raw/$rule-$d/runs:$rule, $d veh/h/lane")
+  done
+  for share in 0.2 0.8; do
+    [ ! -d "$raw/$rule-share$share/runs" ] || specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
   done
 done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"

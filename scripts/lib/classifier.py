@@ -9,7 +9,10 @@ For each folder of run records: the AUC of the final P0 against the true type (p
 P0 = 0.5, updates per neighbour by type, the AUC of the number of updates alone, and the AUC
 of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then).
 Records with a per-comparison log (trace seeds) add the share of comparisons won by level-0
-per type and situation. Writes a Markdown file and prints it.
+per type and situation, and the AUC over the neighbours that were the follower in the ego's
+new lane when it changed lane (0-80 m behind it within 3 s after the change: the situation
+in which SUMO's types differ as the levels do, results/sumo-response) against the AUC over
+the others. Writes a Markdown file and prints it.
 """
 import glob
 import json
@@ -18,6 +21,9 @@ import os
 import sys
 
 DELAYS_S = [0, 2, 5, 10, 20]
+# The follower in the ego's new lane: behind the ego by at most this much (m), within this
+# long after the change (s).
+FOLLOWER_WITHIN_M, FOLLOWER_AFTER_S = 80.0, 3.0
 
 
 def auc(scored):
@@ -51,8 +57,14 @@ def load(folder):
         rec = json.load(open(path))
         if rec.get("status") != "completed":
             continue
+        change = (rec["outcome"].get("lane_change") or {}).get("time_s")
+        half_lane = 0.5 * rec["outcome"]["road"]["lane_width"]
         for history in rec.get("beliefs", {}).values():
             if history["kind"] in ("aggressive", "cautious"):
+                if "log" in history:
+                    history["merge_follower"] = change is not None and any(
+                        change <= r["time_s"] <= change + FOLLOWER_AFTER_S and abs(r["ego_dy_m"]) < half_lane and 0 < r["ego_dx_m"] <= FOLLOWER_WITHIN_M
+                        for r in history["log"])
                 out.append(history)
     return out
 
@@ -108,11 +120,26 @@ def situations(label, hs):
     return out
 
 
+def followers(label, hs):
+    """AUC over the scored neighbours that were the follower in the ego's new lane, and over the others."""
+    logged = [h for h in hs if "merge_follower" in h and h["updates"] > 0]
+    if not logged:
+        return []
+    cells = []
+    for met in (True, False):
+        group = [h for h in logged if h["merge_follower"] == met]
+        a, se = auc([(h["final_p0"], h["kind"] == "aggressive") for h in group])
+        n = (sum(h["kind"] == "aggressive" for h in group), sum(h["kind"] == "cautious" for h in group))
+        cells.append(f"{fmt(a, se)} ({n[0]} / {n[1]})")
+    return [f"| {label} | {cells[0]} | {cells[1]} |"]
+
+
 def main():
     out_md, folders = sys.argv[1], sys.argv[2:]
     lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- |"]
     delay = ["| runs | " + " | ".join(f"{d} s" for d in DELAYS_S) + " |", "| --- |" + " --- |" * len(DELAYS_S)]
     sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
+    fol = ["| runs | the follower in the ego's new lane: AUC (aggressive / cautious) | the other scored neighbours |", "| --- | --- | --- |"]
     for spec in folders:
         folder, _, label = spec.partition(":")
         hs = load(folder)
@@ -120,9 +147,12 @@ def main():
         lines.append(main_row)
         delay.append(delay_row)
         sit += situations(label or folder, hs)
+        fol += followers(label or folder, hs)
     text = "\n".join(["# The classifier of SUMO drivers", "", *lines, "", "AUC of P0 at a time after its first change (neighbours still in range then):", "", *delay, ""])
     if len(sit) > 2:
         text += "\n".join(["Share of comparisons won by level-0 (runs with a per-comparison log, i.e. trace seeds):", "", *sit, ""])
+    if len(fol) > 2:
+        text += "\n".join(["", "AUC over the neighbours that were the follower in the ego's new lane when it changed lane, and over the others (runs with a per-comparison log):", "", *fol, ""])
     open(out_md, "w").write(text)
     print(text)
 
