@@ -44,6 +44,9 @@ pub struct CoreConfig {
 pub struct PredictionConfig {
     /// What a level-0 driver takes the others to do.
     pub level0_others: Level0Others,
+    /// Which of a neighbour's predicted plans keep the safe distance ahead of `[core.safety]`.
+    #[serde(skip_serializing_if = "NeighbourGaps::is_none")]
+    pub safe_distance_ahead: NeighbourGaps,
 }
 
 impl PredictionConfig {
@@ -51,6 +54,30 @@ impl PredictionConfig {
     #[must_use]
     pub fn is_paper(&self) -> bool {
         *self == Self::default()
+    }
+}
+
+/// Which of a neighbour's predicted plans keep the safe distance ahead of `[core.safety]`
+/// (its rule ahead, the neighbour braking as hard as the action set allows) to the
+/// vehicles they follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NeighbourGaps {
+    /// Neither (the paper): only the zones keep them apart.
+    #[default]
+    None,
+    /// The level-1 plan only: a cautious driver, expecting the others to be level-0, keeps
+    /// room for a leader braking hard and makes room for a car it expects to cut in; a
+    /// level-0 driver, expecting the others to keep their course, follows as close as its
+    /// zones allow.
+    Level1,
+    /// Both levels' plans.
+    Both,
+}
+
+impl NeighbourGaps {
+    fn is_none(&self) -> bool {
+        *self == Self::None
     }
 }
 
@@ -223,11 +250,15 @@ pub struct BeliefConfig {
     /// The likelihood rule keeps `P0` within `[p_min, 1 - p_min]` (else one update could
     /// make it certain for good).
     pub p_min: f64,
+    /// A newcomer's `P0`: 1, the paper's cautious assumption (level-0 until shown
+    /// otherwise; the likelihood rule starts it at `1 - p_min`), or less.
+    #[serde(skip_serializing_if = "is_one")]
+    pub prior_p0: f64,
 }
 
 impl Default for BeliefConfig {
     fn default() -> Self {
-        Self { delta_p: 0.5, distance: ActionDistance::Normalised, update: UpdateRule::Paper, noise: 0.1, dead_band: false, p_min: 0.01 }
+        Self { delta_p: 0.5, distance: ActionDistance::Normalised, update: UpdateRule::Paper, noise: 0.1, dead_band: false, p_min: 0.01, prior_p0: 1.0 }
     }
 }
 
@@ -325,6 +356,10 @@ pub struct SafetyConfig {
 
 fn is_true(b: &bool) -> bool {
     *b
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl Default for SafetyConfig {
@@ -515,6 +550,7 @@ impl CoreConfig {
         c.positive_up_to("belief.delta_p", self.belief.delta_p, 10.0, "")?;
         c.positive_up_to("belief.noise", self.belief.noise, 10.0, "")?;
         c.positive_up_to("belief.p_min", self.belief.p_min, 0.25, "")?;
+        c.positive_up_to("belief.prior_p0", self.belief.prior_p0, 1.0, "")?;
 
         let d = &self.disturbance;
         for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
@@ -598,6 +634,22 @@ mod tests {
         CoreConfig::from_toml(text, "bad.toml").unwrap_err().to_string()
     }
 
+    /// Options at their defaults are left out of a written configuration, so that the
+    /// records (and digests) of runs made before an option existed stay the same.
+    #[test]
+    fn options_at_their_defaults_are_not_written() {
+        let json = serde_json::to_string(&CoreConfig::default()).unwrap();
+        assert!(!json.contains("prior_p0") && !json.contains("prediction"), "{json}");
+        let mut c = CoreConfig::default();
+        c.prediction.level0_others = Level0Others::ConstantSpeed;
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(json.contains(r#""prediction":{"level0_others":"constant_speed"}"#), "{json}");
+        c.prediction.safe_distance_ahead = NeighbourGaps::Level1;
+        c.belief.prior_p0 = 0.5;
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(json.contains(r#""prediction":{"level0_others":"constant_speed","safe_distance_ahead":"level1"}"#) && json.contains(r#""prior_p0":0.5"#), "{json}");
+    }
+
     #[test]
     fn bad_values_are_rejected_with_the_field_and_range() {
         assert_eq!(err("[vehicle]\nv_min_kmh = 95.0\n"), "bad.toml: field `vehicle.v_max_kmh`: 90 is out of range, expected a number in (vehicle.v_min_kmh = 95, 300] km/h");
@@ -615,6 +667,8 @@ mod tests {
         assert!(err("[belief]\ndelta_p = -0.5\n").contains("`belief.delta_p`"));
         assert!(err("[belief]\nnoise = 0.0\n").contains("`belief.noise`: 0 is out of range, expected a number in (0, 10]"));
         assert!(err("[belief]\np_min = 0.5\n").contains("`belief.p_min`: 0.5 is out of range, expected a number in (0, 0.25]"));
+        assert!(err("[belief]\nprior_p0 = 0.0\n").contains("`belief.prior_p0`: 0 is out of range, expected a number in (0, 1]"));
+        assert!(err("[prediction]\nsafe_distance_ahead = \"ahead\"\n").contains("unknown variant `ahead`, expected one of `none`, `level1`, `both`"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
     }
 

@@ -110,6 +110,30 @@ fn an_announced_lane_change_keeps_the_ego_where_its_model_puts_it() {
     }
 }
 
+/// In SUMO traffic, a level-1 plan that keeps the safe distance ahead
+/// (`core.prediction.safe_distance_ahead = "level1"`) brakes for a SUMO driver's close
+/// leader where the level-0 plan does not, so the two predictions differ with the level-1
+/// one braking harder far more often than without the rule (181 against 8 comparisons on
+/// this run); and every neighbour starts at the configured prior.
+#[test]
+fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffic() {
+    let _g = lock();
+    let base = [("flow.density_veh_h_lane", "1200"), ("core.prediction.level0_others", "constant_speed"), ("core.belief.update", "likelihood"), ("core.belief.distance", "longitudinal")];
+    let harder_braking_at_level1 = |extra: &[(&str, &str)]| {
+        let overrides: Vec<(&str, &str)> = base.iter().chain(extra).copied().collect();
+        let out = go(load("flow.toml", &overrides), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+        let beliefs = &out.record.beliefs;
+        assert!(!beliefs.is_empty());
+        let count = beliefs.values().flat_map(|h| &h.log).filter(|r| r.predicted.level1.accel < r.predicted.level0.accel).count();
+        (count, beliefs.values().map(|h| h.p0[0].1).collect::<Vec<f64>>())
+    };
+    let (without, priors) = harder_braking_at_level1(&[]);
+    assert!(priors.iter().all(|&p| p == 1.0), "{priors:?}");
+    let (with, priors) = harder_braking_at_level1(&[("core.prediction.safe_distance_ahead", "level1"), ("core.belief.prior_p0", "0.5")]);
+    assert!(priors.iter().all(|&p| p == 0.5), "{priors:?}");
+    assert!(with >= 10 && with > 3 * without, "comparisons with level-1 braking harder: {with} with the rule, {without} without");
+}
+
 /// The road frame of each bundled network, built from SUMO's lane shapes, puts every
 /// lane's centre line at its lane centre and maps poses there and back to within
 /// centimetres; on ramp3 also along the route from the on-ramp, whose one lane is frame

@@ -23,7 +23,7 @@ pub use metrics::{LaneChange, Latency, Measures};
 pub use taxonomy::{CollisionKind, CollisionPhase, EgoCollision, GapSample};
 pub use trace::{TraceDecision, TraceForecast, TraceNeighbour, TraceRow};
 
-use crate::game::belief::PredictedFirst;
+use crate::game::belief::{Belief, PredictedFirst};
 use crate::game::{Agent, BeliefTracker, Objective, ZoneShape};
 use crate::geometry::{intersects_obb_obb, Road};
 use crate::model::{infer_action, step, Action, ActionKind, VehicleDims, VehicleState};
@@ -154,7 +154,7 @@ pub struct BeliefHistory {
     /// Last decision it was in range for (s).
     pub last_seen_s: f64,
     /// `(time, P0)` when first seen and whenever `P0` changed (a neighbour that leaves
-    /// range and comes back starts again at 1).
+    /// range and comes back starts again at the prior).
     pub p0: Vec<(f64, f64)>,
     /// Number of belief updates (decisions where its two predictions differed).
     pub updates: u32,
@@ -233,7 +233,7 @@ impl<'a> Loop<'a> {
             ego: start,
             held: Action::new(0.0, 0.0),
             held_kind: None,
-            tracker: BeliefTracker::new(),
+            tracker: BeliefTracker::with_prior(Belief { p0: planner.config.belief.prior_p0 }),
             seen_at_last_decision: BTreeMap::new(),
             observed_actions: BTreeMap::new(),
             watch: LaneChangeWatch::new(road.clone(), setup.target_lane, start.x),

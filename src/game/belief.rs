@@ -151,6 +151,7 @@ impl Entry {
 #[derive(Debug, Clone, Default)]
 pub struct BeliefTracker {
     entries: BTreeMap<String, Entry>,
+    prior: Belief,
 }
 
 /// What one update did to a neighbour's belief.
@@ -168,16 +169,26 @@ pub struct BeliefUpdate {
 }
 
 impl BeliefTracker {
-    /// An empty tracker.
+    /// An empty tracker whose newcomers start at the paper's `P0 = 1`.
     #[must_use]
     pub fn new() -> Self {
         Self::default()
     }
 
-    /// The belief over a neighbour (a newcomer's is `P0 = 1`).
+    /// An empty tracker whose newcomers start at `prior`.
+    #[must_use]
+    pub fn with_prior(prior: Belief) -> Self {
+        Self { entries: BTreeMap::new(), prior }
+    }
+
+    /// The belief over a neighbour (a newcomer's is the prior).
     #[must_use]
     pub fn belief(&self, id: &str) -> Belief {
-        self.entries.get(id).map(|e| e.belief).unwrap_or_default()
+        self.entries.get(id).map_or(self.prior, |e| e.belief)
+    }
+
+    fn newcomer(&self) -> Entry {
+        Entry { belief: self.prior, ..Entry::default() }
     }
 
     /// How many times a neighbour's belief changed.
@@ -187,11 +198,11 @@ impl BeliefTracker {
     }
 
     /// Keep only the neighbours in `present` (the others left sensor range and are
-    /// forgotten) and start newcomers at `P0 = 1`.
+    /// forgotten) and start newcomers at the prior.
     pub fn retain_present<'a>(&mut self, present: impl IntoIterator<Item = &'a str>) {
         let mut kept = BTreeMap::new();
         for id in present {
-            let entry = self.entries.remove(id).unwrap_or_default();
+            let entry = self.entries.remove(id).unwrap_or_else(|| self.newcomer());
             kept.insert(id.to_string(), entry);
         }
         self.entries = kept;
@@ -200,7 +211,8 @@ impl BeliefTracker {
     /// Update a neighbour's belief from the action it was observed to take, against
     /// the first actions predicted for it at the previous decision.
     pub fn observe(&mut self, id: &str, observed: &Action, cfg: &BeliefConfig, set: &ActionSet) -> BeliefUpdate {
-        let entry = self.entries.entry(id.to_string()).or_default();
+        let newcomer = self.newcomer();
+        let entry = self.entries.entry(id.to_string()).or_insert(newcomer);
         let compared = entry.predicted.map(|p| (p, compare(observed, &p, cfg, set)));
         let winner = compared.and_then(|(_, c)| c.winner);
         if let (Some(level), Some((_, c))) = (winner, compared) {
@@ -213,8 +225,8 @@ impl BeliefTracker {
 
     /// Record the first actions predicted for a neighbour now, for the next update.
     pub fn predict(&mut self, id: &str, predicted: PredictedFirst) {
-        let entry = self.entries.entry(id.to_string()).or_default();
-        entry.predicted = Some(predicted);
+        let newcomer = self.newcomer();
+        self.entries.entry(id.to_string()).or_insert(newcomer).predicted = Some(predicted);
     }
 
     /// The ids tracked, in order.
@@ -240,6 +252,36 @@ mod tests {
         for (got, want) in seen.iter().zip([2.0 / 3.0, 4.0 / 9.0, 8.0 / 27.0]) {
             assert!((got - want).abs() < 1e-15, "{seen:?}");
         }
+    }
+
+    /// A newcomer starts at the configured prior, and the likelihood rule moves it by the
+    /// log-likelihood ratio: level-0 predicted to keep its speed, level-1 to brake at 2.5
+    /// m/s^2, observed -0.5 m/s^2; with accelerations over the 9 m/s^2 range (+4 to -5),
+    /// d0 = 0.5 / 9 and d1 = 2 / 9, so with noise 0.2 the logit rises from 0 by
+    /// (4 - 0.25) / 81 / (2 * 0.04) = 0.57870 and P0 = 1 / (1 + e^-0.57870) = 0.64077.
+    #[test]
+    fn a_prior_below_one_and_the_likelihood_rule_by_hand() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        assert_eq!((set.max_accel(), set.max_decel()), (4.0, 5.0));
+        let cfg = BeliefConfig { update: UpdateRule::Likelihood, distance: ActionDistance::Longitudinal, noise: 0.2, p_min: 1e-6, prior_p0: 0.5, ..BeliefConfig::default() };
+        let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
+        assert_eq!(t.belief("new").p0, 0.5);
+        t.retain_present(["4"]);
+        assert_eq!(t.belief("4").p0, 0.5);
+        let (keep, brake) = (Action::new(0.0, 0.0), Action::new(-2.5, 0.0));
+        t.predict("4", PredictedFirst { level0: keep, level1: brake });
+        let u = t.observe("4", &Action::new(-0.5, 0.0), &cfg, &set);
+        assert_eq!(u.winner, Some(Level::Level0));
+        assert!((u.p0 - 0.640_77).abs() < 1e-5, "{}", u.p0);
+        // The same observation once more adds the same logit: 1 / (1 + e^-1.15741).
+        t.predict("4", PredictedFirst { level0: keep, level1: brake });
+        let u = t.observe("4", &Action::new(-0.5, 0.0), &cfg, &set);
+        assert!((u.p0 - 0.760_86).abs() < 1e-5, "{}", u.p0);
+        // The paper's rule from the same prior: one level-1 win gives 0.5 / 1.5.
+        let paper = BeliefConfig { prior_p0: 0.5, ..BeliefConfig::default() };
+        let mut t = BeliefTracker::with_prior(Belief { p0: paper.prior_p0 });
+        t.predict("4", PredictedFirst { level0: keep, level1: brake });
+        assert!((t.observe("4", &brake, &paper, &set).p0 - 1.0 / 3.0).abs() < 1e-15);
     }
 
     #[test]

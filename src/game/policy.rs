@@ -8,7 +8,9 @@
 
 use rayon::prelude::*;
 
+use super::belief::Level;
 use super::reward::{EgoChecks, Interaction, Objective, ObstacleZone, OwnTerms, Reward, ZoneShape};
+use super::safety::SafeGaps;
 use super::search::{visit, Model, Sequence, Trajectory};
 use crate::config::Level0Others;
 use crate::geometry::{Aabb, Vec2};
@@ -118,10 +120,12 @@ pub(crate) fn zones_by_step(tracks: &[&Track], horizon: usize) -> Vec<Vec<Obstac
 }
 
 /// The agent's best sequence against the given obstacle tracks (no disturbance, or
-/// the tracks' own; the value is the worst case over them).
+/// the tracks' own; the value is the worst case over them), keeping the safe-distance
+/// rule `gaps` when given.
 #[must_use]
-pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Track]) -> Plan {
-    let near = reachable_tracks(model, agent, tracks, ReachPad::default());
+pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Track], gaps: Option<SafeGaps>) -> Plan {
+    let ahead_m = gaps.map_or(0.0, |g| g.reach(0.0, model.top_speed(agent.state.v), 0.0).0);
+    let near = reachable_tracks(model, agent, tracks, ReachPad { ahead_m, ..ReachPad::default() });
     let by_step = zones_by_step(&near, model.horizon);
     let mut best: Option<(Sequence, f64)> = None;
     let none = EgoChecks::default();
@@ -130,7 +134,16 @@ pub fn best_response(model: &Model, reward: &Reward, agent: &Agent, tracks: &[Tr
         &agent.dims,
         &agent.state,
         &mut |j, s| {
-            let (own, inter) = agent.stage(reward, s, &by_step[j], &none);
+            // Without the rule, the shared empty checks (no copy per node).
+            let with_gaps;
+            let checks = match gaps {
+                None => &none,
+                Some(g) => {
+                    with_gaps = EgoChecks { gaps: Some(g), v_x: s.v * s.psi.cos(), ..EgoChecks::default() };
+                    &with_gaps
+                }
+            };
+            let (own, inter) = agent.stage(reward, s, &by_step[j], checks);
             own.off_road + own.soft + inter.worst
         },
         &mut |seq, v| {
@@ -154,7 +167,7 @@ pub fn level0(model: &Model, reward: &Reward, agents: &[Agent], i: usize) -> Pla
             Level0Others::ConstantSpeed => cruising_track(a, model.dt, model.horizon),
         })
         .collect();
-    best_response(model, reward, &agents[i], &tracks)
+    best_response(model, reward, &agents[i], &tracks, model.gaps_of(Level::Level0))
 }
 
 /// Level-1 plan of `agents[i]`: every other agent follows its level-0 plan.
@@ -163,7 +176,7 @@ pub fn level1(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Plan],
     let tracks: Vec<Track> = others(agents, i)
         .map(|(k, a)| predicted_track(&a.zones, &level0[k].trajectory, Vec2::zeros(), 1.0))
         .collect();
-    best_response(model, reward, &agents[i], &tracks)
+    best_response(model, reward, &agents[i], &tracks, model.gaps_of(Level::Level1))
 }
 
 fn others(agents: &[Agent], i: usize) -> impl Iterator<Item = (usize, &Agent)> {
@@ -211,7 +224,7 @@ pub fn level1_of(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Pla
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::CoreConfig;
+    use crate::config::{CoreConfig, NeighbourGaps};
     use crate::geometry::{intersects_obb_obb, Road};
     use crate::model::ActionKind;
     use proptest::prelude::*;
@@ -328,6 +341,64 @@ mod tests {
         assert!((track[0].c.centre.x - (28.0 + 0.5 * v)).abs() < 1e-9 && (track[1].c.centre.x - (28.0 + v)).abs() < 1e-9);
     }
 
+    /// Both levels' first actions of `follower` (index 1) with `cfg`.
+    fn first_actions(cfg: &CoreConfig, road: &Road, agents: &[Agent]) -> (ActionKind, ActionKind) {
+        let model = Model::new(cfg);
+        let reward = Reward::new(&cfg.reward, road, &model.actions);
+        let l0 = level0_all(&model, &reward, agents);
+        let l1 = level1(&model, &reward, agents, &l0, 1);
+        (l0[1].sequence.first(), l1.sequence.first())
+    }
+
+    fn braking(k: ActionKind) -> bool {
+        matches!(k, ActionKind::Decelerate | ActionKind::MaxDecelerate)
+    }
+
+    /// A follower 18 m behind its leader (centres; 12.5 m between the collision zones),
+    /// both at 70 km/h, the others at constant speed: the rule ahead asks for 0.5 s *
+    /// 19.44 m/s + 19.44^2 / 10 - 19.44^2 / 11 + 2 m = 15.2 m, so a plan that keeps it
+    /// brakes; one that does not keeps on.
+    #[test]
+    fn the_neighbours_safe_distance_ahead_is_kept_by_the_levels_it_is_given_to() {
+        let mut cfg = CoreConfig::default();
+        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
+        let road = Road::paper();
+        let v = 70.0 / 3.6;
+        let agents = [agent(&cfg, &road, 18.0, 1, v, 1), agent(&cfg, &road, 0.0, 1, v, 1)];
+        let rule = cfg.safety.both_rules(Model::new(&cfg).actions.max_decel()).ahead.unwrap();
+        assert!((rule.required(v, v) + cfg.safety.min_gap_m - 15.16).abs() < 0.01);
+        let cases = [(NeighbourGaps::None, false, false), (NeighbourGaps::Level1, false, true), (NeighbourGaps::Both, true, true)];
+        for (gaps, brakes0, brakes1) in cases {
+            cfg.prediction.safe_distance_ahead = gaps;
+            let (a0, a1) = first_actions(&cfg, &road, &agents);
+            assert_eq!((braking(a0), braking(a1)), (brakes0, brakes1), "{gaps:?}: level-0 {a0:?}, level-1 {a1:?}");
+        }
+    }
+
+    /// A car in lane I 18 m ahead of a follower in lane II and 4 m/s slower, drifting into
+    /// lane II: with the rule ahead on the level-1 plan the follower makes room for the
+    /// merge it expects (the merger's level-0 plan crosses into its path within the
+    /// horizon), which it does not without the rule (the zones alone stay apart); its
+    /// level-0 plan, expecting the merger to keep its place across the road, keeps on
+    /// either way.
+    #[test]
+    fn a_level1_follower_keeping_the_safe_distance_makes_room_for_a_merge_it_expects() {
+        let mut cfg = CoreConfig::default();
+        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
+        let road = Road::paper();
+        let v = 70.0 / 3.6;
+        let mut merger = agent(&cfg, &road, 18.0, 0, v - 4.0, 1);
+        merger.state.y = 3.0;
+        merger.state.psi = 0.04;
+        let agents = [merger, agent(&cfg, &road, 0.0, 1, v, 1)];
+        let (a0, a1) = first_actions(&cfg, &road, &agents);
+        assert!(!braking(a0) && !braking(a1), "without the rule: {a0:?}, {a1:?}");
+        cfg.prediction.safe_distance_ahead = NeighbourGaps::Level1;
+        let (a0, a1) = first_actions(&cfg, &road, &agents);
+        assert!(!braking(a0), "level-0: {a0:?}");
+        assert!(braking(a1), "level-1: {a1:?}");
+    }
+
     prop_compose! {
         fn scene()(n in 1usize..4, xs in prop::collection::vec((-30.0..30.0f64, 0u32..3, 14.0..25.0f64, -0.05..0.05f64), 4),
                    lane in 0u32..3, target in 0u32..3, horizon in 1usize..4) -> (Vec<(f64, u32, f64, f64)>, u32, u32, usize, usize) {
@@ -354,7 +425,7 @@ mod tests {
                 let plan = level0(&model, &reward, &[o], 0);
                 predicted_track(&o.zones, &plan.trajectory, Vec2::new(gx, gy), 0.7)
             }).collect();
-            let plan = best_response(&model, &reward, &me, &tracks);
+            let plan = best_response(&model, &reward, &me, &tracks, None);
             let (kinds, value) = brute_force(&model, &reward, &me, &tracks);
             prop_assert!((plan.value - value).abs() <= 1e-9 * value.abs().max(1.0), "{} vs {}", plan.value, value);
             prop_assert_eq!(plan.sequence.kinds(), kinds);

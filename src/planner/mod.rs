@@ -307,7 +307,7 @@ impl Planner {
         // The checks can reach as far as braking from the fastest the ego can be behind
         // a standing obstacle, and the cut-in rule as far back as the fastest follower
         // needs behind the slowest the ego can be.
-        let v_top = model.limits.v_max.max(ego.state.v) + model.actions.max_accel() * model.dt * model.horizon as f64;
+        let v_top = model.top_speed(ego.state.v);
         let v_low = (ego.state.v - model.actions.max_decel() * model.dt * model.horizon as f64).max(0.0);
         let v_other = tracks.iter().flatten().map(|z| z.gap.v_x).fold(0.0, f64::max);
         let terminal_ahead_m = if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
