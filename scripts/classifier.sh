@@ -12,10 +12,13 @@
 #           SEEDS_800, SEEDS_1200, SEEDS_1600 set one density's
 #   SHARE_SEEDS  seeds per aggressive_share (default 40)
 #   JOBS    runs at once (default: lanegame's, the number of cores)
-#   RULES   space-separated names of the rules below to run (default: all)
+#   RULES   space-separated names of the rules below to run (default: all; "" for none)
 #   PAYOFF_RULES  rules whose runs are repeated with robust, same seeds and settings, for
 #           adaptive against robust (a report per density: payoff-<rule>-<density>/;
 #           default: rss)
+#   ABLATIONS  space-separated ablations of the rss rule, each one of its settings changed,
+#           at 1200 veh/h/lane (default: all of those below; "" for none)
+#   ABLATION_SEEDS  seeds per ablation (default 100)
 #   TRACE   seeds whose runs keep traces and the per-comparison log: "some" (0-4, the
 #           default) or "all" (about 0.8 MB per run; the AUC over the follower in the ego's
 #           new lane needs the log)
@@ -50,7 +53,18 @@ declare -A RULE=(
   # and no clamp short of certainty (results/README.md, "The classifier").
   [rss]="--grid sumo.announce_lane_change=true --grid core.prediction.level0_others=constant_speed --grid core.prediction.safe_distance_ahead=level1 --grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.2 --grid core.belief.p_min=1e-6 --grid core.belief.prior_p0=0.5"
 )
-RULES="${RULES:-paper share likelihood levels rss}"
+RULES="${RULES-paper share likelihood levels rss}"
+# Ablations of rss: the setting it changes, as "<old> <new>" in the rule's settings.
+declare -A ABLATION=(
+  [no-announce]="sumo.announce_lane_change=true sumo.announce_lane_change=false"
+  [frozen]="core.prediction.level0_others=constant_speed core.prediction.level0_others=frozen"
+  [no-gaps]="core.prediction.safe_distance_ahead=level1 core.prediction.safe_distance_ahead=none"
+  [gaps-both]="core.prediction.safe_distance_ahead=level1 core.prediction.safe_distance_ahead=both"
+  [noise]="core.belief.noise=0.2 core.belief.noise=0.05"
+  [prior1]="core.belief.prior_p0=0.5 core.belief.prior_p0=1"
+)
+ABLATIONS="${ABLATIONS-no-announce frozen no-gaps gaps-both noise prior1}"
+ABLATION_SEEDS="${ABLATION_SEEDS:-100}"
 PAYOFF_RULES="${PAYOFF_RULES:-rss}"
 
 sweep() { # sweep <folder> <strategy> <seeds> <grid...>
@@ -78,6 +92,11 @@ for rule in $RULES; do
     sweep "$raw/$rule-share$share" adaptive "$SHARE_SEEDS" --grid flow.density_veh_h_lane=1200 --grid flow.aggressive_share=$share ${RULE[$rule]}
   done
 done
+for ablation in $ABLATIONS; do
+  read -r old new <<< "${ABLATION[$ablation]}"
+  # shellcheck disable=SC2086 # the rule's settings are separate words
+  sweep "$raw/rss-$ablation-1200" adaptive "$ABLATION_SEEDS" --grid flow.density_veh_h_lane=1200 ${RULE[rss]/$old/$new}
+done
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()
 for rule in paper share likelihood levels rss; do
@@ -87,5 +106,8 @@ for rule in paper share likelihood levels rss; do
   for share in 0.2 0.8; do
     [ ! -d "$raw/$rule-share$share/runs" ] || specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
   done
+done
+for ablation in no-announce frozen no-gaps gaps-both noise prior1; do
+  [ ! -d "$raw/rss-$ablation-1200/runs" ] || specs+=("$raw/rss-$ablation-1200/runs:rss ablation: ${ABLATION[$ablation]#* }, 1200")
 done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"
