@@ -16,6 +16,9 @@
 #   PAYOFF_RULES  rules whose runs are repeated with robust, same seeds and settings, for
 #           adaptive against robust (a report per density: payoff-<rule>-<density>/;
 #           default: rss)
+#   PAPER_SUMO_RULES  rules run on the paper scene in SUMO, adaptive and robust, with each
+#           bundled type for the humans (`sumo.human_type`), PAPER_SUMO_SEEDS seeds each
+#           (default: "paper rss", 30): a report per rule, paper-sumo-<rule>/
 #   ABLATIONS  space-separated ablations of the rss rule, each one of its settings changed,
 #           at 1200 veh/h/lane (default: all of those below; "" for none)
 #   ABLATION_SEEDS  seeds per ablation (default 100)
@@ -96,6 +99,13 @@ for ablation in $ABLATIONS; do
   read -r old new <<< "${ABLATION[$ablation]}"
   # shellcheck disable=SC2086 # the rule's settings are separate words
   sweep "$raw/rss-$ablation-1200" adaptive "$ABLATION_SEEDS" --grid flow.density_veh_h_lane=1200 ${RULE[rss]/$old/$new}
+done
+for rule in ${PAPER_SUMO_RULES-paper rss}; do
+  # shellcheck disable=SC2086 # the rule's settings are separate words
+  "$L" sweep --scenario sumo_nets/scenarios/paper-sumo.toml --strategies adaptive,robust --seeds "${PAPER_SUMO_SEEDS:-30}" \
+    --grid sumo.human_type=aggressive,cautious ${RULE[$rule]} "${jobs[@]}" --out "$raw/paper-sumo-$rule" > /dev/null
+  rm -rf "$out/paper-sumo-$rule"
+  "$L" report "$raw/paper-sumo-$rule/runs" --out "$out/paper-sumo-$rule" > /dev/null
 done
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()
