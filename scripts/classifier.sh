@@ -19,6 +19,9 @@
 #   PAPER_SUMO_RULES  rules run on the paper scene in SUMO, adaptive and robust, with each
 #           bundled type for the humans (`sumo.human_type`), PAPER_SUMO_SEEDS seeds each
 #           (default: "paper rss", 30): a report per rule, paper-sumo-<rule>/
+#   NOFALLBACK_SEEDS  seeds of adaptive and robust with the rss settings and without the
+#           nominal fallback (core.safety.nominal_fallback = false) at 1200 (default 200; 0:
+#           none): a report, payoff-rss-nofallback-1200/
 #   ABLATIONS  space-separated ablations of the rss rule, each one of its settings changed,
 #           at 1200 veh/h/lane (default: all of those below; "" for none)
 #   ABLATION_SEEDS  seeds per ablation (default 100)
@@ -107,6 +110,13 @@ for rule in ${PAPER_SUMO_RULES-paper rss}; do
   rm -rf "$out/paper-sumo-$rule"
   "$L" report "$raw/paper-sumo-$rule/runs" --out "$out/paper-sumo-$rule" > /dev/null
 done
+if [ "${NOFALLBACK_SEEDS:-200}" -gt 0 ]; then
+  # shellcheck disable=SC2086 # the rule's settings are separate words
+  "$L" sweep --scenario sumo_nets/scenarios/flow.toml --strategies robust,adaptive --seeds "${NOFALLBACK_SEEDS:-200}" \
+    --grid flow.density_veh_h_lane=1200 ${RULE[rss]} --grid core.safety.nominal_fallback=false "${jobs[@]}" --out "$raw/rss-nofallback-1200" > /dev/null
+  rm -rf "$out/payoff-rss-nofallback-1200"
+  "$L" report "$raw/rss-nofallback-1200/runs" --out "$out/payoff-rss-nofallback-1200" > /dev/null
+fi
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()
 for rule in paper share likelihood levels rss; do

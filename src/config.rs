@@ -352,6 +352,10 @@ pub struct SafetyConfig {
     /// count (the paper's).
     #[serde(skip_serializing_if = "is_true")]
     pub lane_ends: bool,
+    /// When every plan collides or leaves the road in the worst case, rank by the nominal
+    /// value instead (README "Choices", "Ranking"); `false`: the worst case ranks there too.
+    #[serde(skip_serializing_if = "is_true")]
+    pub nominal_fallback: bool,
 }
 
 fn is_true(b: &bool) -> bool {
@@ -381,6 +385,7 @@ impl Default for SafetyConfig {
             gap_seeking: false,
             gap_approach_s: 4.0,
             lane_ends: true,
+            nominal_fallback: true,
         }
     }
 }

@@ -238,7 +238,8 @@ impl Planner {
     pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
         let model = &self.model;
         let leaves = self.evaluate(road, ego, neighbours, &forecasts);
-        let ranking = if leaves.iter().any(|(_, v)| v.hazard_worst == 0.0) { Ranking::MaxMin } else { Ranking::NominalFallback };
+        let fallback = self.config.safety.nominal_fallback && !leaves.iter().any(|(_, v)| v.hazard_worst == 0.0);
+        let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];

@@ -82,6 +82,12 @@ fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() 
     // Nominally the chosen sequence stays clear: no collision-zone penalty (the safe
     // zones may touch: at most 1e4 per step), where the worst case is a collision.
     assert!(d.values.nominal > -1e5 && d.values.hazard_worst < 0.0, "{:?} {:?}", d.sequence.kinds(), d.values);
+    // Without the fallback (`safety.nominal_fallback = false`) the worst case ranks there
+    // too: the best worst value, whatever its nominal value.
+    let strict = Planner::new(CoreConfig { safety: crate::config::SafetyConfig { nominal_fallback: false, ..cfg.safety.clone() }, ..cfg.clone() });
+    let s = strict.decide(Strategy::Robust, &road, &ego, &others).unwrap();
+    assert_eq!(s.ranking, Ranking::MaxMin);
+    assert!(s.first_actions.iter().all(|v| v.worst <= s.values.worst));
 }
 
 #[test]
