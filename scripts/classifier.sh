@@ -18,7 +18,7 @@
 #           default: rss)
 #   PAPER_SUMO_RULES  rules run on the paper scene in SUMO, adaptive and robust, with each
 #           bundled type for the humans (`sumo.human_type`), PAPER_SUMO_SEEDS seeds each
-#           (default: "paper rss", 30): a report per rule, paper-sumo-<rule>/
+#           (default: "paper rss rss-prior1", 30): a report per rule, paper-sumo-<rule>/
 #   NOFALLBACK_SEEDS  seeds of adaptive and robust with the rss settings and without the
 #           nominal fallback (core.safety.nominal_fallback = false) at 1200 (default 200; 0:
 #           none): a report, payoff-rss-nofallback-1200/
@@ -59,6 +59,8 @@ declare -A RULE=(
   # and no clamp short of certainty (results/README.md, "The classifier").
   [rss]="--grid sumo.announce_lane_change=true --grid core.prediction.level0_others=constant_speed --grid core.prediction.safe_distance_ahead=level1 --grid core.belief.update=likelihood --grid core.belief.distance=longitudinal --grid core.belief.noise=0.2 --grid core.belief.p_min=1e-6 --grid core.belief.prior_p0=0.5"
 )
+# rss with the paper's prior, for the paper scene (the prior's share of adaptive's gain there).
+RULE[rss-prior1]="${RULE[rss]/core.belief.prior_p0=0.5/core.belief.prior_p0=1}"
 RULES="${RULES-paper share likelihood levels rss}"
 # Ablations of rss: the setting it changes, as "<old> <new>" in the rule's settings.
 declare -A ABLATION=(
@@ -103,7 +105,7 @@ for ablation in $ABLATIONS; do
   # shellcheck disable=SC2086 # the rule's settings are separate words
   sweep "$raw/rss-$ablation-1200" adaptive "$ABLATION_SEEDS" --grid flow.density_veh_h_lane=1200 ${RULE[rss]/$old/$new}
 done
-for rule in ${PAPER_SUMO_RULES-paper rss}; do
+for rule in ${PAPER_SUMO_RULES-paper rss rss-prior1}; do
   # shellcheck disable=SC2086 # the rule's settings are separate words
   "$L" sweep --scenario sumo_nets/scenarios/paper-sumo.toml --strategies adaptive,robust --seeds "${PAPER_SUMO_SEEDS:-30}" \
     --grid sumo.human_type=aggressive,cautious ${RULE[$rule]} "${jobs[@]}" --out "$raw/paper-sumo-$rule" > /dev/null
