@@ -187,8 +187,8 @@ impl BeliefTracker {
         self.entries.get(id).map_or(self.prior, |e| e.belief)
     }
 
-    fn newcomer(&self) -> Entry {
-        Entry { belief: self.prior, ..Entry::default() }
+    fn newcomer(prior: Belief) -> Entry {
+        Entry { belief: prior, ..Entry::default() }
     }
 
     /// How many times a neighbour's belief changed.
@@ -202,7 +202,7 @@ impl BeliefTracker {
     pub fn retain_present<'a>(&mut self, present: impl IntoIterator<Item = &'a str>) {
         let mut kept = BTreeMap::new();
         for id in present {
-            let entry = self.entries.remove(id).unwrap_or_else(|| self.newcomer());
+            let entry = self.entries.remove(id).unwrap_or_else(|| Self::newcomer(self.prior));
             kept.insert(id.to_string(), entry);
         }
         self.entries = kept;
@@ -211,8 +211,8 @@ impl BeliefTracker {
     /// Update a neighbour's belief from the action it was observed to take, against
     /// the first actions predicted for it at the previous decision.
     pub fn observe(&mut self, id: &str, observed: &Action, cfg: &BeliefConfig, set: &ActionSet) -> BeliefUpdate {
-        let newcomer = self.newcomer();
-        let entry = self.entries.entry(id.to_string()).or_insert(newcomer);
+        let prior = self.prior;
+        let entry = self.entries.entry(id.to_string()).or_insert_with(|| Self::newcomer(prior));
         let compared = entry.predicted.map(|p| (p, compare(observed, &p, cfg, set)));
         let winner = compared.and_then(|(_, c)| c.winner);
         if let (Some(level), Some((_, c))) = (winner, compared) {
@@ -225,8 +225,8 @@ impl BeliefTracker {
 
     /// Record the first actions predicted for a neighbour now, for the next update.
     pub fn predict(&mut self, id: &str, predicted: PredictedFirst) {
-        let newcomer = self.newcomer();
-        self.entries.entry(id.to_string()).or_insert(newcomer).predicted = Some(predicted);
+        let prior = self.prior;
+        self.entries.entry(id.to_string()).or_insert_with(|| Self::newcomer(prior)).predicted = Some(predicted);
     }
 
     /// The ids tracked, in order.

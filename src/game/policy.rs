@@ -8,7 +8,6 @@
 
 use rayon::prelude::*;
 
-use super::belief::Level;
 use super::reward::{EgoChecks, Interaction, Objective, ObstacleZone, OwnTerms, Reward, ZoneShape};
 use super::safety::SafeGaps;
 use super::search::{visit, Model, Sequence, Trajectory};
@@ -167,7 +166,7 @@ pub fn level0(model: &Model, reward: &Reward, agents: &[Agent], i: usize) -> Pla
             Level0Others::ConstantSpeed => cruising_track(a, model.dt, model.horizon),
         })
         .collect();
-    best_response(model, reward, &agents[i], &tracks, model.gaps_of(Level::Level0))
+    best_response(model, reward, &agents[i], &tracks, model.level0_gaps)
 }
 
 /// Level-1 plan of `agents[i]`: every other agent follows its level-0 plan.
@@ -176,7 +175,7 @@ pub fn level1(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Plan],
     let tracks: Vec<Track> = others(agents, i)
         .map(|(k, a)| predicted_track(&a.zones, &level0[k].trajectory, Vec2::zeros(), 1.0))
         .collect();
-    best_response(model, reward, &agents[i], &tracks, model.gaps_of(Level::Level1))
+    best_response(model, reward, &agents[i], &tracks, model.level1_gaps)
 }
 
 fn others(agents: &[Agent], i: usize) -> impl Iterator<Item = (usize, &Agent)> {
@@ -299,7 +298,7 @@ mod tests {
         assert!(l0[0].trajectory.last().unwrap().y > 4.0, "{:?}", l0[0].trajectory);
         let b0 = &l0[1];
         let b1 = level1(&model, &reward, &agents, &l0, 1);
-        let brakes = |p: &Plan| matches!(p.sequence.first(), ActionKind::Decelerate | ActionKind::MaxDecelerate);
+        let brakes = |p: &Plan| braking(p.sequence.first());
         assert!(!brakes(b0), "level-0 follower: {:?}", b0.sequence.kinds());
         assert!(brakes(&b1), "level-1 follower: {:?}", b1.sequence.kinds());
         assert!(b1.trajectory.last().unwrap().v < b0.trajectory.last().unwrap().v - 2.0);
@@ -321,7 +320,7 @@ mod tests {
         let v = 70.0 / 3.6;
         let leader = agent(&cfg, &road, 28.0, 1, v, 1);
         let follower = agent(&cfg, &road, 0.0, 1, v, 1);
-        let brakes = |p: &Plan| matches!(p.sequence.first(), ActionKind::Decelerate | ActionKind::MaxDecelerate);
+        let brakes = |p: &Plan| braking(p.sequence.first());
         let plan = |cfg: &CoreConfig, agents: &[Agent]| {
             let model = Model::new(cfg);
             let reward = Reward::new(&cfg.reward, &road, &model.actions);
@@ -354,16 +353,21 @@ mod tests {
         matches!(k, ActionKind::Decelerate | ActionKind::MaxDecelerate)
     }
 
+    /// The paper's configuration with level-0 drivers taking the others to keep their
+    /// speed, the paper's road and its 70 km/h.
+    fn constant_speed_scene() -> (CoreConfig, Road, f64) {
+        let mut cfg = CoreConfig::default();
+        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
+        (cfg, Road::paper(), 70.0 / 3.6)
+    }
+
     /// A follower 18 m behind its leader (centres; 12.5 m between the collision zones),
     /// both at 70 km/h, the others at constant speed: the rule ahead asks for 0.5 s *
     /// 19.44 m/s + 19.44^2 / 10 - 19.44^2 / 11 + 2 m = 15.2 m, so a plan that keeps it
     /// brakes; one that does not keeps on.
     #[test]
     fn the_neighbours_safe_distance_ahead_is_kept_by_the_levels_it_is_given_to() {
-        let mut cfg = CoreConfig::default();
-        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
-        let road = Road::paper();
-        let v = 70.0 / 3.6;
+        let (mut cfg, road, v) = constant_speed_scene();
         let agents = [agent(&cfg, &road, 18.0, 1, v, 1), agent(&cfg, &road, 0.0, 1, v, 1)];
         let rule = cfg.safety.both_rules(Model::new(&cfg).actions.max_decel()).ahead.unwrap();
         assert!((rule.required(v, v) + cfg.safety.min_gap_m - 15.16).abs() < 0.01);
@@ -383,10 +387,7 @@ mod tests {
     /// either way.
     #[test]
     fn a_level1_follower_keeping_the_safe_distance_makes_room_for_a_merge_it_expects() {
-        let mut cfg = CoreConfig::default();
-        cfg.prediction.level0_others = crate::config::Level0Others::ConstantSpeed;
-        let road = Road::paper();
-        let v = 70.0 / 3.6;
+        let (mut cfg, road, v) = constant_speed_scene();
         let mut merger = agent(&cfg, &road, 18.0, 0, v - 4.0, 1);
         merger.state.y = 3.0;
         merger.state.psi = 0.04;

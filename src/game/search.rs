@@ -5,7 +5,6 @@
 //! visited in lexicographic action order, which makes "first sequence wins ties"
 //! the natural tie-break.
 
-use super::belief::Level;
 use super::safety::SafeGaps;
 use crate::config::{CoreConfig, NeighbourGaps, MAX_HORIZON};
 use crate::geometry::{Aabb, Vec2};
@@ -61,11 +60,16 @@ impl Sequence {
     }
 }
 
-/// The rule ahead of `core.safety` for the neighbours' predictions, when some keep it.
-fn neighbour_rule(cfg: &CoreConfig) -> Option<SafeGaps> {
+/// The rules ahead of `core.safety` that the neighbours' level-0 and level-1 plans keep
+/// (`prediction.safe_distance_ahead`; never a cut-in rule, none when they cannot brake).
+fn neighbour_rules(cfg: &CoreConfig) -> (Option<SafeGaps>, Option<SafeGaps>) {
     let brake = cfg.action_set().max_decel();
-    let rules = cfg.safety.both_rules(brake);
-    (cfg.prediction.safe_distance_ahead != NeighbourGaps::None && brake > 0.0).then_some(SafeGaps { cut_in: None, cut_in_hard: None, ..rules })
+    let rule = (brake > 0.0).then(|| SafeGaps { cut_in: None, cut_in_hard: None, ..cfg.safety.both_rules(brake) });
+    match cfg.prediction.safe_distance_ahead {
+        NeighbourGaps::None => (None, None),
+        NeighbourGaps::Level1 => (None, rule),
+        NeighbourGaps::Both => (rule, rule),
+    }
 }
 
 /// Predicted states after each step of a sequence (`states[j]` at `t + j + 1`).
@@ -86,18 +90,17 @@ pub struct Model {
     pub discount: f64,
     /// What a level-0 driver takes the others to do.
     pub level0_others: crate::config::Level0Others,
-    /// Which neighbours' predicted plans keep a safe distance ahead
-    /// (`prediction.safe_distance_ahead`).
-    pub neighbour_gaps: NeighbourGaps,
-    /// The rule they keep (`core.safety`'s rule ahead, never a cut-in rule); `None` when
-    /// they keep none or cannot brake.
-    pub neighbour_rule: Option<SafeGaps>,
+    /// The safe-distance rule a neighbour's level-0 plan keeps, if any.
+    pub level0_gaps: Option<SafeGaps>,
+    /// The safe-distance rule a neighbour's level-1 plan keeps, if any.
+    pub level1_gaps: Option<SafeGaps>,
 }
 
 impl Model {
     /// The model of a validated configuration.
     #[must_use]
     pub fn new(cfg: &CoreConfig) -> Self {
+        let (level0_gaps, level1_gaps) = neighbour_rules(cfg);
         Self {
             actions: cfg.action_set(),
             limits: cfg.limits(),
@@ -105,8 +108,8 @@ impl Model {
             horizon: cfg.timing.horizon,
             discount: cfg.timing.discount,
             level0_others: cfg.prediction.level0_others,
-            neighbour_gaps: cfg.prediction.safe_distance_ahead,
-            neighbour_rule: neighbour_rule(cfg),
+            level0_gaps,
+            level1_gaps,
         }
     }
 
@@ -114,17 +117,6 @@ impl Model {
     #[must_use]
     pub fn top_speed(&self, v: f64) -> f64 {
         self.limits.v_max.max(v) + self.actions.max_accel() * self.dt * self.horizon as f64
-    }
-
-    /// The safe-distance rule a neighbour's plan at `level` keeps, if any.
-    #[must_use]
-    pub fn gaps_of(&self, level: Level) -> Option<SafeGaps> {
-        let keeps = match self.neighbour_gaps {
-            NeighbourGaps::None => false,
-            NeighbourGaps::Level1 => level == Level::Level1,
-            NeighbourGaps::Both => true,
-        };
-        self.neighbour_rule.filter(|_| keeps)
     }
 
     /// Number of sequences, `9^N`.
