@@ -22,6 +22,10 @@
 #   NOFALLBACK_SEEDS  seeds of adaptive and robust with the rss settings and without the
 #           nominal fallback (core.safety.nominal_fallback = false) at 1200 (default 200; 0:
 #           none): a report, payoff-rss-nofallback-1200/
+#   HALVINGS  the halvings of the boxes before the nominal fallback
+#           (core.safety.fallback_halvings) in a run of adaptive and robust with the rss
+#           settings at each density, same seeds as rss (default 3; 0: none): a report per
+#           density, payoff-rss-halvings-<density>/
 #   ABLATIONS  space-separated ablations of the rss rule, each one of its settings changed,
 #           at 1200 veh/h/lane (default: all of those below; "" for none)
 #   ABLATION_SEEDS  seeds per ablation (default 100)
@@ -118,6 +122,14 @@ if [ "${NOFALLBACK_SEEDS:-200}" -gt 0 ]; then
     --grid flow.density_veh_h_lane=1200 ${RULE[rss]} --grid core.safety.nominal_fallback=false "${jobs[@]}" --out "$raw/rss-nofallback-1200" > /dev/null
   rm -rf "$out/payoff-rss-nofallback-1200"
   "$L" report "$raw/rss-nofallback-1200/runs" --out "$out/payoff-rss-nofallback-1200" > /dev/null
+fi
+if [ "${HALVINGS:-3}" -gt 0 ]; then
+  for d in 800 1200 1600; do
+    # shellcheck disable=SC2086 # the rule's settings are separate words
+    sweep "$raw/rss-halvings-$d" adaptive,robust "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[rss]} --grid core.safety.fallback_halvings="${HALVINGS:-3}"
+    rm -rf "$out/payoff-rss-halvings-$d"
+    "$L" report "$raw/rss-halvings-$d/runs" --out "$out/payoff-rss-halvings-$d" > /dev/null
+  done
 fi
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()

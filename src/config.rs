@@ -356,13 +356,24 @@ pub struct SafetyConfig {
     /// value instead (README "Choices", "Ranking"); `false`: the worst case ranks there too.
     #[serde(skip_serializing_if = "is_true")]
     pub nominal_fallback: bool,
+    /// When every plan collides or leaves the road in the worst case, first retry the
+    /// max-min with every disturbance box halved, up to this many times (1/2, 1/4, ...),
+    /// and rank by the first that leaves a plan safe in its worst case; only if none does,
+    /// the nominal fallback (README "Choices", "Ranking"). 0: straight to the fallback.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub fallback_halvings: u32,
+}
+
+fn is_zero_u32(n: &u32) -> bool {
+    *n == 0
 }
 
 fn is_true(b: &bool) -> bool {
     *b
 }
 
-fn is_one(v: &f64) -> bool {
+/// Serde's test for a field left out at 1.
+pub(crate) fn is_one(v: &f64) -> bool {
     *v == 1.0
 }
 
@@ -386,6 +397,7 @@ impl Default for SafetyConfig {
             gap_approach_s: 4.0,
             lane_ends: true,
             nominal_fallback: true,
+            fallback_halvings: 0,
         }
     }
 }
@@ -430,6 +442,7 @@ impl SafetyConfig {
             let expected = format!("0 (off) or a number in [{}, 15] m/s^2 (follower_brake_mps2 up)", show(self.follower_brake_mps2));
             c.check("safety.cut_in_hard_brake_mps2", self.cut_in_hard_brake_mps2, (self.follower_brake_mps2..=15.0).contains(&self.cut_in_hard_brake_mps2), &expected)?;
         }
+        c.check("safety.fallback_halvings", f64::from(self.fallback_halvings), self.fallback_halvings <= MAX_FALLBACK_HALVINGS, &format!("an integer in [0, {MAX_FALLBACK_HALVINGS}]"))?;
         c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")
     }
 
@@ -490,6 +503,8 @@ pub const VEHICLE_WIDTH_M: std::ops::RangeInclusive<f64> = 0.5..=5.0;
 pub const DECISION_PERIOD_S: (f64, f64) = (0.05, 5.0);
 /// Highest reward weight: far above the defaults (1e6), far below overflow.
 const MAX_WEIGHT: f64 = 1e9;
+/// Most halvings of the disturbance boxes before the nominal fallback (1/64 of a box).
+const MAX_FALLBACK_HALVINGS: u32 = 6;
 
 impl CoreConfig {
     /// Parse and validate a configuration from TOML text; `path` names it in errors.
@@ -644,7 +659,7 @@ mod tests {
     #[test]
     fn options_at_their_defaults_are_not_written() {
         let json = serde_json::to_string(&CoreConfig::default()).unwrap();
-        assert!(!json.contains("prior_p0") && !json.contains("prediction"), "{json}");
+        assert!(!json.contains("prior_p0") && !json.contains("prediction") && !json.contains("fallback"), "{json}");
         let mut c = CoreConfig::default();
         c.prediction.level0_others = Level0Others::ConstantSpeed;
         let json = serde_json::to_string(&c).unwrap();
@@ -664,6 +679,7 @@ mod tests {
         assert!(err("[safety]\nleader_brake_mps2 = 0.1\n").contains("`safety.leader_brake_mps2`: 0.1 is out of range, expected a number in [0.5, 15] m/s^2"));
         assert!(err("[safety]\nlateral_margin_m = 3.0\n").contains("`safety.lateral_margin_m`: 3 is out of range, expected a number in [0, 2] m"));
         assert!(err("[safety]\ncut_in_grading_m = -0.5\n").contains("`safety.cut_in_grading_m`: -0.5 is out of range, expected a number in [0, 10] m"));
+        assert!(err("[safety]\nfallback_halvings = 7\n").contains("`safety.fallback_halvings`: 7 is out of range, expected an integer in [0, 6]"));
         assert!(err("[safety]\ngap_approach_s = 0.1\n").contains("`safety.gap_approach_s`: 0.1 is out of range, expected a number in [0.5, 60] s"));
         assert!(err("[safety]\ncut_in_weight = 0.0\n").contains("`safety.cut_in_weight`: 0 is out of range, expected a number in (0, 1]"));
         assert!(err("[safety]\ncut_in_hard_brake_mps2 = 2.0\n")

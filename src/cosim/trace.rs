@@ -52,6 +52,10 @@ pub struct TraceDecision {
     pub values: Values,
     /// How sequences were ranked.
     pub ranking: Ranking,
+    /// The share of the disturbance boxes the values are of (1 unless
+    /// `safety.fallback_halvings` shrank them).
+    #[serde(default = "one", skip_serializing_if = "crate::config::is_one")]
+    pub box_scale: f64,
     /// The best values of every first action, in action order.
     pub candidates: Vec<(ActionKind, Values)>,
     /// Per neighbour: the disturbance box half-extents at the first prediction step
@@ -82,6 +86,7 @@ impl TraceDecision {
             sequence: d.sequence.kinds(),
             values: d.values,
             ranking: d.ranking,
+            box_scale: d.box_scale,
             candidates: ActionKind::ALL.iter().map(|&k| (k, d.first_actions[k.index()])).collect(),
             forecasts: d
                 .forecasts
@@ -122,4 +127,8 @@ pub(super) fn row(
         })
         .collect();
     TraceRow { time_s, ego: *ego, ego_sensed: sensing.ego.as_ref().map(|e| e.state), action, decision, neighbours }
+}
+
+fn one() -> f64 {
+    1.0
 }

@@ -138,6 +138,9 @@ pub struct Decision {
     pub values: Values,
     /// How sequences were ranked.
     pub ranking: Ranking,
+    /// The share of the strategy's disturbance boxes the values are of: 1, or less when
+    /// `safety.fallback_halvings` shrank them for want of a plan safe in the worst case.
+    pub box_scale: f64,
     /// The best sequence's values for each first action, in [`ActionKind::ALL`] order.
     pub first_actions: [Values; 9],
     /// The ego's own predicted trajectory under the chosen sequence.
@@ -237,7 +240,7 @@ impl Planner {
     #[must_use]
     pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
         let model = &self.model;
-        let leaves = self.evaluate(road, ego, neighbours, &forecasts);
+        let (leaves, box_scale) = self.leaves_with_a_safe_plan(road, ego, neighbours, &forecasts);
         let fallback = self.config.safety.nominal_fallback && !leaves.iter().any(|(_, v)| v.hazard_worst == 0.0);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
@@ -259,15 +262,39 @@ impl Planner {
             sequence,
             values,
             ranking,
+            box_scale,
             first_actions: best_per_first.map(|b| b.map(|(_, v)| v).unwrap_or_default()),
             trajectory: model.rollout(&ego.state, &ego.dims, &sequence),
             forecasts,
         }
     }
 
+    /// The values of every sequence with the strategy's boxes, or, when no plan is safe in
+    /// their worst case, with the boxes halved up to `safety.fallback_halvings` times until
+    /// one is (the last try's values if none is); and the share of the boxes used.
+    fn leaves_with_a_safe_plan(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> (Vec<(Sequence, Values)>, f64) {
+        let safe = |leaves: &[(Sequence, Values)]| leaves.iter().any(|(_, v)| v.hazard_worst == 0.0);
+        let mut leaves = self.evaluate_scaled(road, ego, neighbours, forecasts, 1.0);
+        let mut scale = 1.0;
+        let boxed = forecasts.iter().any(|f| f.box_per_step != Vec2::zeros());
+        for _ in 0..if boxed { self.config.safety.fallback_halvings } else { 0 } {
+            if safe(&leaves) {
+                break;
+            }
+            scale /= 2.0;
+            leaves = self.evaluate_scaled(road, ego, neighbours, forecasts, scale);
+        }
+        (leaves, scale)
+    }
+
     /// The values of every ego sequence against the forecasts, in action order.
     #[must_use]
     pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> Vec<(Sequence, Values)> {
+        self.evaluate_scaled(road, ego, neighbours, forecasts, 1.0)
+    }
+
+    /// [`Planner::evaluate`] with every disturbance box scaled by `box_scale`.
+    fn evaluate_scaled(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast], box_scale: f64) -> Vec<(Sequence, Values)> {
         let safety = &self.config.safety;
         let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
         let model = &self.model;
@@ -282,8 +309,8 @@ impl Planner {
                 let lane = road.lane_at(n.agent.state.x, n.agent.state.y);
                 let (guarded, lane_y) = (!(settled && lane == ego_lane), road.centre_of(lane));
                 [
-                    predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step, f.belief.p0),
-                    predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step, f.belief.p1()),
+                    predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step * box_scale, f.belief.p0),
+                    predicted_track(&n.agent.zones, &f.level1.trajectory, f.box_per_step * box_scale, f.belief.p1()),
                 ]
                 .map(|mut t| {
                     t.iter_mut().for_each(|z| z.gap = GapObstacle { cut_in_guarded: guarded, lane_y, ..z.gap });

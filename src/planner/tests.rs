@@ -91,6 +91,34 @@ fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() 
 }
 
 #[test]
+fn fallback_halvings_rank_by_the_largest_halved_boxes_that_leave_a_safe_plan() {
+    let cfg = CoreConfig { safety: crate::config::SafetyConfig { fallback_halvings: 3, ..CoreConfig::default().safety }, ..CoreConfig::default() };
+    let road = Road::paper();
+    let planner = Planner::new(cfg.clone());
+    let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 20.0, 1);
+    // The scene of the test above: robust's full boxes leave no plan safe.
+    let mut slow = neighbour(&cfg, &road, "a", 12.0, 1, 15.0, 1.0);
+    slow.agent.objective.v_ref = 15.0;
+    let others = vec![slow];
+    let d = planner.decide(Strategy::Robust, &road, &ego, &others).unwrap();
+    let safe_at = |scale: f64| {
+        let shrunk: Vec<Forecast> = d.forecasts.iter().map(|f| Forecast { box_per_step: f.box_per_step * scale, ..f.clone() }).collect();
+        planner.evaluate(&road, &ego, &others, &shrunk).iter().any(|(_, v)| v.hazard_worst == 0.0)
+    };
+    assert!(!safe_at(1.0));
+    assert!(d.box_scale < 1.0 && d.box_scale >= 0.125, "{}", d.box_scale);
+    // The largest halving that leaves a safe plan, ranked by the max-min at that size.
+    assert!(safe_at(d.box_scale) && !safe_at(2.0 * d.box_scale));
+    assert_eq!(d.ranking, Ranking::MaxMin);
+    assert_eq!(d.values.hazard_worst, 0.0);
+    assert!(d.first_actions.iter().all(|v| v.worst <= d.values.worst));
+    // Nominal has no boxes to halve: its decision is untouched by the option.
+    let n = planner.decide(Strategy::Nominal, &road, &ego, &others).unwrap();
+    assert_eq!(n.box_scale, 1.0);
+    assert_eq!(n, Planner::new(CoreConfig::default()).decide(Strategy::Nominal, &road, &ego, &others).unwrap());
+}
+
+#[test]
 fn decisions_are_deterministic() {
     let cfg = CoreConfig::default();
     let road = Road::paper();
