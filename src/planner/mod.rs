@@ -241,7 +241,7 @@ impl Planner {
     pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
         let model = &self.model;
         let (leaves, box_scale) = self.leaves_with_a_safe_plan(road, ego, neighbours, &forecasts);
-        let fallback = self.config.safety.nominal_fallback && !leaves.iter().any(|(_, v)| v.hazard_worst == 0.0);
+        let fallback = self.config.safety.nominal_fallback && !has_safe_plan(&leaves);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
@@ -273,28 +273,24 @@ impl Planner {
     /// their worst case, with the boxes halved up to `safety.fallback_halvings` times until
     /// one is (the last try's values if none is); and the share of the boxes used.
     fn leaves_with_a_safe_plan(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> (Vec<(Sequence, Values)>, f64) {
-        let safe = |leaves: &[(Sequence, Values)]| leaves.iter().any(|(_, v)| v.hazard_worst == 0.0);
-        let mut leaves = self.evaluate_scaled(road, ego, neighbours, forecasts, 1.0);
-        let mut scale = 1.0;
         let boxed = forecasts.iter().any(|f| f.box_per_step != Vec2::zeros());
-        for _ in 0..if boxed { self.config.safety.fallback_halvings } else { 0 } {
-            if safe(&leaves) {
+        let halvings = if boxed { self.config.safety.fallback_halvings } else { 0 };
+        let mut scale = 1.0;
+        let mut leaves = self.evaluate(road, ego, neighbours, forecasts, scale);
+        for _ in 0..halvings {
+            if has_safe_plan(&leaves) {
                 break;
             }
             scale /= 2.0;
-            leaves = self.evaluate_scaled(road, ego, neighbours, forecasts, scale);
+            leaves = self.evaluate(road, ego, neighbours, forecasts, scale);
         }
         (leaves, scale)
     }
 
-    /// The values of every ego sequence against the forecasts, in action order.
+    /// The values of every ego sequence against the forecasts, in action order, with every
+    /// disturbance box scaled by `box_scale` (1: the strategy's).
     #[must_use]
-    pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> Vec<(Sequence, Values)> {
-        self.evaluate_scaled(road, ego, neighbours, forecasts, 1.0)
-    }
-
-    /// [`Planner::evaluate`] with every disturbance box scaled by `box_scale`.
-    fn evaluate_scaled(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast], box_scale: f64) -> Vec<(Sequence, Values)> {
+    pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast], box_scale: f64) -> Vec<(Sequence, Values)> {
         let safety = &self.config.safety;
         let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
         let model = &self.model;
@@ -363,6 +359,11 @@ impl Planner {
         );
         leaves
     }
+}
+
+/// True when some sequence neither collides nor leaves the road in the worst case.
+fn has_safe_plan(leaves: &[(Sequence, Values)]) -> bool {
+    leaves.iter().any(|(_, v)| v.hazard_worst == 0.0)
 }
 
 #[cfg(test)]

@@ -101,10 +101,7 @@ fn fallback_halvings_rank_by_the_largest_halved_boxes_that_leave_a_safe_plan() {
     slow.agent.objective.v_ref = 15.0;
     let others = vec![slow];
     let d = planner.decide(Strategy::Robust, &road, &ego, &others).unwrap();
-    let safe_at = |scale: f64| {
-        let shrunk: Vec<Forecast> = d.forecasts.iter().map(|f| Forecast { box_per_step: f.box_per_step * scale, ..f.clone() }).collect();
-        planner.evaluate(&road, &ego, &others, &shrunk).iter().any(|(_, v)| v.hazard_worst == 0.0)
-    };
+    let safe_at = |scale: f64| has_safe_plan(&planner.evaluate(&road, &ego, &others, &d.forecasts, scale));
     assert!(!safe_at(1.0));
     assert!(d.box_scale < 1.0 && d.box_scale >= 0.125, "{}", d.box_scale);
     // The largest halving that leaves a safe plan, ranked by the max-min at that size.
@@ -170,7 +167,7 @@ proptest! {
                 id: n.id.clone(), level0: l0.clone(), level1: l1.clone(), belief: n.belief,
                 box_per_step: s.box_per_step(&cfg.disturbance, &n.belief),
             }).collect();
-            planner.evaluate(&road, &ego, &others, &forecasts)
+            planner.evaluate(&road, &ego, &others, &forecasts, 1.0)
         };
         let (n, a, r) = (values(Strategy::Nominal), values(Strategy::Adaptive), values(Strategy::Robust));
         for ((vn, va), vr) in n.iter().zip(&a).zip(&r) {
@@ -287,7 +284,7 @@ fn the_graded_cut_in_cost_steers_the_ego_back_from_a_fast_follower() {
     assert_eq!(full.ranking, Ranking::NominalFallback);
     let rightwards = |k: ActionKind| matches!(k, ActionKind::SlightRight | ActionKind::RightAccelerate);
     assert!(!rightwards(full.action), "{:?}", full.sequence.kinds());
-    let full_leaves = Planner::new(cfg.clone()).evaluate(&road, &ego, &follower, &full.forecasts);
+    let full_leaves = Planner::new(cfg.clone()).evaluate(&road, &ego, &follower, &full.forecasts, 1.0);
     cfg.safety.cut_in_grading_m = 2.5;
     let planner = Planner::new(cfg);
     let graded = planner.decide(Strategy::Adaptive, &road, &ego, &follower).unwrap();
@@ -295,7 +292,7 @@ fn the_graded_cut_in_cost_steers_the_ego_back_from_a_fast_follower() {
     assert!(rightwards(graded.action), "{:?}", graded.sequence.kinds());
     // Every sequence's worst case is the same for both (any overlap counts in full there);
     // only nominal values differ, and none rises.
-    for ((s, g), (_, f)) in planner.evaluate(&road, &ego, &follower, &graded.forecasts).iter().zip(&full_leaves) {
+    for ((s, g), (_, f)) in planner.evaluate(&road, &ego, &follower, &graded.forecasts, 1.0).iter().zip(&full_leaves) {
         assert_eq!(g.worst, f.worst, "{:?}", s.kinds());
         assert!(g.nominal >= f.nominal, "{:?}", s.kinds());
     }
