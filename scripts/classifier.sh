@@ -15,10 +15,10 @@
 #   RULES   space-separated names of the rules below to run (default: all; "" for none)
 #   PAYOFF_RULES  rules whose runs are repeated with robust, same seeds and settings, for
 #           adaptive against robust (a report per density: payoff-<rule>-<density>/;
-#           default: rss)
+#           default: rss rss-outlier)
 #   PAPER_SUMO_RULES  rules run on the paper scene in SUMO, adaptive and robust, with each
 #           bundled type for the humans (`sumo.human_type`), PAPER_SUMO_SEEDS seeds each
-#           (default: "paper rss rss-prior1", 30): a report per rule, paper-sumo-<rule>/
+#           (default: "paper rss rss-prior1 rss-outlier", 30): a report per rule, paper-sumo-<rule>/
 #   NOFALLBACK_SEEDS  seeds of adaptive and robust with the rss settings and without the
 #           nominal fallback (core.safety.nominal_fallback = false) at 1200 (default 200; 0:
 #           none): a report, payoff-rss-nofallback-1200/
@@ -26,7 +26,7 @@
 #           (core.safety.fallback_halvings) in a run of adaptive and robust with the rss
 #           settings at each density, same seeds as rss (default 3; 0: none): a report per
 #           density, payoff-rss-halvings-<density>/
-#   ABLATIONS  space-separated ablations of the rss rule, each one of its settings changed,
+#   ABLATIONS  space-separated ablations of the rss and rss-outlier rules, each one setting changed,
 #           at 1200 veh/h/lane (default: all of those below; "" for none)
 #   ABLATION_SEEDS  seeds per ablation (default 100)
 #   TRACE   seeds whose runs keep traces and the per-comparison log: "some" (0-4, the
@@ -65,7 +65,12 @@ declare -A RULE=(
 )
 # rss with the paper's prior, for the paper scene (the prior's share of adaptive's gain there).
 RULE[rss-prior1]="${RULE[rss]/core.belief.prior_p0=0.5/core.belief.prior_p0=1}"
-RULES="${RULES-paper share likelihood levels rss}"
+# rss with the observation model fitted, without the labels, to the residuals where the two
+# levels agree in the rss runs (classifier.md, "Observation residuals"): a half-normal of
+# width 0.13 and a share 0.03 that neither level explains (core.belief.outlier), so that no
+# one comparison decides a driver.
+RULE[rss-outlier]="${RULE[rss]/core.belief.noise=0.2/core.belief.noise=0.13} --grid core.belief.outlier=0.03"
+RULES="${RULES-paper share likelihood levels rss rss-outlier}"
 # Ablations of rss: the setting it changes, as "<old> <new>" in the rule's settings.
 declare -A ABLATION=(
   [no-announce]="sumo.announce_lane_change=true sumo.announce_lane_change=false"
@@ -74,10 +79,13 @@ declare -A ABLATION=(
   [gaps-both]="core.prediction.safe_distance_ahead=level1 core.prediction.safe_distance_ahead=both"
   [noise]="core.belief.noise=0.2 core.belief.noise=0.05"
   [prior1]="core.belief.prior_p0=0.5 core.belief.prior_p0=1"
+  [gaussian]="core.belief.outlier=0.03 core.belief.outlier=0"
 )
-ABLATIONS="${ABLATIONS-no-announce frozen no-gaps gaps-both noise prior1}"
+# The rule an ablation changes (default rss).
+declare -A ABLATED=([gaussian]=rss-outlier)
+ABLATIONS="${ABLATIONS-no-announce frozen no-gaps gaps-both noise prior1 gaussian}"
 ABLATION_SEEDS="${ABLATION_SEEDS:-100}"
-PAYOFF_RULES="${PAYOFF_RULES:-rss}"
+PAYOFF_RULES="${PAYOFF_RULES:-rss rss-outlier}"
 
 sweep() { # sweep <folder> <strategy> <seeds> <grid...>
   local to="$1" strategy="$2" seeds="$3" traced=0,1,2,3,4
@@ -106,10 +114,11 @@ for rule in $RULES; do
 done
 for ablation in $ABLATIONS; do
   read -r old new <<< "${ABLATION[$ablation]}"
+  base="${ABLATED[$ablation]:-rss}"
   # shellcheck disable=SC2086 # the rule's settings are separate words
-  sweep "$raw/rss-$ablation-1200" adaptive "$ABLATION_SEEDS" --grid flow.density_veh_h_lane=1200 ${RULE[rss]/$old/$new}
+  sweep "$raw/$base-$ablation-1200" adaptive "$ABLATION_SEEDS" --grid flow.density_veh_h_lane=1200 ${RULE[$base]/$old/$new}
 done
-for rule in ${PAPER_SUMO_RULES-paper rss rss-prior1}; do
+for rule in ${PAPER_SUMO_RULES-paper rss rss-prior1 rss-outlier}; do
   # shellcheck disable=SC2086 # the rule's settings are separate words
   "$L" sweep --scenario sumo_nets/scenarios/paper-sumo.toml --strategies adaptive,robust --seeds "${PAPER_SUMO_SEEDS:-30}" \
     --grid sumo.human_type=aggressive,cautious ${RULE[$rule]} "${jobs[@]}" --out "$raw/paper-sumo-$rule" > /dev/null
@@ -133,7 +142,7 @@ if [ "${HALVINGS:-3}" -gt 0 ]; then
 fi
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()
-for rule in paper share likelihood levels rss; do
+for rule in paper share likelihood levels rss rss-outlier; do
   for d in 800 1200 1600; do
     [ ! -d "$raw/$rule-$d/runs" ] || specs+=("$raw/$rule-$d/runs:$rule, $d veh/h/lane")
   done
@@ -141,7 +150,8 @@ for rule in paper share likelihood levels rss; do
     [ ! -d "$raw/$rule-share$share/runs" ] || specs+=("$raw/$rule-share$share/runs:$rule, 1200, aggressive_share $share")
   done
 done
-for ablation in no-announce frozen no-gaps gaps-both noise prior1; do
-  [ ! -d "$raw/rss-$ablation-1200/runs" ] || specs+=("$raw/rss-$ablation-1200/runs:rss ablation: ${ABLATION[$ablation]#* }, 1200")
+for ablation in no-announce frozen no-gaps gaps-both noise prior1 gaussian; do
+  base="${ABLATED[$ablation]:-rss}"
+  [ ! -d "$raw/$base-$ablation-1200/runs" ] || specs+=("$raw/$base-$ablation-1200/runs:$base ablation: ${ABLATION[$ablation]#* }, 1200")
 done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"

@@ -225,7 +225,8 @@ pub enum UpdateRule {
     #[default]
     Paper,
     /// Bayes' rule with a Gaussian likelihood of the distance to each prediction
-    /// (`noise` its standard deviation), `P0` kept within `[p_min, 1 - p_min]`.
+    /// (`noise` its standard deviation, mixed with `outlier`'s uniform share), `P0` kept
+    /// within `[p_min, 1 - p_min]`.
     Likelihood,
     /// `P0` = the share of level-0 wins, the newcomer's `P0 = 1` counted as one win: the
     /// number of comparisons does not push `P0` towards either end.
@@ -254,11 +255,18 @@ pub struct BeliefConfig {
     /// otherwise; the likelihood rule starts it at `1 - p_min`), or less.
     #[serde(skip_serializing_if = "is_one")]
     pub prior_p0: f64,
+    /// The likelihood rule's share `eps` of observations that neither level explains: the
+    /// likelihood of a distance `d` is `(1 - eps)` times the half-normal density of width
+    /// `noise` plus `eps` times the uniform density over a unit distance, so that no one
+    /// comparison moves the log-odds by more than `ln(1 + (1 - eps) 2 / (eps noise sqrt(2 pi)))`.
+    /// 0: the Gaussian alone.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub outlier: f64,
 }
 
 impl Default for BeliefConfig {
     fn default() -> Self {
-        Self { delta_p: 0.5, distance: ActionDistance::Normalised, update: UpdateRule::Paper, noise: 0.1, dead_band: false, p_min: 0.01, prior_p0: 1.0 }
+        Self { delta_p: 0.5, distance: ActionDistance::Normalised, update: UpdateRule::Paper, noise: 0.1, dead_band: false, p_min: 0.01, prior_p0: 1.0, outlier: 0.0 }
     }
 }
 
@@ -366,6 +374,10 @@ pub struct SafetyConfig {
 
 fn is_zero_u32(n: &u32) -> bool {
     *n == 0
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn is_true(b: &bool) -> bool {
@@ -571,6 +583,7 @@ impl CoreConfig {
         c.positive_up_to("belief.noise", self.belief.noise, 10.0, "")?;
         c.positive_up_to("belief.p_min", self.belief.p_min, 0.25, "")?;
         c.positive_up_to("belief.prior_p0", self.belief.prior_p0, 1.0, "")?;
+        c.check("belief.outlier", self.belief.outlier, (0.0..1.0).contains(&self.belief.outlier), "a number in [0, 1)")?;
 
         let d = &self.disturbance;
         for (f, x) in [("disturbance.model_x_m", d.model_x_m), ("disturbance.model_y_m", d.model_y_m), ("disturbance.driver_x_m", d.driver_x_m), ("disturbance.driver_y_m", d.driver_y_m)] {
@@ -659,15 +672,16 @@ mod tests {
     #[test]
     fn options_at_their_defaults_are_not_written() {
         let json = serde_json::to_string(&CoreConfig::default()).unwrap();
-        assert!(!json.contains("prior_p0") && !json.contains("prediction") && !json.contains("fallback"), "{json}");
+        assert!(!json.contains("prior_p0") && !json.contains("outlier") && !json.contains("prediction") && !json.contains("fallback"), "{json}");
         let mut c = CoreConfig::default();
         c.prediction.level0_others = Level0Others::ConstantSpeed;
         let json = serde_json::to_string(&c).unwrap();
         assert!(json.contains(r#""prediction":{"level0_others":"constant_speed"}"#), "{json}");
         c.prediction.safe_distance_ahead = NeighbourGaps::Level1;
         c.belief.prior_p0 = 0.5;
+        c.belief.outlier = 0.03;
         let json = serde_json::to_string(&c).unwrap();
-        assert!(json.contains(r#""prediction":{"level0_others":"constant_speed","safe_distance_ahead":"level1"}"#) && json.contains(r#""prior_p0":0.5"#), "{json}");
+        assert!(json.contains(r#""prediction":{"level0_others":"constant_speed","safe_distance_ahead":"level1"}"#) && json.contains(r#""prior_p0":0.5,"outlier":0.03"#), "{json}");
     }
 
     #[test]
@@ -689,6 +703,7 @@ mod tests {
         assert!(err("[belief]\nnoise = 0.0\n").contains("`belief.noise`: 0 is out of range, expected a number in (0, 10]"));
         assert!(err("[belief]\np_min = 0.5\n").contains("`belief.p_min`: 0.5 is out of range, expected a number in (0, 0.25]"));
         assert!(err("[belief]\nprior_p0 = 0.0\n").contains("`belief.prior_p0`: 0 is out of range, expected a number in (0, 1]"));
+        assert!(err("[belief]\noutlier = 1.0\n").contains("`belief.outlier`: 1 is out of range, expected a number in [0, 1)"));
         assert!(err("[prediction]\nsafe_distance_ahead = \"ahead\"\n").contains("unknown variant `ahead`, expected one of `none`, `level1`, `both`"));
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
     }

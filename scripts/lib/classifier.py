@@ -12,7 +12,9 @@ Records with a per-comparison log (trace seeds) add the share of comparisons won
 per type and situation, and the AUC over the neighbours that were the follower in the ego's
 new lane when it changed lane (0-80 m behind it within 3 s after the change: the situation
 in which SUMO's types differ as the levels do, results/sumo-response) against the AUC over
-the others. Writes a Markdown file and prints it.
+the others, and the observation model fitted without the labels to the residuals where the
+two levels agree (a half-normal of width sigma and a uniform share eps on [0, 1], by EM: the
+model behind `core.belief.outlier`). Writes a Markdown file and prints it.
 """
 import glob
 import json
@@ -134,11 +136,34 @@ def followers(label, hs):
     return [f"| {label} | {cells[0]} | {cells[1]} |"]
 
 
+def fit_residuals(ds, sigma=0.2, eps=0.1, rounds=100):
+    """EM fit of (1 - eps) half-normal(sigma) + eps uniform[0, 1] to distances ds in [0, 1]."""
+    for _ in range(rounds):
+        peak = (1 - eps) * 2 / (sigma * math.sqrt(2 * math.pi))
+        resp = [peak * math.exp(-d * d / (2 * sigma * sigma)) for d in ds]
+        resp = [r / (r + eps) for r in resp]
+        kept = sum(resp)
+        eps = 1 - kept / len(ds)
+        sigma = math.sqrt(sum(r * d * d for r, d in zip(resp, ds)) / kept)
+    return sigma, eps
+
+
+def residuals(label, hs):
+    """RMS and the fitted model of the residuals where the two levels' predictions agree (logged runs only)."""
+    ds = [r["d0"] for h in hs for r in h.get("log", []) if r["predicted"]["level0"] == r["predicted"]["level1"] and r["d0"] <= 1]
+    if not ds:
+        return []
+    sigma, eps = fit_residuals(ds)
+    rms = math.sqrt(sum(d * d for d in ds) / len(ds))
+    return [f"| {label} | {len(ds)} | {rms:.3f} | {sigma:.3f} | {eps:.3f} |"]
+
+
 def main():
     out_md, folders = sys.argv[1], sys.argv[2:]
     lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- |"]
     delay = ["| runs | " + " | ".join(f"{d} s" for d in DELAYS_S) + " |", "| --- |" + " --- |" * len(DELAYS_S)]
     sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
+    res = ["| runs | comparisons | RMS | half-normal sigma | outlier share eps |", "| --- | --- | --- | --- | --- |"]
     fol = ["| runs | the follower in the ego's new lane: AUC (aggressive / cautious) | the other scored neighbours |", "| --- | --- | --- |"]
     for spec in folders:
         folder, _, label = spec.partition(":")
@@ -148,11 +173,14 @@ def main():
         delay.append(delay_row)
         sit += situations(label or folder, hs)
         fol += followers(label or folder, hs)
+        res += residuals(label or folder, hs)
     text = "\n".join(["# The classifier of SUMO drivers", "", *lines, "", "AUC of P0 at a time after its first change (neighbours still in range then):", "", *delay, ""])
     if len(sit) > 2:
         text += "\n".join(["Share of comparisons won by level-0 (runs with a per-comparison log, i.e. trace seeds):", "", *sit, ""])
     if len(fol) > 2:
         text += "\n".join(["", "AUC over the neighbours that were the follower in the ego's new lane when it changed lane, and over the others (runs with a per-comparison log):", "", *fol, ""])
+    if len(res) > 2:
+        text += "\n".join(["", "Observation residuals where the two levels agree (distance from the observed action to the common prediction; fitted without the labels, runs with a per-comparison log):", "", *res, ""])
     open(out_md, "w").write(text)
     print(text)
 

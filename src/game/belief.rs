@@ -51,12 +51,20 @@ impl Belief {
         Self { p0: p0 / (p0 + p1) }
     }
 
-    /// The belief after Bayes' rule with Gaussian likelihoods of the distances `d0`, `d1`
-    /// to the two predictions (standard deviation `noise`), `P0` kept in `[p_min, 1 - p_min]`.
+    /// The belief after Bayes' rule with the likelihoods of the distances `d0`, `d1` to the
+    /// two predictions: half-normal of width `noise`, mixed with a uniform density 1 of weight
+    /// `outlier` (0: the Gaussian alone); `P0` kept in `[p_min, 1 - p_min]`.
     #[must_use]
-    pub fn bayes(&self, d0: f64, d1: f64, noise: f64, p_min: f64) -> Self {
+    pub fn bayes(&self, d0: f64, d1: f64, noise: f64, outlier: f64, p_min: f64) -> Self {
         let p = self.p0.clamp(p_min, 1.0 - p_min);
-        let logit = (p / (1.0 - p)).ln() + (d1 * d1 - d0 * d0) / (2.0 * noise * noise);
+        let log_ratio = if outlier == 0.0 {
+            (d1 * d1 - d0 * d0) / (2.0 * noise * noise)
+        } else {
+            let peak = (1.0 - outlier) * 2.0 / (noise * (2.0 * std::f64::consts::PI).sqrt());
+            let likelihood = |d: f64| peak * (-d * d / (2.0 * noise * noise)).exp() + outlier;
+            (likelihood(d0) / likelihood(d1)).ln()
+        };
+        let logit = (p / (1.0 - p)).ln() + log_ratio;
         Self { p0: (1.0 / (1.0 + (-logit).exp())).clamp(p_min, 1.0 - p_min) }
     }
 }
@@ -138,7 +146,7 @@ impl Entry {
     fn updated(&self, winner: Level, c: &Comparison, cfg: &BeliefConfig) -> Belief {
         match cfg.update {
             UpdateRule::Paper => self.belief.reinforced(winner, cfg.delta_p),
-            UpdateRule::Likelihood => self.belief.bayes(c.d0, c.d1, cfg.noise, cfg.p_min),
+            UpdateRule::Likelihood => self.belief.bayes(c.d0, c.d1, cfg.noise, cfg.outlier, cfg.p_min),
             UpdateRule::Share => {
                 let wins = self.level0_wins + u32::from(winner == Level::Level0);
                 Belief { p0: f64::from(1 + wins) / f64::from(2 + self.updates) }
@@ -364,14 +372,39 @@ mod tests {
     #[test]
     fn bayes_by_hand() {
         // P0 = 0.5, d0 = 0.1, d1 = 0.3, noise 0.2: log-odds (0.09 - 0.01) / 0.08 = 1.
-        let b = Belief { p0: 0.5 }.bayes(0.1, 0.3, 0.2, 0.01);
+        let b = Belief { p0: 0.5 }.bayes(0.1, 0.3, 0.2, 0.0, 0.01);
         assert!((b.p0 - 1.0 / (1.0 + (-1.0f64).exp())).abs() < 1e-12, "{b:?}");
         // A newcomer's P0 = 1 is first clamped to 0.99: log-odds ln 99 - 1.
-        let b = Belief::default().bayes(0.3, 0.1, 0.2, 0.01);
+        let b = Belief::default().bayes(0.3, 0.1, 0.2, 0.0, 0.01);
         let want = 1.0 / (1.0 + (-(99f64.ln() - 1.0)).exp());
         assert!((b.p0 - want).abs() < 1e-12, "{b:?}");
         // Overwhelming evidence stops at p_min.
-        assert_eq!(Belief { p0: 0.5 }.bayes(5.0, 0.0, 0.1, 0.01).p0, 0.01);
+        assert_eq!(Belief { p0: 0.5 }.bayes(5.0, 0.0, 0.1, 0.0, 0.01).p0, 0.01);
+    }
+
+    /// With an outlier share, one comparison cannot decide a driver. Noise 0.13, outlier
+    /// 0.03: the half-normal's peak is 0.97 * 2 / (0.13 sqrt(2 pi)) = 5.95345. Level-0
+    /// predicted to keep its speed, level-1 to brake at 5 m/s^2, observed braking at 5: d0 =
+    /// 5 / 9, d1 = 0; the Gaussian alone moves the log-odds by -(5/9)^2 / (2 * 0.13^2) =
+    /// -9.131, the mixture by ln((5.95345 e^-9.131 + 0.03) / (5.95345 + 0.03)) = -5.2743,
+    /// near its bound -ln(1 + 5.95345 / 0.03) = -5.2956. Weak evidence is hardly touched:
+    /// observed -0.5 against keep / brake at 2.5 gives +1.3537 (Gaussian +1.3697).
+    #[test]
+    fn the_outlier_share_caps_what_one_comparison_can_do() {
+        let set = ActionSet::new(&ActionSetConfig::default());
+        let cfg = BeliefConfig { update: UpdateRule::Likelihood, distance: ActionDistance::Longitudinal, noise: 0.13, outlier: 0.03, p_min: 1e-6, prior_p0: 0.5, ..BeliefConfig::default() };
+        let logit = |p: f64| (p / (1.0 - p)).ln();
+        let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
+        t.predict("4", PredictedFirst { level0: Action::new(0.0, 0.0), level1: Action::new(-5.0, 0.0) });
+        let u = t.observe("4", &Action::new(-5.0, 0.0), &cfg, &set);
+        assert_eq!(u.winner, Some(Level::Level1));
+        assert!((logit(u.p0) + 5.274_31).abs() < 1e-4, "{}", logit(u.p0));
+        let gaussian = Belief { p0: 0.5 }.bayes(5.0 / 9.0, 0.0, 0.13, 0.0, 1e-6);
+        assert!((logit(gaussian.p0) + 9.131).abs() < 1e-3, "{gaussian:?}");
+        let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
+        t.predict("4", PredictedFirst { level0: Action::new(0.0, 0.0), level1: Action::new(-2.5, 0.0) });
+        let u = t.observe("4", &Action::new(-0.5, 0.0), &cfg, &set);
+        assert!((logit(u.p0) - 1.353_73).abs() < 1e-4, "{}", logit(u.p0));
     }
 
     #[test]
@@ -426,11 +459,27 @@ mod tests {
             }
         }
 
+        /// No comparison moves the log-odds by more than ln(1 + peak / outlier).
+        #[test]
+        fn an_outlier_share_bounds_each_step(steps in prop::collection::vec((0.0..1.0f64, 0.0..1.0f64), 1..50), noise in 0.05..0.5f64, outlier in 0.01..0.5f64) {
+            let bound = (1.0 + (1.0 - outlier) * 2.0 / (noise * (2.0 * std::f64::consts::PI).sqrt()) / outlier).ln();
+            let logit = |p: f64| (p / (1.0 - p)).ln();
+            let mut b = Belief { p0: 0.5 };
+            for (d0, d1) in steps {
+                let next = b.bayes(d0, d1, noise, outlier, 1e-9);
+                let moved = logit(next.p0) - logit(b.p0);
+                prop_assert!(moved.abs() <= bound + 1e-6, "{:?} -> {:?}, bound {}", b, next, bound);
+                // Towards the nearer level (or, both far in the tails, hardly at all).
+                prop_assert!(moved.abs() < 1e-9 || (moved > 0.0) == (d0 < d1), "{d0} {d1}: {moved}");
+                b = next;
+            }
+        }
+
         #[test]
         fn bayes_stays_within_its_bounds(ds in prop::collection::vec((0.0..3.0f64, 0.0..3.0f64), 0..100), noise in 0.01..1.0f64) {
             let mut b = Belief::default();
             for (d0, d1) in ds {
-                b = b.bayes(d0, d1, noise, 0.01);
+                b = b.bayes(d0, d1, noise, 0.0, 0.01);
                 prop_assert!((0.01..=0.99).contains(&b.p0), "{:?}", b);
             }
         }
