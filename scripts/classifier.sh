@@ -26,6 +26,9 @@
 #           (core.safety.fallback_halvings) in a run of adaptive and robust with the rss
 #           settings at each density, same seeds as rss (default 3; 0: none): a report per
 #           density, payoff-rss-halvings-<density>/
+#   HELDOUT  1 (default): rss and rss-outlier also on seeds 1000 on, as many as at each
+#           density above, runs not looked at when the rules were chosen, in
+#           heldout-<rule>-<density>/ (a sweep file there lists the seeds); 0: none
 #   ABLATIONS  space-separated ablations of the rss and rss-outlier rules, each one setting changed,
 #           at 1200 veh/h/lane (default: all of those below; "" for none)
 #   ABLATION_SEEDS  seeds per ablation (default 100)
@@ -140,6 +143,28 @@ if [ "${HALVINGS:-3}" -gt 0 ]; then
     "$L" report "$raw/rss-halvings-$d/runs" --out "$out/payoff-rss-halvings-$d" > /dev/null
   done
 fi
+# Held-out seeds: a sweep file, as the command line takes a count of seeds from 0.
+toml_grid() { # the rule's `--grid field=value` words as TOML lines
+  local word
+  for word in "$@"; do
+    [ "$word" != --grid ] || continue
+    local field="${word%%=*}" value="${word#*=}"
+    [[ "$value" =~ ^(true|false|-?[0-9.e+-]+)$ ]] || value="\"$value\""
+    echo "\"$field\" = [$value]"
+  done
+}
+if [ "${HELDOUT:-1}" = 1 ]; then
+  for d in 800 1200 1600; do
+    for rule in rss rss-outlier; do
+      to="$raw/heldout-$rule-$d"
+      mkdir -p "$to"
+      # shellcheck disable=SC2086 # the rule's settings are separate words
+      { echo "scenario = \"$root/sumo_nets/scenarios/flow.toml\""; echo 'backend = "sumo"'; echo 'strategies = ["adaptive"]'
+        echo "seeds = [$(seq -s, 1000 $((999 + $(seeds_for $d))))]"; echo '[grid]'; echo "\"flow.density_veh_h_lane\" = [$d]"; toml_grid ${RULE[$rule]}; } > "$to/sweep.toml"
+      "$L" sweep "$to/sweep.toml" "${jobs[@]}" --out "$to" > /dev/null
+    done
+  done
+fi
 # The summary covers every rule whose records are in out/classifier/, run now or before.
 specs=()
 for rule in paper share likelihood levels rss rss-outlier; do
@@ -153,5 +178,12 @@ done
 for ablation in no-announce frozen no-gaps gaps-both noise prior1 gaussian; do
   base="${ABLATED[$ablation]:-rss}"
   [ ! -d "$raw/$base-$ablation-1200/runs" ] || specs+=("$raw/$base-$ablation-1200/runs:$base ablation: ${ABLATION[$ablation]#* }, 1200")
+done
+for d in 800 1200 1600; do
+  for rule in rss rss-outlier; do
+    [ -d "$raw/heldout-$rule-$d/runs" ] || continue
+    specs+=("$raw/heldout-$rule-$d/runs:$rule, $d, held-out seeds 1000 on")
+    [ ! -d "$raw/$rule-$d/runs" ] || specs+=("$raw/$rule-$d/runs,$raw/heldout-$rule-$d/runs:$rule, $d, both seed sets")
+  done
 done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"

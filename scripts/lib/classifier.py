@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """The classifier of SUMO drivers from lanegame run records (issue 9), standard library only.
 
-usage: classifier.py OUT_MD RUNS_DIR[:LABEL] ...
+usage: classifier.py OUT_MD RUNS_DIR[,RUNS_DIR...][:LABEL] ...
 
-For each folder of run records: the AUC of the final P0 against the true type (positive:
+For each folder of run records (or folders pooled, comma-separated): the AUC of the final P0 against the true type (positive:
 `aggressive`, negative: `cautious`; scored: neighbours with at least one belief update, as
 `lanegame report` scores them) with a 95 % interval (Hanley and McNeil 1982), accuracy at
-P0 = 0.5, updates per neighbour by type, the AUC of the number of updates alone, and the AUC
+P0 = 0.5, the interval again with whole runs resampled (bootstrap, 1000 rounds: the
+neighbours of one run are not independent), updates per neighbour by type, the AUC of the number of updates alone, and the AUC
 of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then).
 Records with a per-comparison log (trace seeds) add the share of comparisons won by level-0
 per type and situation, and the AUC over the neighbours that were the follower in the ego's
@@ -20,12 +21,15 @@ import glob
 import json
 import math
 import os
+import random
 import sys
 
 DELAYS_S = [0, 2, 5, 10, 20]
 # The follower in the ego's new lane: behind the ego by at most this much (m), within this
 # long after the change (s).
 FOLLOWER_WITHIN_M, FOLLOWER_AFTER_S = 80.0, 3.0
+# Resamples of the run-clustered bootstrap interval.
+BOOTSTRAP_ROUNDS = 1000
 
 
 def auc(scored):
@@ -43,6 +47,41 @@ def auc(scored):
     q1, q2 = a / (2 - a), 2 * a * a / (1 + a)
     var = (a * (1 - a) + (len(pos) - 1) * (q1 - a * a) + (len(neg) - 1) * (q2 - a * a)) / (len(pos) * len(neg))
     return a, math.sqrt(max(var, 0.0))
+
+
+def rank_auc(scored):
+    """AUC with ties as one half, from ranks (the same value as `auc`, in n log n)."""
+    order = sorted(scored, key=lambda s: s[0])
+    n_pos = sum(1 for _, y in order if y)
+    n_neg = len(order) - n_pos
+    if not n_pos or not n_neg:
+        return None
+    rank_sum, i = 0.0, 0
+    while i < len(order):
+        j = i
+        while j < len(order) and order[j][0] == order[i][0]:
+            j += 1
+        mid = (i + j + 1) / 2  # the mean of ranks i+1 .. j
+        rank_sum += mid * sum(1 for _, y in order[i:j] if y)
+        i = j
+    return (rank_sum - n_pos * (n_pos + 1) / 2) / (n_pos * n_neg)
+
+
+def run_bootstrap(scored_by_run, rounds=BOOTSTRAP_ROUNDS):
+    """95 % percentile interval of the AUC with whole runs resampled (the neighbours of one
+    run share its traffic, so they are not independent draws); a fixed seed."""
+    runs = [r for r in scored_by_run.values() if r]
+    rng = random.Random(0)
+    values = []
+    for _ in range(rounds):
+        pick = [x for _ in runs for x in runs[rng.randrange(len(runs))]]
+        a = rank_auc(pick)
+        if a is not None:
+            values.append(a)
+    if not values:
+        return None
+    values.sort()
+    return values[int(0.025 * len(values))], values[min(int(0.975 * len(values)), len(values) - 1)]
 
 
 def p0_at(history, t):
@@ -63,6 +102,7 @@ def load(folder):
         half_lane = 0.5 * rec["outcome"]["road"]["lane_width"]
         for history in rec.get("beliefs", {}).values():
             if history["kind"] in ("aggressive", "cautious"):
+                history["run"] = path
                 if "log" in history:
                     history["merge_follower"] = change is not None and any(
                         change <= r["time_s"] <= change + FOLLOWER_AFTER_S and abs(r["ego_dy_m"]) < half_lane and 0 < r["ego_dx_m"] <= FOLLOWER_WITHIN_M
@@ -92,8 +132,13 @@ def rows(label, hs):
                 s.append((p0_at(h, changes[0] + d), h["kind"] == "aggressive"))
         da, dse = auc(s)
         by_delay.append(f"{fmt(da, dse)} ({len(s)})" if da is not None else "-")
+    by_run = {}
+    for h in scored:
+        by_run.setdefault(h["run"], []).append((h["final_p0"], h["kind"] == "aggressive"))
+    boot = run_bootstrap(by_run)
+    boot_cell = f"[{boot[0]:.3f}, {boot[1]:.3f}]" if boot else "-"
     mean = lambda xs: sum(xs) / len(xs) if xs else float("nan")
-    main = f"| {label} | {len(upd['aggressive'])} / {len(upd['cautious'])} | {fmt(a, se)} | {right / max(len(scored), 1):.3f} | {mean(upd['aggressive']):.1f} / {mean(upd['cautious']):.1f} | {ua if ua is None else round(ua, 3)} |"
+    main = f"| {label} | {len(upd['aggressive'])} / {len(upd['cautious'])} | {fmt(a, se)} | {boot_cell} | {right / max(len(scored), 1):.3f} | {mean(upd['aggressive']):.1f} / {mean(upd['cautious']):.1f} | {ua if ua is None else round(ua, 3)} |"
     return main, f"| {label} | " + " | ".join(by_delay) + " |"
 
 
@@ -160,14 +205,14 @@ def residuals(label, hs):
 
 def main():
     out_md, folders = sys.argv[1], sys.argv[2:]
-    lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | 95 % CI, runs resampled | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- | --- |"]
     delay = ["| runs | " + " | ".join(f"{d} s" for d in DELAYS_S) + " |", "| --- |" + " --- |" * len(DELAYS_S)]
     sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
     res = ["| runs | comparisons | RMS | half-normal sigma | outlier share eps |", "| --- | --- | --- | --- | --- |"]
     fol = ["| runs | the follower in the ego's new lane: AUC (aggressive / cautious) | the other scored neighbours |", "| --- | --- | --- |"]
     for spec in folders:
-        folder, _, label = spec.partition(":")
-        hs = load(folder)
+        folders, _, label = spec.partition(":")
+        hs = [h for folder in folders.split(",") for h in load(folder)]
         main_row, delay_row = rows(label or folder, hs)
         lines.append(main_row)
         delay.append(delay_row)
