@@ -26,6 +26,9 @@
 #           (core.safety.fallback_halvings) in a run of adaptive and robust with the rss
 #           settings at each density, same seeds as rss (default 3; 0: none): a report per
 #           density, payoff-rss-halvings-<density>/
+#   PRIORS  space-separated newcomer priors (core.belief.prior_p0) for the rss rule,
+#           adaptive and robust on its seeds at each density (default: 0.9; "" for none):
+#           rss-prior<p>-<density>/, a report each, payoff-rss-prior<p>-<density>/
 #   HELDOUT  1 (default): rss and rss-outlier also on seeds 1000 on, as many as at each
 #           density above, runs not looked at when the rules were chosen, in
 #           heldout-<rule>-<density>/ (a sweep file there lists the seeds); 0: none
@@ -143,6 +146,16 @@ if [ "${HALVINGS:-3}" -gt 0 ]; then
     "$L" report "$raw/rss-halvings-$d/runs" --out "$out/payoff-rss-halvings-$d" > /dev/null
   done
 fi
+for prior in ${PRIORS-0.9}; do
+  for d in 800 1200 1600; do
+    for strategy in adaptive robust; do
+      # shellcheck disable=SC2086 # the rule's settings are separate words
+      sweep "$raw/rss-prior$prior-$d$([ $strategy = adaptive ] || echo -robust)" $strategy "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[rss]/core.belief.prior_p0=0.5/core.belief.prior_p0=$prior}
+    done
+    rm -rf "$out/payoff-rss-prior$prior-$d"
+    "$L" report "$raw/rss-prior$prior-$d/runs" "$raw/rss-prior$prior-$d-robust/runs" --out "$out/payoff-rss-prior$prior-$d" > /dev/null
+  done
+done
 # Held-out seeds: a sweep file, as the command line takes a count of seeds from 0.
 toml_grid() { # the rule's `--grid field=value` words as TOML lines
   local word
@@ -178,6 +191,11 @@ done
 for ablation in no-announce frozen no-gaps gaps-both noise prior1 gaussian; do
   base="${ABLATED[$ablation]:-rss}"
   [ ! -d "$raw/$base-$ablation-1200/runs" ] || specs+=("$raw/$base-$ablation-1200/runs:$base ablation: ${ABLATION[$ablation]#* }, 1200")
+done
+for prior in 0.9; do
+  for d in 800 1200 1600; do
+    [ ! -d "$raw/rss-prior$prior-$d/runs" ] || specs+=("$raw/rss-prior$prior-$d/runs:rss with prior_p0 = $prior, $d")
+  done
 done
 for d in 800 1200 1600; do
   for rule in rss rss-outlier; do
