@@ -46,7 +46,7 @@ fn inspect_reads_the_foreign_net_with_its_ramps() {
 fn the_road_frame_matches_every_lane_of_every_route() {
     use lanegame::sim::sumo::{StartOptions, Sumo};
     use lanegame::sim::sumo_world::route_geometry;
-    let mut sumo = Sumo::start(&StartOptions::config(&game_ramp())).unwrap();
+    let mut sumo = Sumo::start(&StartOptions::config(game_ramp())).unwrap();
     for route in ["highway", "offramp", "onramp"] {
         let g = route_geometry(&sumo, route).unwrap();
         let mut points = 0;

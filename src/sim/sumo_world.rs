@@ -794,7 +794,7 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let bad_route = |reason: String| Error::invalid(format!("route {route}"), reason);
     let last = edges.last().ok_or_else(|| bad_route("has no edges".into()))?;
     let counts: Vec<i32> = edges.iter().map(|e| sumo.lane_count(e).map(|n| i32::try_from(n).unwrap_or(i32::MAX))).collect::<Result<_>>()?;
-    if counts.iter().any(|n| *n == 0) {
+    if counts.contains(&0) {
         return Err(bad_route("has an edge without lanes".into()));
     }
     let width = sumo.lane_width_m(&format!("{last}_0"))?;
@@ -846,12 +846,15 @@ fn lane_offsets(edges: &[String], counts: &[i32], links: &[Vec<Vec<String>>]) ->
     Ok(offsets)
 }
 
+/// Each edge of a route with the frame distance where it starts (m).
+type EdgeStarts = Vec<(String, f64)>;
+
 /// The road frame's reference line, frame lane 0's centre line edge by edge, and the frame
 /// distance where each edge starts. Where an edge has no frame lane 0 (an on-ramp), its
 /// nearest lane's centre line is moved to where lane 0 would be; consecutive edges moved
 /// by the same number of lanes are moved as one line, so that the corners at their
 /// junctions are mitred as SUMO's lanes are.
-fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, Vec<(String, f64)>)> {
+fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, EdgeStarts)> {
     // Each edge's lane nearest frame lane 0, and how far lane 0 lies left of it.
     let mut shapes: Vec<(Vec<Vec2>, i32)> = Vec::with_capacity(edges.len());
     for (i, e) in edges.iter().enumerate() {
