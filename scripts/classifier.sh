@@ -192,9 +192,9 @@ for ablation in no-announce frozen no-gaps gaps-both noise prior1 gaussian; do
   base="${ABLATED[$ablation]:-rss}"
   [ ! -d "$raw/$base-$ablation-1200/runs" ] || specs+=("$raw/$base-$ablation-1200/runs:$base ablation: ${ABLATION[$ablation]#* }, 1200")
 done
-for prior in 0.9; do
-  for d in 800 1200 1600; do
-    [ ! -d "$raw/rss-prior$prior-$d/runs" ] || specs+=("$raw/rss-prior$prior-$d/runs:rss with prior_p0 = $prior, $d")
+for d in 800 1200 1600; do
+  for dir in "$raw"/rss-prior0.*-"$d"; do # the PRIORS runs (rss-prior1-1200 is an ablation)
+    [ ! -d "$dir/runs" ] || { prior="${dir##*/rss-prior}"; specs+=("$dir/runs:rss with prior_p0 = ${prior%-"$d"}, $d"); }
   done
 done
 for d in 800 1200 1600; do

@@ -368,16 +368,13 @@ pub struct SafetyConfig {
     /// max-min with every disturbance box halved, up to this many times (1/2, 1/4, ...),
     /// and rank by the first that leaves a plan safe in its worst case; only if none does,
     /// the nominal fallback (README "Choices", "Ranking"). 0: straight to the fallback.
-    #[serde(skip_serializing_if = "is_zero_u32")]
+    #[serde(skip_serializing_if = "is_zero")]
     pub fallback_halvings: u32,
 }
 
-fn is_zero_u32(n: &u32) -> bool {
-    *n == 0
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
+/// Serde's test for a field left out at zero.
+fn is_zero<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 fn is_true(b: &bool) -> bool {

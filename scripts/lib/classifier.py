@@ -34,23 +34,18 @@ BOOTSTRAP_ROUNDS = 1000
 
 def auc(scored):
     """AUC with ties as one half, and its Hanley-McNeil standard error."""
-    pos = sorted(p for p, y in scored if y)
-    neg = sorted(p for p, y in scored if not y)
-    if not pos or not neg:
+    a = rank_auc(scored)
+    if a is None:
         return None, None
-    wins = 0.0
-    for p in pos:
-        below = sum(1 for q in neg if q < p)
-        ties = sum(1 for q in neg if q == p)
-        wins += below + 0.5 * ties
-    a = wins / (len(pos) * len(neg))
+    n_pos = sum(1 for _, y in scored if y)
+    n_neg = len(scored) - n_pos
     q1, q2 = a / (2 - a), 2 * a * a / (1 + a)
-    var = (a * (1 - a) + (len(pos) - 1) * (q1 - a * a) + (len(neg) - 1) * (q2 - a * a)) / (len(pos) * len(neg))
+    var = (a * (1 - a) + (n_pos - 1) * (q1 - a * a) + (n_neg - 1) * (q2 - a * a)) / (n_pos * n_neg)
     return a, math.sqrt(max(var, 0.0))
 
 
 def rank_auc(scored):
-    """AUC with ties as one half, from ranks (the same value as `auc`, in n log n)."""
+    """AUC with ties as one half, from ranks (n log n)."""
     order = sorted(scored, key=lambda s: s[0])
     n_pos = sum(1 for _, y in order if y)
     n_neg = len(order) - n_pos
