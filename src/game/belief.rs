@@ -469,8 +469,11 @@ mod tests {
                 let next = b.bayes(d0, d1, noise, outlier, 1e-9);
                 let moved = logit(next.p0) - logit(b.p0);
                 prop_assert!(moved.abs() <= bound + 1e-6, "{:?} -> {:?}, bound {}", b, next, bound);
-                // Towards the nearer level (or, both far in the tails, hardly at all).
-                prop_assert!(moved.abs() < 1e-9 || (moved > 0.0) == (d0 < d1), "{d0} {d1}: {moved}");
+                // Towards the nearer level (or, both far in the tails, hardly at all). Near the
+                // clamp P0 resolves the log-odds only to about EPSILON / min(P0, P1): a stored
+                // P0 of 1 - 1e-9 carries 1e-7 of rounding in its log-odds.
+                let resolution = 4.0 * f64::EPSILON / b.p0.min(1.0 - b.p0);
+                prop_assert!(moved.abs() < 1e-9 + resolution || (moved > 0.0) == (d0 < d1), "{d0} {d1}: {moved}");
                 b = next;
             }
         }
