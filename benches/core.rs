@@ -41,7 +41,7 @@ fn traffic(cfg: &CoreConfig, road: &Road, n: usize) -> Vec<Neighbour> {
             let side = if i % 2 == 0 { 1.0 } else { -1.0 };
             let x = 5.0 + side * (8.0 + 13.0 * (i / 2) as f64 * 0.9);
             let v = 17.0 + (i % 5) as f64;
-            Neighbour { id: format!("n{i}"), agent: agent(cfg, road, x, lane, v, lane), belief: Belief { p0: 0.6 } }
+            Neighbour { id: format!("n{i}"), agent: agent(cfg, road, x, lane, v, lane), belief: Belief { p0: 0.6 }, signalling: None }
         })
         .collect()
 }
@@ -125,7 +125,7 @@ fn control_step(c: &mut Criterion) {
         .collect();
     let neighbours: Vec<Neighbour> = humans
         .iter()
-        .map(|h| Neighbour { id: h.id.clone(), agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane), belief: Belief::default() })
+        .map(|h| Neighbour { id: h.id.clone(), agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane), belief: Belief::default(), signalling: None })
         .collect();
     let mut drivers = LevelKDrivers::new(humans, &cfg, road.clone(), 0.5, 0.0, 0).unwrap();
     let seen = EgoAsSeen { state: ego.state, dims: ego.dims, target_lane: 2 };

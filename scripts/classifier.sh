@@ -29,6 +29,12 @@
 #   PRIORS  space-separated newcomer priors (core.belief.prior_p0) for the rss rule,
 #           adaptive and robust on its seeds at each density (default: 0.9; "" for none):
 #           rss-prior<p>-<density>/, a report each, payoff-rss-prior<p>-<density>/
+#   LATERAL  the driver-level box across the road only for neighbours whose turn signal
+#           is on (core.disturbance.driver_lateral = signalled; default "signalled", "" for
+#           none): adaptive and robust with the rss settings on its seeds at each density,
+#           rss-signalled-<density>[-robust]/ and a report each, payoff-rss-signalled-<density>/;
+#           and its ablation, no driver-level box across the road (driver_y_m = 0), adaptive
+#           and robust at 1200: payoff-rss-nolateral-1200/
 #   HELDOUT  1 (default): rss and rss-outlier also on seeds 1000 on, as many as at each
 #           density above, runs not looked at when the rules were chosen, in
 #           heldout-<rule>-<density>/ (a sweep file there lists the seeds); 0: none
@@ -156,6 +162,23 @@ for prior in ${PRIORS-0.9}; do
     "$L" report "$raw/rss-prior$prior-$d/runs" "$raw/rss-prior$prior-$d-robust/runs" --out "$out/payoff-rss-prior$prior-$d" > /dev/null
   done
 done
+# The driver-level box across the road only for neighbours whose turn signal is on
+# (core.disturbance.driver_lateral): adaptive and robust on rss's seeds at each density, and
+# at 1200 its ablation the other way, no driver-level box across the road for anyone.
+for lateral in ${LATERAL-signalled}; do
+  for d in 800 1200 1600; do
+    for strategy in adaptive robust; do
+      # shellcheck disable=SC2086 # the rule's settings are separate words
+      sweep "$raw/rss-$lateral-$d$([ $strategy = adaptive ] || echo -robust)" $strategy "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[rss]} --grid core.disturbance.driver_lateral=$lateral
+    done
+    rm -rf "$out/payoff-rss-$lateral-$d"
+    "$L" report "$raw/rss-$lateral-$d/runs" "$raw/rss-$lateral-$d-robust/runs" --out "$out/payoff-rss-$lateral-$d" > /dev/null
+  done
+  # shellcheck disable=SC2086 # the rule's settings are separate words
+  sweep "$raw/rss-nolateral-1200" adaptive,robust "$(seeds_for 1200)" --grid flow.density_veh_h_lane=1200 ${RULE[rss]} --grid core.disturbance.driver_y_m=0
+  rm -rf "$out/payoff-rss-nolateral-1200"
+  "$L" report "$raw/rss-nolateral-1200/runs" --out "$out/payoff-rss-nolateral-1200" > /dev/null
+done
 # Held-out seeds: a sweep file, as the command line takes a count of seeds from 0.
 toml_grid() { # the rule's `--grid field=value` words as TOML lines
   local word
@@ -195,6 +218,11 @@ done
 for d in 800 1200 1600; do
   for dir in "$raw"/rss-prior0.*-"$d"; do # the PRIORS runs (rss-prior1-1200 is an ablation)
     [ ! -d "$dir/runs" ] || { prior="${dir##*/rss-prior}"; specs+=("$dir/runs:rss with prior_p0 = ${prior%-"$d"}, $d"); }
+  done
+done
+for d in 800 1200 1600; do
+  for dir in "$raw"/rss-signalled-"$d"; do
+    [ ! -d "$dir/runs" ] || specs+=("$dir/runs:rss with driver_lateral = signalled, $d")
   done
 done
 for d in 800 1200 1600; do

@@ -282,12 +282,28 @@ pub struct DisturbanceConfig {
     pub driver_x_m: f64,
     /// `W_d`, unknown driver level, across the road (m).
     pub driver_y_m: f64,
+    /// Which neighbours `driver_y_m` applies to (default: all, the paper's).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub driver_lateral: DriverLateral,
+}
+
+/// Which neighbours the driver-level part of the disturbance reaches across the road for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DriverLateral {
+    /// Every neighbour (the paper's `W_d`).
+    #[default]
+    Always,
+    /// Only a neighbour whose turn signal is on, or whose signals the simulator does not
+    /// report (README "Choices", "Signalled lateral disturbance"): SUMO's drivers signal a
+    /// lane change from its first step and keep to their lane's centre between them.
+    Signalled,
 }
 
 impl Default for DisturbanceConfig {
     fn default() -> Self {
         // W_d = (l_car / 1.5, w_car / 3) for the 5 m x 2 m car.
-        Self { model_x_m: 0.1, model_y_m: 0.05, driver_x_m: 5.0 / 1.5, driver_y_m: 2.0 / 3.0 }
+        Self { model_x_m: 0.1, model_y_m: 0.05, driver_x_m: 5.0 / 1.5, driver_y_m: 2.0 / 3.0, driver_lateral: DriverLateral::Always }
     }
 }
 
@@ -302,6 +318,16 @@ impl DisturbanceConfig {
     #[must_use]
     pub fn driver(&self) -> Vec2 {
         Vec2::new(self.driver_x_m, self.driver_y_m)
+    }
+
+    /// `W_d` half-extents for a neighbour whose turn signal is `signalling` (`None`: not
+    /// reported): across the road nothing under [`DriverLateral::Signalled`] while it is off.
+    #[must_use]
+    pub fn driver_of(&self, signalling: Option<bool>) -> Vec2 {
+        match (self.driver_lateral, signalling) {
+            (DriverLateral::Signalled, Some(false)) => Vec2::new(self.driver_x_m, 0.0),
+            _ => self.driver(),
+        }
     }
 }
 
@@ -669,7 +695,7 @@ mod tests {
     #[test]
     fn options_at_their_defaults_are_not_written() {
         let json = serde_json::to_string(&CoreConfig::default()).unwrap();
-        assert!(!json.contains("prior_p0") && !json.contains("outlier") && !json.contains("prediction") && !json.contains("fallback"), "{json}");
+        assert!(!json.contains("prior_p0") && !json.contains("outlier") && !json.contains("prediction") && !json.contains("fallback") && !json.contains("driver_lateral"), "{json}");
         let mut c = CoreConfig::default();
         c.prediction.level0_others = Level0Others::ConstantSpeed;
         let json = serde_json::to_string(&c).unwrap();
@@ -679,6 +705,11 @@ mod tests {
         c.belief.outlier = 0.03;
         let json = serde_json::to_string(&c).unwrap();
         assert!(json.contains(r#""prediction":{"level0_others":"constant_speed","safe_distance_ahead":"level1"}"#) && json.contains(r#""prior_p0":0.5,"outlier":0.03"#), "{json}");
+        let c = CoreConfig::from_toml("[disturbance]\ndriver_lateral = \"signalled\"\n", "x.toml").unwrap();
+        assert_eq!(c.disturbance.driver_lateral, DriverLateral::Signalled);
+        assert!(serde_json::to_string(&c).unwrap().contains(r#""driver_lateral":"signalled""#));
+        let e = err("[disturbance]\ndriver_lateral = \"sometimes\"\n");
+        assert!(e.contains("unknown variant `sometimes`, expected `always` or `signalled`") && !e.contains('\n'), "{e}");
     }
 
     #[test]

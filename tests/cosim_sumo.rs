@@ -134,6 +134,32 @@ fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffi
     assert!(with >= 10 && with > 3 * without, "comparisons with level-1 braking harder: {with} with the rule, {without} without");
 }
 
+/// With `core.disturbance.driver_lateral = "signalled"` a robust ego's box reaches across
+/// the road by `W_d` only for the SUMO drivers whose blinker is on, and by `W_m` alone for
+/// the others; with the default every box has `W_d`.
+#[test]
+fn the_driver_box_reaches_across_the_road_only_for_signalling_sumo_drivers() {
+    let _g = lock();
+    let (model, driver) = (0.05, 2.0 / 3.0);
+    let lateral_boxes = |lateral: &str| {
+        let out = go(load("flow.toml", &[("flow.density_veh_h_lane", "1200"), ("core.disturbance.driver_lateral", lateral)]), EgoStrategy::Planner(Strategy::Robust), 0, Backend::Sumo, true);
+        let (mut on, mut off) = (vec![], vec![]);
+        for row in out.trace.iter().filter(|r| r.decision.is_some()) {
+            for f in &row.decision.as_ref().unwrap().forecasts {
+                let n = row.neighbours.iter().find(|n| n.id == f.id).expect("a forecast is of a sensed neighbour");
+                if n.signalling { on.push(f.box_m.1) } else { off.push(f.box_m.1) }
+            }
+        }
+        (on, off)
+    };
+    let (on, off) = lateral_boxes("signalled");
+    assert!(!on.is_empty() && off.len() > 10 * on.len(), "{} boxes of signalling drivers, {} of others", on.len(), off.len());
+    assert!(on.iter().all(|y| (y - model - driver).abs() < 1e-12), "{on:?}");
+    assert!(off.iter().all(|y| (y - model).abs() < 1e-12), "{off:?}");
+    let (on, off) = lateral_boxes("always");
+    assert!(on.iter().chain(&off).all(|y| (y - model - driver).abs() < 1e-12));
+}
+
 /// The road frame of each bundled network, built from SUMO's lane shapes, puts every
 /// lane's centre line at its lane centre and maps poses there and back to within
 /// centimetres; on ramp3 also along the route from the on-ramp, whose one lane is frame

@@ -455,7 +455,13 @@ fn context_subscription_returns_exactly_the_vehicles_within_the_radius() {
             "same as reading it alone"
         );
     }
-    assert_eq!(at_subscription, context, "filled at subscription time");
+    // Filled at subscription time; only the brake lights (bit 3) of the standing cars come on
+    // in the step between.
+    let lights_off = |c: &lanegame::sim::sumo::Context| {
+        let off = |r: &VehicleReading| VehicleReading { signals: r.signals & !0b1000, ..r.clone() };
+        (c.ego.as_ref().map(off), c.neighbours.iter().map(off).collect::<Vec<_>>())
+    };
+    assert_eq!(lights_off(&at_subscription), lights_off(&context), "filled at subscription time");
 
     sumo.move_to_xy(
         "ahead_101_1",
@@ -651,4 +657,50 @@ fn a_released_speed_goes_back_to_the_car_following_model() {
         speed > 12.0,
         "accelerating towards its desired speed again: {speed}"
     );
+}
+
+/// What `core.disturbance.driver_lateral = "signalled"` relies on (README "Choices"): a SUMO
+/// driver's blinker is on from the first few centimetres of a lane change until it is over the
+/// line, and what it does unsignalled is to move towards the centre of the lane it is in.
+#[test]
+fn a_sumo_driver_signals_its_lane_change_and_the_context_reports_it() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    sumo.add_vehicle("mover", "main", "normal", at(0, 100.0, 20.0))
+        .unwrap();
+    sumo.add_vehicle("watcher", "main", "normal", at(2, 150.0, 20.0))
+        .unwrap();
+    sumo.step().unwrap();
+    sumo.subscribe_context("watcher", 200.0).unwrap();
+    let seen = |sumo: &Sumo| {
+        let context = sumo.context("watcher").unwrap();
+        let mover = context.neighbours.into_iter().find(|n| n.id == "mover").expect("mover within range");
+        assert_eq!(mover, sumo.vehicle("mover").unwrap(), "the context reads what the getters read");
+        mover
+    };
+    sumo.step().unwrap();
+    assert!(!seen(&sumo).turn_signal_on(), "no signal before the lane change");
+    sumo.change_lane("mover", 1, 3.0).unwrap();
+    let (mut previous, mut signalled, mut centring) = (seen(&sumo), 0, 0);
+    for _ in 0..100 {
+        sumo.step().unwrap();
+        let now = seen(&sumo);
+        let (dy, lat, lat_before) = (now.y_m - previous.y_m, lane_of(&now).lateral_m, lane_of(&previous).lateral_m);
+        if dy.abs() > 0.005 {
+            // Left (+y on this net) is bit 1, right bit 0.
+            let want = if dy > 0.0 { 0b10 } else { 0b01 };
+            if now.signals & want != 0 {
+                signalled += 1;
+            } else {
+                let same_lane = lane_of(&now).index == lane_of(&previous).index;
+                assert!(lat.abs() <= 0.05 || (same_lane && lat.abs() < lat_before.abs()), "unsignalled {dy:+.3} m to lateral {lat:.3} (from {lat_before:.3})");
+                centring += usize::from(lat.abs() > 0.05);
+            }
+        }
+        previous = now;
+    }
+    assert!(signalled >= 20 && centring >= 3, "{signalled} signalled steps, {centring} centring");
+    let end = seen(&sumo);
+    assert_eq!(lane_of(&end).index, 1);
+    assert!(!end.turn_signal_on(), "signal off once centred in the new lane: {:#b}", end.signals);
 }

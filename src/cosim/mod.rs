@@ -402,7 +402,7 @@ impl<'a> Loop<'a> {
                 };
                 let objective = Objective { target_lane: self.road.lane_of(n.state.y), x_ref: n.state.x + r.lookahead_m, v_ref };
                 let agent = Agent { state: n.state, dims: n.dims, zones: ZoneShape::new(&n.dims, r), objective };
-                Neighbour { id: n.id.clone(), agent, belief: self.tracker.belief(&n.id) }
+                Neighbour { id: n.id.clone(), agent, belief: self.tracker.belief(&n.id), signalling: n.signalling }
             })
             .collect()
     }

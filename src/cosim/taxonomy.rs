@@ -390,7 +390,7 @@ mod tests {
     }
 
     fn obs(id: &str, x: f64, y: f64, psi: f64, v: f64) -> Observed {
-        Observed { id: id.into(), state: VehicleState::new(x, y, psi, v), dims: DIMS, kind: "t".into() }
+        Observed { id: id.into(), state: VehicleState::new(x, y, psi, v), dims: DIMS, kind: "t".into(), signalling: None }
     }
 
     fn rel(ego: (f64, f64, f64, f64), other: (f64, f64, f64, f64)) -> Relation {

@@ -41,6 +41,9 @@ pub struct TraceNeighbour {
     pub p0: f64,
     /// On decision rows: the action it was observed to take over the last period.
     pub observed: Option<Action>,
+    /// Its turn signal is on (written only then).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub signalling: bool,
 }
 
 /// What the trace keeps of a decision.
@@ -124,6 +127,7 @@ pub(super) fn row(
             width_m: n.dims.width,
             p0: beliefs.belief(&n.id).p0,
             observed: if deciding { observed.get(&n.id).copied() } else { None },
+            signalling: n.signalling == Some(true),
         })
         .collect();
     TraceRow { time_s, ego: *ego, ego_sensed: sensing.ego.as_ref().map(|e| e.state), action, decision, neighbours }

@@ -31,13 +31,15 @@ impl Strategy {
     /// The three, in order of growing disturbance sets.
     pub const ALL: [Strategy; 3] = [Strategy::Nominal, Strategy::Adaptive, Strategy::Robust];
 
-    /// Half-extents of the per-step disturbance box of a neighbour with belief `belief`.
+    /// Half-extents of the per-step disturbance box of a neighbour with belief `belief`
+    /// whose turn signal is `signalling` (`None`: not reported; see
+    /// [`DisturbanceConfig::driver_of`]).
     #[must_use]
-    pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief) -> Vec2 {
+    pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief, signalling: Option<bool>) -> Vec2 {
         match self {
             Strategy::Nominal => Vec2::zeros(),
-            Strategy::Adaptive => d.model() + d.driver() * belief.p0,
-            Strategy::Robust => d.model() + d.driver(),
+            Strategy::Adaptive => d.model() + d.driver_of(signalling) * belief.p0,
+            Strategy::Robust => d.model() + d.driver_of(signalling),
         }
     }
 
@@ -61,6 +63,8 @@ pub struct Neighbour {
     pub agent: Agent,
     /// The ego's belief over its level.
     pub belief: Belief,
+    /// Whether its turn signal is on (`None`: the simulator does not report it).
+    pub signalling: Option<bool>,
 }
 
 /// What the ego predicted for one neighbour and how uncertain it took it to be.
@@ -204,7 +208,7 @@ impl Planner {
                 level0,
                 level1,
                 belief: n.belief,
-                box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief),
+                box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief, n.signalling),
             })
             .collect();
         Ok(self.decide_against(road, &self.seeking_gap(road, ego, neighbours), neighbours, forecasts))

@@ -3,6 +3,7 @@
 use proptest::prelude::{prop, prop_assert, prop_assert_eq, proptest, ProptestConfig};
 
 use super::*;
+use crate::config::DriverLateral;
 use crate::game::{Objective, ZoneShape};
 use crate::model::VehicleState;
 
@@ -14,7 +15,7 @@ fn agent(cfg: &CoreConfig, road: &Road, x: f64, y: f64, v: f64, target: u32) -> 
 }
 
 fn neighbour(cfg: &CoreConfig, road: &Road, id: &str, x: f64, lane: u32, v: f64, p0: f64) -> Neighbour {
-    Neighbour { id: id.into(), agent: agent(cfg, road, x, road.lane_centre(lane), v, lane), belief: Belief { p0 } }
+    Neighbour { id: id.into(), agent: agent(cfg, road, x, road.lane_centre(lane), v, lane), belief: Belief { p0 }, signalling: None }
 }
 
 /// The paper's start: ego in lane II at x = 5, car 3 25 m ahead in lane II, car 1
@@ -35,13 +36,36 @@ fn disturbance_boxes_nest_by_strategy() {
     let d = DisturbanceConfig::default();
     for p0 in [0.0, 0.3, 1.0] {
         let b = Belief { p0 };
-        let (n, a, r) = (Strategy::Nominal.box_per_step(&d, &b), Strategy::Adaptive.box_per_step(&d, &b), Strategy::Robust.box_per_step(&d, &b));
+        let (n, a, r) = (Strategy::Nominal.box_per_step(&d, &b, None), Strategy::Adaptive.box_per_step(&d, &b, None), Strategy::Robust.box_per_step(&d, &b, None));
         assert_eq!(n, Vec2::zeros());
         assert!(a.x >= n.x && a.y >= n.y && r.x >= a.x && r.y >= a.y);
     }
     // Adaptive at P0 = 1 is robust; at P0 = 0 only the model mismatch remains.
-    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 1.0 }), Strategy::Robust.box_per_step(&d, &Belief { p0: 1.0 }));
-    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 0.0 }), d.model());
+    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 1.0 }, None), Strategy::Robust.box_per_step(&d, &Belief { p0: 1.0 }, None));
+    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 0.0 }, None), d.model());
+}
+
+#[test]
+fn signalled_lateral_disturbance_spares_only_neighbours_with_their_signal_off() {
+    let always = DisturbanceConfig::default();
+    let signalled = DisturbanceConfig { driver_lateral: DriverLateral::Signalled, ..always.clone() };
+    let b = Belief { p0: 0.5 };
+    for s in [Strategy::Adaptive, Strategy::Robust] {
+        // The paper's boxes whatever the signal.
+        for signal in [None, Some(false), Some(true)] {
+            assert_eq!(s.box_per_step(&always, &b, signal), s.box_per_step(&always, &b, None));
+        }
+        // Signalled: the same boxes while the signal is on or not reported.
+        assert_eq!(s.box_per_step(&signalled, &b, Some(true)), s.box_per_step(&always, &b, None));
+        assert_eq!(s.box_per_step(&signalled, &b, None), s.box_per_step(&always, &b, None));
+        // Off: along the road unchanged, across it only the model mismatch (0.05 m).
+        let off = s.box_per_step(&signalled, &b, Some(false));
+        assert_eq!(off.x, s.box_per_step(&always, &b, None).x);
+        assert_eq!(off.y, 0.05);
+    }
+    // Robust with the signal on: 0.05 + 2/3 across.
+    assert!((Strategy::Robust.box_per_step(&signalled, &b, Some(true)).y - (0.05 + 2.0 / 3.0)).abs() < 1e-12);
+    assert_eq!(Strategy::Nominal.box_per_step(&signalled, &b, Some(true)), Vec2::zeros());
 }
 
 #[test]
@@ -165,7 +189,7 @@ proptest! {
         let values = |s: Strategy| {
             let forecasts: Vec<Forecast> = others.iter().zip(&predictions).map(|(n, (l0, l1))| Forecast {
                 id: n.id.clone(), level0: l0.clone(), level1: l1.clone(), belief: n.belief,
-                box_per_step: s.box_per_step(&cfg.disturbance, &n.belief),
+                box_per_step: s.box_per_step(&cfg.disturbance, &n.belief, n.signalling),
             }).collect();
             planner.evaluate(&road, &ego, &others, &forecasts, 1.0)
         };

@@ -83,7 +83,7 @@ impl Simulator for KinematicWorld {
     }
 
     fn sense(&mut self) -> Result<Sensing> {
-        let ego = Observed { id: self.ego_id.clone(), state: self.ego.state, dims: self.ego.dims, kind: "ego".into() };
+        let ego = Observed { id: self.ego_id.clone(), state: self.ego.state, dims: self.ego.dims, kind: "ego".into(), signalling: None };
         let mut neighbours: Vec<Observed> = self
             .drivers
             .drivers
@@ -97,6 +97,7 @@ impl Simulator for KinematicWorld {
                     Level::Level0 => "level0".into(),
                     Level::Level1 => "level1".into(),
                 },
+                signalling: None,
             })
             .collect();
         neighbours.sort_by(|a, b| a.id.cmp(&b.id));

@@ -49,6 +49,9 @@ pub struct Observed {
     /// Ground-truth driver type: a SUMO vehicle type, or `level0` / `level1` for a
     /// remote-controlled level-k driver.
     pub kind: String,
+    /// Whether its turn signal is on: a SUMO driver's blinker; `None` where the simulator
+    /// does not say (the kinematic backend, remote-controlled drivers, the ego).
+    pub signalling: Option<bool>,
 }
 
 /// What the ego's sensors return at one instant.

@@ -455,7 +455,15 @@ impl SumoWorld {
         let centre = Vec2::new(r.x_m, r.y_m) - dir * (0.5 * r.length_m);
         let (f, psi, v) = self.frame.pose_to_frame(&WorldPose { position: centre, heading, speed: r.speed_mps })?;
         let state = VehicleState::new(f.s - self.origin_m, f.d + 0.5 * self.road.lane_width, psi, v);
-        Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind })
+        Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind, signalling: None })
+    }
+
+    /// A neighbour as the ego's sensors see it: its turn signal too, unless it is a
+    /// remote-controlled driver (which SUMO does not signal for).
+    fn observe_neighbour(&self, r: &VehicleReading) -> Option<Observed> {
+        let remote = self.level_k.as_ref().is_some_and(|k| k.drivers.iter().any(|d| d.id == r.id));
+        let signalling = (!remote).then(|| r.turn_signal_on());
+        self.observe(r, self.kind_of(r)).map(|o| Observed { signalling, ..o })
     }
 
     /// Ground-truth kind of a neighbour: its level when remote-controlled, else its SUMO type.
@@ -577,7 +585,7 @@ impl Simulator for SumoWorld {
 
     fn sense(&mut self) -> Result<Sensing> {
         let ego = self.context.ego.as_ref().and_then(|r| self.observe(r, "ego".into()));
-        let neighbours = self.context.neighbours.iter().filter_map(|r| self.observe(r, self.kind_of(r))).collect();
+        let neighbours = self.context.neighbours.iter().filter_map(|r| self.observe_neighbour(r)).collect();
         Ok(Sensing { ego, neighbours })
     }
 }

@@ -148,6 +148,7 @@ libsumo_api! {
     lane_index: vehicle.getLaneIndex,
     lane_position: vehicle.getLanePosition,
     lateral_lane_position: vehicle.getLateralLanePosition,
+    signals: vehicle.getSignals,
     type_ids: vehicletype.getIDList,
     type_length: vehicletype.getLength,
     type_width: vehicletype.getWidth,

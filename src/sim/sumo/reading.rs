@@ -22,11 +22,12 @@ pub(super) enum Var {
     LaneIndex,
     LanePosition,
     LateralLanePosition,
+    Signals,
 }
 
 impl Var {
     /// Every variable, in subscription order.
-    pub(super) const ALL: [Var; 12] = [
+    pub(super) const ALL: [Var; 13] = [
         Var::Position,
         Var::Speed,
         Var::Acceleration,
@@ -39,6 +40,7 @@ impl Var {
         Var::LaneIndex,
         Var::LanePosition,
         Var::LateralLanePosition,
+        Var::Signals,
     ];
 
     /// The TraCI variable id (`traci.constants.VAR_*`).
@@ -56,6 +58,7 @@ impl Var {
             Var::LaneIndex => 0x52,
             Var::LanePosition => 0x56,
             Var::LateralLanePosition => 0xb8,
+            Var::Signals => 0x5b,
         }
     }
 
@@ -74,6 +77,7 @@ impl Var {
             Var::LaneIndex => &api.lane_index,
             Var::LanePosition => &api.lane_position,
             Var::LateralLanePosition => &api.lateral_lane_position,
+            Var::Signals => &api.signals,
         }
     }
 }
@@ -132,6 +136,7 @@ where
             angle_deg: self.get(Var::Angle)?,
             length_m: self.get(Var::Length)?,
             width_m: self.get(Var::Width)?,
+            signals: self.get(Var::Signals)?,
             lane,
             id,
         })

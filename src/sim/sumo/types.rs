@@ -169,8 +169,18 @@ pub struct VehicleReading {
     pub length_m: f64,
     /// Width.
     pub width_m: f64,
+    /// Its signal lights (`vehicle.getSignals`: bit 0 right blinker, bit 1 left, ...).
+    pub signals: i32,
     /// Its lane, or `None` when it is off the network (moved there with `keepRoute=2`).
     pub lane: Option<LanePlace>,
+}
+
+impl VehicleReading {
+    /// Whether either turn signal (blinker) is on.
+    #[must_use]
+    pub fn turn_signal_on(&self) -> bool {
+        self.signals & 0b11 != 0
+    }
 }
 
 /// A context subscription's result: the subscribed vehicle and everything within the radius.
