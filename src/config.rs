@@ -294,9 +294,11 @@ pub enum DriverLateral {
     /// Every neighbour (the paper's `W_d`).
     #[default]
     Always,
-    /// Only a neighbour whose turn signal is on, or whose signals the simulator does not
-    /// report (README "Choices", "Signalled lateral disturbance"): SUMO's drivers signal a
-    /// lane change from its first step and keep to their lane's centre between them.
+    /// Only a neighbour whose turn signal is on or that moves sideways (see
+    /// [`crate::planner::Neighbour::may_move_across`]), or whose signals the simulator does
+    /// not report (README "Choices", "Signalled lateral disturbance"): SUMO's drivers signal
+    /// a lane change from its first few centimetres, and one neither signalling nor moving
+    /// sideways seldom moves far across in the next second.
     Signalled,
 }
 
@@ -320,11 +322,11 @@ impl DisturbanceConfig {
         Vec2::new(self.driver_x_m, self.driver_y_m)
     }
 
-    /// `W_d` half-extents for a neighbour whose turn signal is `signalling` (`None`: not
-    /// reported): across the road nothing under [`DriverLateral::Signalled`] while it is off.
+    /// `W_d` half-extents for a neighbour that `may_move_across` the road (`None`: not
+    /// known): across the road nothing under [`DriverLateral::Signalled`] when it may not.
     #[must_use]
-    pub fn driver_of(&self, signalling: Option<bool>) -> Vec2 {
-        match (self.driver_lateral, signalling) {
+    pub fn driver_of(&self, may_move_across: Option<bool>) -> Vec2 {
+        match (self.driver_lateral, may_move_across) {
             (DriverLateral::Signalled, Some(false)) => Vec2::new(self.driver_x_m, 0.0),
             _ => self.driver(),
         }

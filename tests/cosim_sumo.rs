@@ -135,10 +135,11 @@ fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffi
 }
 
 /// With `core.disturbance.driver_lateral = "signalled"` a robust ego's box reaches across
-/// the road by `W_d` only for the SUMO drivers whose blinker is on, and by `W_m` alone for
-/// the others; with the default every box has `W_d`.
+/// the road by `W_d` only for the SUMO drivers whose blinker is on or who move sideways
+/// (faster than 0.2 m/s), and by `W_m` alone for the others; with the default every box
+/// has `W_d`.
 #[test]
-fn the_driver_box_reaches_across_the_road_only_for_signalling_sumo_drivers() {
+fn the_driver_box_reaches_across_the_road_only_for_sumo_drivers_that_signal_or_move_sideways() {
     let _g = lock();
     let (model, driver) = (0.05, 2.0 / 3.0);
     let lateral_boxes = |lateral: &str| {
@@ -147,13 +148,14 @@ fn the_driver_box_reaches_across_the_road_only_for_signalling_sumo_drivers() {
         for row in out.trace.iter().filter(|r| r.decision.is_some()) {
             for f in &row.decision.as_ref().unwrap().forecasts {
                 let n = row.neighbours.iter().find(|n| n.id == f.id).expect("a forecast is of a sensed neighbour");
-                if n.signalling { on.push(f.box_m.1) } else { off.push(f.box_m.1) }
+                if n.signalling || (n.state.v * n.state.psi.sin()).abs() > 0.2 { on.push(f.box_m.1) } else { off.push(f.box_m.1) }
             }
         }
         (on, off)
     };
     let (on, off) = lateral_boxes("signalled");
-    assert!(!on.is_empty() && off.len() > 10 * on.len(), "{} boxes of signalling drivers, {} of others", on.len(), off.len());
+    // Most forecasts are of drivers keeping to their lane (49 against 423 on this run).
+    assert!(!on.is_empty() && off.len() > 4 * on.len(), "{} boxes of drivers signalling or moving sideways, {} of others", on.len(), off.len());
     assert!(on.iter().all(|y| (y - model - driver).abs() < 1e-12), "{on:?}");
     assert!(off.iter().all(|y| (y - model).abs() < 1e-12), "{off:?}");
     let (on, off) = lateral_boxes("always");

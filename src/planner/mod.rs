@@ -32,14 +32,14 @@ impl Strategy {
     pub const ALL: [Strategy; 3] = [Strategy::Nominal, Strategy::Adaptive, Strategy::Robust];
 
     /// Half-extents of the per-step disturbance box of a neighbour with belief `belief`
-    /// whose turn signal is `signalling` (`None`: not reported; see
+    /// that `may_move_across` the road (`None`: not known; see
     /// [`DisturbanceConfig::driver_of`]).
     #[must_use]
-    pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief, signalling: Option<bool>) -> Vec2 {
+    pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief, may_move_across: Option<bool>) -> Vec2 {
         match self {
             Strategy::Nominal => Vec2::zeros(),
-            Strategy::Adaptive => d.model() + d.driver_of(signalling) * belief.p0,
-            Strategy::Robust => d.model() + d.driver_of(signalling),
+            Strategy::Adaptive => d.model() + d.driver_of(may_move_across) * belief.p0,
+            Strategy::Robust => d.model() + d.driver_of(may_move_across),
         }
     }
 
@@ -65,6 +65,20 @@ pub struct Neighbour {
     pub belief: Belief,
     /// Whether its turn signal is on (`None`: the simulator does not report it).
     pub signalling: Option<bool>,
+}
+
+/// Sideways speed above which a neighbour counts as moving across the road (m/s): SUMO's
+/// drivers keep to their lane's centre at 0 and leave it at up to 1.5 m/s.
+pub const SIDEWAYS_MPS: f64 = 0.2;
+
+impl Neighbour {
+    /// Whether it may move across the road within the horizon: its turn signal is on, or it
+    /// moves sideways faster than [`SIDEWAYS_MPS`] (`None` where signals are not reported).
+    #[must_use]
+    pub fn may_move_across(&self) -> Option<bool> {
+        let s = &self.agent.state;
+        self.signalling.map(|on| on || (s.v * s.psi.sin()).abs() > SIDEWAYS_MPS)
+    }
 }
 
 /// What the ego predicted for one neighbour and how uncertain it took it to be.
@@ -208,7 +222,7 @@ impl Planner {
                 level0,
                 level1,
                 belief: n.belief,
-                box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief, n.signalling),
+                box_per_step: strategy.box_per_step(&self.config.disturbance, &n.belief, n.may_move_across()),
             })
             .collect();
         Ok(self.decide_against(road, &self.seeking_gap(road, ego, neighbours), neighbours, forecasts))

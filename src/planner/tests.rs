@@ -69,6 +69,22 @@ fn signalled_lateral_disturbance_spares_only_neighbours_with_their_signal_off() 
 }
 
 #[test]
+fn a_neighbour_may_move_across_when_it_signals_or_moves_sideways() {
+    let (cfg, road) = (CoreConfig::default(), Road::paper());
+    let mut n = neighbour(&cfg, &road, "a", 10.0, 1, 30.0, 0.5);
+    assert_eq!(n.may_move_across(), None, "signals not reported");
+    n.signalling = Some(false);
+    assert_eq!(n.may_move_across(), Some(false), "in lane, no signal");
+    // 30 m/s at a heading of 0.01 rad: 0.3 m/s sideways; at 0.005 rad, 0.15 m/s.
+    n.agent.state.psi = -0.01;
+    assert_eq!(n.may_move_across(), Some(true));
+    n.agent.state.psi = 0.005;
+    assert_eq!(n.may_move_across(), Some(false));
+    n.signalling = Some(true);
+    assert_eq!(n.may_move_across(), Some(true));
+}
+
+#[test]
 fn nominal_ego_starts_the_lane_change_at_once_in_the_paper_scene() {
     let cfg = CoreConfig::default();
     let road = Road::paper();
@@ -189,7 +205,7 @@ proptest! {
         let values = |s: Strategy| {
             let forecasts: Vec<Forecast> = others.iter().zip(&predictions).map(|(n, (l0, l1))| Forecast {
                 id: n.id.clone(), level0: l0.clone(), level1: l1.clone(), belief: n.belief,
-                box_per_step: s.box_per_step(&cfg.disturbance, &n.belief, n.signalling),
+                box_per_step: s.box_per_step(&cfg.disturbance, &n.belief, n.may_move_across()),
             }).collect();
             planner.evaluate(&road, &ego, &others, &forecasts, 1.0)
         };
