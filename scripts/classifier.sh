@@ -29,12 +29,15 @@
 #   PRIORS  space-separated newcomer priors (core.belief.prior_p0) for the rss rule,
 #           adaptive and robust on its seeds at each density (default: 0.9; "" for none):
 #           rss-prior<p>-<density>/, a report each, payoff-rss-prior<p>-<density>/
-#   LATERAL  the driver-level box across the road only for neighbours whose turn signal
-#           is on (core.disturbance.driver_lateral = signalled; default "signalled", "" for
-#           none): adaptive and robust with the rss settings on its seeds at each density,
-#           rss-signalled-<density>[-robust]/ and a report each, payoff-rss-signalled-<density>/;
-#           and its ablation, no driver-level box across the road (driver_y_m = 0), adaptive
-#           and robust at 1200: payoff-rss-nolateral-1200/
+#   LATERAL  the driver-level box across the road only for neighbours that signal or move
+#           sideways (core.disturbance.driver_lateral = signalled; default "signalled", ""
+#           for none): adaptive and robust with the rss settings on its seeds at each
+#           density, rss-signalled-<density>[-robust]/ and a report each,
+#           payoff-rss-signalled-<density>/; adaptive with the belief held near its prior
+#           (noise 10) at 800 and 1200, rss-signalled-unclassified-<density>/; and the
+#           ablation the other way, no driver-level box across the road (driver_y_m = 0),
+#           adaptive and robust at 1200: payoff-rss-nolateral-1200/
+#   (at the end) payoff.md: adaptive against robust paired by seed, for every pair above
 #   HELDOUT  1 (default): rss and rss-outlier also on seeds 1000 on, as many as at each
 #           density above, runs not looked at when the rules were chosen, in
 #           heldout-<rule>-<density>/ (a sweep file there lists the seeds); 0: none
@@ -174,6 +177,13 @@ for lateral in ${LATERAL-signalled}; do
     rm -rf "$out/payoff-rss-$lateral-$d"
     "$L" report "$raw/rss-$lateral-$d/runs" "$raw/rss-$lateral-$d-robust/runs" --out "$out/payoff-rss-$lateral-$d" > /dev/null
   done
+  # Adaptive with the belief all but held at its prior (noise 10: one comparison moves the
+  # log-odds by at most 0.005), so that its boxes are half of W_d for every driver: what
+  # adaptive gains over robust without telling the drivers apart.
+  for d in 800 1200; do
+    # shellcheck disable=SC2086 # the rule's settings are separate words
+    sweep "$raw/rss-$lateral-unclassified-$d" adaptive "$(seeds_for $d)" --grid flow.density_veh_h_lane=$d ${RULE[rss]/core.belief.noise=0.2/core.belief.noise=10} --grid core.disturbance.driver_lateral=$lateral
+  done
   # shellcheck disable=SC2086 # the rule's settings are separate words
   sweep "$raw/rss-nolateral-1200" adaptive,robust "$(seeds_for 1200)" --grid flow.density_veh_h_lane=1200 ${RULE[rss]} --grid core.disturbance.driver_y_m=0
   rm -rf "$out/payoff-rss-nolateral-1200"
@@ -233,3 +243,21 @@ for d in 800 1200 1600; do
   done
 done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"
+# Adaptive against robust, paired by seed, for every pair of runs above.
+pairs=()
+pair() { # pair <adaptive folder> <robust folder> <label>
+  [ ! -d "$1/runs" ] || [ ! -d "$2/runs" ] || pairs+=("$1/runs|$2/runs:$3")
+}
+for d in 800 1200 1600; do
+  for rule in rss rss-outlier; do pair "$raw/$rule-$d" "$raw/$rule-$d-robust" "$rule, $d"; done
+  pair "$raw/rss-halvings-$d" "$raw/rss-halvings-$d" "rss with fallback_halvings = 3, $d"
+  for dir in "$raw"/rss-prior0.*-"$d"; do
+    prior="${dir##*/rss-prior}"
+    pair "$dir" "$dir-robust" "rss with prior_p0 = ${prior%-"$d"}, $d"
+  done
+  pair "$raw/rss-signalled-$d" "$raw/rss-signalled-$d-robust" "rss with driver_lateral = signalled, $d"
+  pair "$raw/rss-signalled-unclassified-$d" "$raw/rss-signalled-$d-robust" "rss with driver_lateral = signalled, adaptive unclassified (noise 10), $d"
+done
+pair "$raw/rss-nofallback-1200" "$raw/rss-nofallback-1200" "rss without the nominal fallback, 1200"
+pair "$raw/rss-nolateral-1200" "$raw/rss-nolateral-1200" "rss with driver_y_m = 0, 1200"
+python3 scripts/lib/payoff.py "$out/payoff.md" "${pairs[@]}"
