@@ -37,6 +37,8 @@
 #           (noise 10) at 800 and 1200, rss-signalled-unclassified-<density>/; and the
 #           ablation the other way, no driver-level box across the road (driver_y_m = 0),
 #           adaptive and robust at 1200: payoff-rss-nolateral-1200/
+#   HELDOUT_LATERAL  1 (default): adaptive and robust with the signalled driver box on the
+#           held-out seeds at 1200, heldout-rss-signalled-1200[-robust]/; 0: none
 #   (at the end) payoff.md: adaptive against robust paired by seed, for every pair above
 #   HELDOUT  1 (default): rss and rss-outlier also on seeds 1000 on, as many as at each
 #           density above, runs not looked at when the rules were chosen, in
@@ -199,16 +201,27 @@ toml_grid() { # the rule's `--grid field=value` words as TOML lines
     echo "\"$field\" = [$value]"
   done
 }
+heldout() { # heldout <folder> <strategy> <density> <grid...>: seeds 1000 on, as many as at the density
+  local to="$1" strategy="$2" d="$3"
+  shift 3
+  mkdir -p "$to"
+  { echo "scenario = \"$root/sumo_nets/scenarios/flow.toml\""; echo 'backend = "sumo"'; echo "strategies = [\"$strategy\"]"
+    echo "seeds = [$(seq -s, 1000 $((999 + $(seeds_for "$d"))))]"; echo '[grid]'; echo "\"flow.density_veh_h_lane\" = [$d]"; toml_grid "$@"; } > "$to/sweep.toml"
+  "$L" sweep "$to/sweep.toml" "${jobs[@]}" --out "$to" > /dev/null
+}
 if [ "${HELDOUT:-1}" = 1 ]; then
   for d in 800 1200 1600; do
     for rule in rss rss-outlier; do
-      to="$raw/heldout-$rule-$d"
-      mkdir -p "$to"
       # shellcheck disable=SC2086 # the rule's settings are separate words
-      { echo "scenario = \"$root/sumo_nets/scenarios/flow.toml\""; echo 'backend = "sumo"'; echo 'strategies = ["adaptive"]'
-        echo "seeds = [$(seq -s, 1000 $((999 + $(seeds_for $d))))]"; echo '[grid]'; echo "\"flow.density_veh_h_lane\" = [$d]"; toml_grid ${RULE[$rule]}; } > "$to/sweep.toml"
-      "$L" sweep "$to/sweep.toml" "${jobs[@]}" --out "$to" > /dev/null
+      heldout "$raw/heldout-$rule-$d" adaptive "$d" ${RULE[$rule]}
     done
+  done
+fi
+# The signalled driver box on held-out seeds at 1200, adaptive and robust.
+if [ "${HELDOUT_LATERAL:-1}" = 1 ]; then
+  for strategy in adaptive robust; do
+    # shellcheck disable=SC2086 # the rule's settings are separate words
+    heldout "$raw/heldout-rss-signalled-1200$([ $strategy = adaptive ] || echo -robust)" $strategy 1200 ${RULE[rss]} --grid core.disturbance.driver_lateral=signalled
   done
 fi
 # The summary covers every rule whose records are in out/classifier/, run now or before.
@@ -245,8 +258,8 @@ done
 python3 scripts/lib/classifier.py "$out/classifier.md" "${specs[@]}"
 # Adaptive against robust, paired by seed, for every pair of runs above.
 pairs=()
-pair() { # pair <adaptive folder> <robust folder> <label>
-  [ ! -d "$1/runs" ] || [ ! -d "$2/runs" ] || pairs+=("$1/runs|$2/runs:$3")
+pair() { # pair <adaptive folder> <robust folder> <label> [<the second folder's strategy>]
+  [ ! -d "$1/runs" ] || [ ! -d "$2/runs" ] || pairs+=("$1/runs|$2/runs${4:+@$4}:$3")
 }
 for d in 800 1200 1600; do
   for rule in rss rss-outlier; do pair "$raw/$rule-$d" "$raw/$rule-$d-robust" "$rule, $d"; done
@@ -256,8 +269,10 @@ for d in 800 1200 1600; do
     pair "$dir" "$dir-robust" "rss with prior_p0 = ${prior%-"$d"}, $d"
   done
   pair "$raw/rss-signalled-$d" "$raw/rss-signalled-$d-robust" "rss with driver_lateral = signalled, $d"
-  pair "$raw/rss-signalled-unclassified-$d" "$raw/rss-signalled-$d-robust" "rss with driver_lateral = signalled, adaptive unclassified (noise 10), $d"
+  pair "$raw/rss-signalled-unclassified-$d" "$raw/rss-signalled-$d-robust" "rss with driver_lateral = signalled, adaptive unclassified (noise 10) / robust, $d"
+  pair "$raw/rss-signalled-$d" "$raw/rss-signalled-unclassified-$d" "rss with driver_lateral = signalled, adaptive / adaptive unclassified (noise 10), $d" adaptive
 done
+pair "$raw/heldout-rss-signalled-1200" "$raw/heldout-rss-signalled-1200-robust" "rss with driver_lateral = signalled, 1200, held-out seeds 1000 on"
 pair "$raw/rss-nofallback-1200" "$raw/rss-nofallback-1200" "rss without the nominal fallback, 1200"
 pair "$raw/rss-nolateral-1200" "$raw/rss-nolateral-1200" "rss with driver_y_m = 0, 1200"
 python3 scripts/lib/payoff.py "$out/payoff.md" "${pairs[@]}"

@@ -2,12 +2,13 @@
 """Adaptive against robust on the same seeds, from lanegame run records (issue 9, "the belief
 pays off"), standard library only.
 
-usage: payoff.py OUT_MD ADAPTIVE_DIR[,DIR...]|ROBUST_DIR[,DIR...]:LABEL ...
+usage: payoff.py OUT_MD FIRST_DIR[,DIR...][@STRATEGY]|SECOND_DIR[,DIR...][@STRATEGY]:LABEL ...
 
-Each spec pairs the adaptive records of the first folders with the robust records of the
-second (a folder may hold both strategies) by seed. Per spec: each strategy's lane-change
+Each spec pairs the records of one strategy in the first folders (adaptive unless named)
+with those of one strategy in the second (robust unless named; a folder may hold both) by
+seed. Per spec: each side's lane-change
 rate with a 95 % Wilson interval; the seeds where only one changed lane, with a two-sided
-sign test; where both did, how often adaptive changed lane sooner (a shorter lane-change
+sign test; where both did, how often the first changed lane sooner (a shorter lane-change
 distance from the insertion, by more than 1 m) or later, with a sign test, and the median
 distances; collisions; and from traced runs, the runs in which the ego went more than 1 m
 to the right of its start lane's centre (away from the target lane) and how many of those
@@ -105,15 +106,19 @@ def row(label, a, r):
 def main():
     out, specs = sys.argv[1], sys.argv[2:]
     lines = ["# Adaptive against robust on the same seeds (`scripts/lib/payoff.py`)", "",
-             f"Sooner / later: where both changed lane, adaptive's lane-change distance from the insertion shorter / longer by more than {TIE_M:.0f} m.",
+             "Each row: the first strategy (adaptive) against the second (robust) on the same seeds, unless the row names them.",
+             f"Sooner / later: where both changed lane, the first's lane-change distance from the insertion shorter / longer by more than {TIE_M:.0f} m.",
              f"Went right: runs (of the traced ones) in which the ego went more than {AWAY_M:.0f} m to the right of its start lane's centre, away from the target; in brackets those that still changed lane.",
              "p: two-sided exact sign tests.", "",
-             "| runs | seeds | adaptive LC [95 % CI] | robust LC | only adaptive / only robust changed lane | both changed: adaptive sooner / later | LC distance, median where both changed: adaptive / robust | collisions: adaptive / robust | went right: adaptive / robust |",
+             "| runs | seeds | first LC [95 % CI] | second LC | only first / only second changed lane | both changed: first sooner / later | LC distance, median where both changed: first / second | collisions: first / second | went right: first / second |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for spec in specs:
         dirs, label = spec.rsplit(":", 1)
-        adaptive, robust = dirs.split("|")
-        lines.append(row(label, load(adaptive, "adaptive"), load(robust, "robust")))
+        sides = []
+        for side, default in zip(dirs.split("|"), ("adaptive", "robust")):
+            folders, _, strategy = side.partition("@")
+            sides.append(load(folders, strategy or default))
+        lines.append(row(label, *sides))
     text = "\n".join(lines) + "\n"
     tmp = out + ".tmp"
     with open(tmp, "w") as f:
