@@ -296,7 +296,7 @@ pub enum DriverLateral {
     Always,
     /// Only a neighbour whose turn signal is on or that moves sideways (see
     /// [`crate::planner::Neighbour::may_move_across`]), or whose signals the simulator does
-    /// not report (README "Choices", "Signalled lateral disturbance"): SUMO's drivers signal
+    /// not report (README "Choices", "The driver box across the road"): SUMO's drivers signal
     /// a lane change from its first few centimetres, and one neither signalling nor moving
     /// sideways seldom moves far across in the next second.
     Signalled,

@@ -12,7 +12,7 @@ use crate::experiment::sweep::{is_done, parse_shard, shard, Axis, Seeds, Sweep};
 /// Arguments of `sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// A sweep file (TOML: scenario, backend, strategies, seeds, [grid]); without it the
+    /// A sweep file (TOML: scenario, backend, strategies, seeds, `[grid]`); without it the
     /// flags below describe the sweep.
     pub sweep_file: Option<PathBuf>,
     /// Scenario file (without a sweep file).
