@@ -52,10 +52,11 @@ impl Belief {
     }
 
     /// The belief after Bayes' rule with the likelihoods of the distances `d0`, `d1` to the
-    /// two predictions: half-normal of width `noise`, mixed with a uniform density 1 of weight
-    /// `outlier` (0: the Gaussian alone); `P0` kept in `[p_min, 1 - p_min]`.
+    /// two predictions: half-normal of width `cfg.noise`, mixed with a uniform density 1 of
+    /// weight `cfg.outlier` (0: the Gaussian alone); `P0` kept in `[p_min, 1 - p_min]`.
     #[must_use]
-    pub fn bayes(&self, d0: f64, d1: f64, noise: f64, outlier: f64, p_min: f64) -> Self {
+    pub fn bayes(&self, d0: f64, d1: f64, cfg: &BeliefConfig) -> Self {
+        let (noise, outlier, p_min) = (cfg.noise, cfg.outlier, cfg.p_min);
         let p = self.p0.clamp(p_min, 1.0 - p_min);
         let log_ratio = if outlier == 0.0 {
             (d1 * d1 - d0 * d0) / (2.0 * noise * noise)
@@ -146,7 +147,7 @@ impl Entry {
     fn updated(&self, winner: Level, c: &Comparison, cfg: &BeliefConfig) -> Belief {
         match cfg.update {
             UpdateRule::Paper => self.belief.reinforced(winner, cfg.delta_p),
-            UpdateRule::Likelihood => self.belief.bayes(c.d0, c.d1, cfg.noise, cfg.outlier, cfg.p_min),
+            UpdateRule::Likelihood => self.belief.bayes(c.d0, c.d1, cfg),
             UpdateRule::Share => {
                 let wins = self.level0_wins + u32::from(winner == Level::Level0);
                 Belief { p0: f64::from(1 + wins) / f64::from(2 + self.updates) }
@@ -248,6 +249,11 @@ mod tests {
     use super::*;
     use crate::model::ActionSetConfig;
     use proptest::prelude::*;
+
+    /// The likelihood rule with this observation model.
+    fn lik(noise: f64, outlier: f64, p_min: f64) -> BeliefConfig {
+        BeliefConfig { update: UpdateRule::Likelihood, noise, outlier, p_min, ..BeliefConfig::default() }
+    }
 
     #[test]
     fn the_worked_example_of_the_design() {
@@ -372,14 +378,14 @@ mod tests {
     #[test]
     fn bayes_by_hand() {
         // P0 = 0.5, d0 = 0.1, d1 = 0.3, noise 0.2: log-odds (0.09 - 0.01) / 0.08 = 1.
-        let b = Belief { p0: 0.5 }.bayes(0.1, 0.3, 0.2, 0.0, 0.01);
+        let b = Belief { p0: 0.5 }.bayes(0.1, 0.3, &lik(0.2, 0.0, 0.01));
         assert!((b.p0 - 1.0 / (1.0 + (-1.0f64).exp())).abs() < 1e-12, "{b:?}");
         // A newcomer's P0 = 1 is first clamped to 0.99: log-odds ln 99 - 1.
-        let b = Belief::default().bayes(0.3, 0.1, 0.2, 0.0, 0.01);
+        let b = Belief::default().bayes(0.3, 0.1, &lik(0.2, 0.0, 0.01));
         let want = 1.0 / (1.0 + (-(99f64.ln() - 1.0)).exp());
         assert!((b.p0 - want).abs() < 1e-12, "{b:?}");
         // Overwhelming evidence stops at p_min.
-        assert_eq!(Belief { p0: 0.5 }.bayes(5.0, 0.0, 0.1, 0.0, 0.01).p0, 0.01);
+        assert_eq!(Belief { p0: 0.5 }.bayes(5.0, 0.0, &lik(0.1, 0.0, 0.01)).p0, 0.01);
     }
 
     /// With an outlier share, one comparison cannot decide a driver. Noise 0.13, outlier
@@ -399,7 +405,7 @@ mod tests {
         let u = t.observe("4", &Action::new(-5.0, 0.0), &cfg, &set);
         assert_eq!(u.winner, Some(Level::Level1));
         assert!((logit(u.p0) + 5.274_31).abs() < 1e-4, "{}", logit(u.p0));
-        let gaussian = Belief { p0: 0.5 }.bayes(5.0 / 9.0, 0.0, 0.13, 0.0, 1e-6);
+        let gaussian = Belief { p0: 0.5 }.bayes(5.0 / 9.0, 0.0, &lik(0.13, 0.0, 1e-6));
         assert!((logit(gaussian.p0) + 9.131).abs() < 1e-3, "{gaussian:?}");
         let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
         t.predict("4", PredictedFirst { level0: Action::new(0.0, 0.0), level1: Action::new(-2.5, 0.0) });
@@ -466,7 +472,7 @@ mod tests {
             let logit = |p: f64| (p / (1.0 - p)).ln();
             let mut b = Belief { p0: 0.5 };
             for (d0, d1) in steps {
-                let next = b.bayes(d0, d1, noise, outlier, 1e-9);
+                let next = b.bayes(d0, d1, &lik(noise, outlier, 1e-9));
                 let moved = logit(next.p0) - logit(b.p0);
                 prop_assert!(moved.abs() <= bound + 1e-6, "{:?} -> {:?}, bound {}", b, next, bound);
                 // Towards the nearer level (or, both far in the tails, hardly at all). Near the
@@ -482,7 +488,7 @@ mod tests {
         fn bayes_stays_within_its_bounds(ds in prop::collection::vec((0.0..3.0f64, 0.0..3.0f64), 0..100), noise in 0.01..1.0f64) {
             let mut b = Belief::default();
             for (d0, d1) in ds {
-                b = b.bayes(d0, d1, noise, 0.0, 0.01);
+                b = b.bayes(d0, d1, &lik(noise, 0.0, 0.01));
                 prop_assert!((0.01..=0.99).contains(&b.p0), "{:?}", b);
             }
         }

@@ -458,22 +458,18 @@ impl SumoWorld {
         Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind, signalling: None })
     }
 
-    /// A neighbour as the ego's sensors see it: its turn signal too, unless it is a
+    /// A neighbour as the ego's sensors see it, with its ground-truth kind (its level when
+    /// remote-controlled, else its SUMO type) and its turn signal, unless it is a
     /// remote-controlled driver (which SUMO does not signal for).
     fn observe_neighbour(&self, r: &VehicleReading) -> Option<Observed> {
-        let remote = self.level_k.as_ref().is_some_and(|k| k.drivers.iter().any(|d| d.id == r.id));
-        let signalling = (!remote).then(|| r.turn_signal_on());
-        self.observe(r, self.kind_of(r)).map(|o| Observed { signalling, ..o })
-    }
-
-    /// Ground-truth kind of a neighbour: its level when remote-controlled, else its SUMO type.
-    fn kind_of(&self, r: &VehicleReading) -> String {
         let level = self.level_k.as_ref().and_then(|k| k.drivers.iter().find(|d| d.id == r.id)).map(|d| d.level);
-        match level {
+        let kind = match level {
             Some(Level::Level0) => "level0".into(),
             Some(Level::Level1) => "level1".into(),
             None => r.type_id.clone(),
-        }
+        };
+        let signalling = level.is_none().then(|| r.turn_signal_on());
+        self.observe(r, kind).map(|o| Observed { signalling, ..o })
     }
 
     /// Close SUMO now (also done on drop).
