@@ -34,8 +34,18 @@ if ! command -v xvfb-run >/dev/null 2>&1; then
   fi
 fi
 
+# .venv/sumo-home: a link to the installed SUMO (its SUMO_HOME), so that files such as
+# experiments/scenarios/sumo-game-ramp.toml can name SUMO's own networks by a fixed path.
+link_sumo_home() {
+  [ -e "$venv/sumo-home" ] && return 0
+  local home
+  home="$("$venv/bin/python" -c 'import os, sumo; print(os.path.dirname(sumo.__file__))')"
+  ln -sfn "$home" "$venv/sumo-home"
+}
+
 stamp="$venv/.lanegame-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
+  link_sumo_home
   exit 0
 fi
 
@@ -52,4 +62,6 @@ fi
 echo "setup: installing pinned SUMO into $venv (this downloads about 250 MB once)"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
 cp "$req" "$stamp"
+rm -f "$venv/sumo-home"
+link_sumo_home
 echo "setup: done ($("$venv/bin/python" -c 'import libsumo; print(libsumo.getVersion()[1])'))"

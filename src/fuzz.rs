@@ -15,9 +15,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::cosim::EgoStrategy;
-use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
+use crate::experiment::run::{Backend, RunRequest, run, scenario_digest};
 use crate::experiment::scenario::COMMAND_LINE;
-use crate::experiment::sweep::{Sweep, MAX_GRID_POINTS};
+use crate::experiment::study::Study;
+use crate::experiment::sweep::MAX_GRID_POINTS;
 use crate::experiment::{LoadedScenario, ScenarioKind};
 
 /// What one input did, when it kept every property.
@@ -82,19 +83,21 @@ pub fn check_scenario(text: &str, overrides: &[(String, String)], strategy: &str
 pub fn check_sweep(text: &str, dir: &Path) -> Result<Verdict, String> {
     let path = dir.join("fuzz-sweep.toml");
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    let sweep = match Sweep::from_file(&path) {
+    let study = match Study::from_file(&path) {
         Ok(s) => s,
         Err(e) => return one_line("sweep refusal", &e.to_string()).map(|()| Verdict::default()),
     };
-    let points = sweep.points();
-    if points.len() > MAX_GRID_POINTS {
-        return Err(format!("an accepted sweep has {} points", points.len()));
-    }
-    let mut names = std::collections::BTreeSet::new();
-    for p in &points {
-        let n = &p.file_name;
-        if n.contains('/') || n.starts_with('.') || n.len() > 255 || n.chars().any(|c| c.is_control()) || !names.insert(n.clone()) {
-            return Err(format!("record name {n:?} is unsafe or repeated"));
+    for named in &study.sweeps {
+        let points = named.sweep.points();
+        if points.len() > MAX_GRID_POINTS {
+            return Err(format!("an accepted sweep has {} points", points.len()));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for p in &points {
+            let n = &p.file_name;
+            if n.contains('/') || n.starts_with('.') || n.len() > 255 || n.chars().any(|c| c.is_control()) || !names.insert(n.clone()) {
+                return Err(format!("record name {n:?} is unsafe or repeated"));
+            }
         }
     }
     Ok(Verdict { accepted: true, steps: None })
@@ -102,12 +105,64 @@ pub fn check_sweep(text: &str, dir: &Path) -> Result<Verdict, String> {
 
 /// Hostile and ordinary values, as TOML literals.
 const VALUES: &[&str] = &[
-    "0", "1", "-1", "2", "3", "5", "8", "9", "255", "4294967296", "9223372036854775807", "-9223372036854775808",
-    "0.0", "-0.0", "1e-9", "1e-20", "0.01", "0.05", "0.1", "0.5", "0.8", "1.5", "5.0", "12.0", "70.0", "250.0", "3600.0", "3601.0",
-    "1e5", "1e12", "1e308", "-1e308", "nan", "inf", "-inf",
-    "true", "false", "\"\"", "\"x\"", "\"../x\"", "\"/tmp/abs\"", "\"a\\nb\"", "\"ego\"", "\"paper.toml\"", "\"fuzz-input.toml\"",
-    "\"level0\"", "\"level1\"", "\"observed\"", "\"paper\"", "\"flow\"", "\"paper_sumo\"", "\"normalised\"", "\"raw\"",
-    "[]", "[1, 1, 2]", "[5, 5.0]", "{}", "{ x_m = 5.0, lane = 1, speed_kmh = 70.0 }",
+    "0",
+    "1",
+    "-1",
+    "2",
+    "3",
+    "5",
+    "8",
+    "9",
+    "255",
+    "4294967296",
+    "9223372036854775807",
+    "-9223372036854775808",
+    "0.0",
+    "-0.0",
+    "1e-9",
+    "1e-20",
+    "0.01",
+    "0.05",
+    "0.1",
+    "0.5",
+    "0.8",
+    "1.5",
+    "5.0",
+    "12.0",
+    "70.0",
+    "250.0",
+    "3600.0",
+    "3601.0",
+    "1e5",
+    "1e12",
+    "1e308",
+    "-1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "true",
+    "false",
+    "\"\"",
+    "\"x\"",
+    "\"../x\"",
+    "\"/tmp/abs\"",
+    "\"a\\nb\"",
+    "\"ego\"",
+    "\"paper.toml\"",
+    "\"fuzz-input.toml\"",
+    "\"level0\"",
+    "\"level1\"",
+    "\"observed\"",
+    "\"paper\"",
+    "\"flow\"",
+    "\"paper_sumo\"",
+    "\"normalised\"",
+    "\"raw\"",
+    "[]",
+    "[1, 1, 2]",
+    "[5, 5.0]",
+    "{}",
+    "{ x_m = 5.0, lane = 1, speed_kmh = 70.0 }",
 ];
 
 /// Field names that are not in any scenario.
@@ -155,7 +210,11 @@ impl Mutator {
     /// A scenario text and `--set` overrides: a seed (or an earlier accepted input from
     /// `corpus`) with a few fields changed, removed or added, and sometimes damaged bytes.
     pub fn scenario(&mut self, corpus: &[String]) -> (String, Vec<(String, String)>) {
-        let base = if !corpus.is_empty() && self.rng.random_range(0..2) == 0 { self.pick(corpus).clone() } else { self.pick(&self.seeds.clone()).clone() };
+        let base = if !corpus.is_empty() && self.rng.random_range(0..2) == 0 {
+            self.pick(corpus).clone()
+        } else {
+            self.pick(&self.seeds.clone()).clone()
+        };
         let mut table: toml::Table = toml::from_str(&base).unwrap_or_default();
         for _ in 0..self.rng.random_range(1..4) {
             let field = self.field();
@@ -164,7 +223,9 @@ impl Mutator {
                 1 => self.duplicate_humans(&mut table),
                 _ => {
                     let value = self.value();
-                    if let Ok(v) = toml::from_str::<toml::Table>(&format!("v = {value}")).map(|mut t| t.remove("v").unwrap_or(toml::Value::Integer(0))) {
+                    if let Ok(v) =
+                        toml::from_str::<toml::Table>(&format!("v = {value}")).map(|mut t| t.remove("v").unwrap_or(toml::Value::Integer(0)))
+                    {
                         set(&mut table, &field, v);
                     }
                 }
@@ -182,8 +243,12 @@ impl Mutator {
     pub fn sweep(&mut self) -> String {
         let scenario = scenario_dir().join(self.pick(&["paper.toml", "paper-mc.toml", "flow.toml", "missing.toml"])).display().to_string();
         let backend = self.pick(&["\"kinematic\"", "\"sumo\"", "\"gpu\"", "1"]).to_string();
-        let strategies = self.pick(&["[\"nominal\"]", "[\"robust\", \"robust\"]", "[\"adaptive\", \"sumo\"]", "[]", "[\"fast\"]", "\"nominal\""]).to_string();
-        let seeds = self.pick(&["2", "0", "-1", "[1, 1, 2]", "[3, 5]", "18446744073709551615", "1000000000", "\"ten\"", "[-1]", "100000"]).to_string();
+        let strategies = self
+            .pick(&["[\"nominal\"]", "[\"robust\", \"robust\"]", "[\"adaptive\", \"sumo\"]", "[]", "[\"fast\"]", "\"nominal\""])
+            .to_string();
+        let seeds = self
+            .pick(&["2", "0", "-1", "[1, 1, 2]", "[3, 5]", "18446744073709551615", "1000000000", "\"ten\"", "[-1]", "100000"])
+            .to_string();
         let mut text = format!("scenario = {scenario:?}\nbackend = {backend}\nstrategies = {strategies}\nseeds = {seeds}\n[grid]\n");
         for _ in 0..self.rng.random_range(0..3) {
             let values: Vec<String> = (0..self.rng.random_range(0..4)).map(|_| self.value()).collect();

@@ -40,7 +40,13 @@ pub fn run(args: &ReportArgs) -> anyhow::Result<i32> {
 /// Report on the records under `inputs` into `out`: print the tables (with `compact`, only
 /// the key columns in at most [`TERMINAL_COLUMNS`]; the rest is in `tables.md`), write the
 /// files, and return the exit code (shared with `compare`).
-pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, versions: VersionPolicy, compact: bool) -> anyhow::Result<i32> {
+pub fn report_on(
+    inputs: &[PathBuf],
+    out: &std::path::Path,
+    options: &Options,
+    versions: VersionPolicy,
+    compact: bool,
+) -> anyhow::Result<i32> {
     let loaded = report::load(inputs, versions)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
@@ -71,6 +77,33 @@ pub fn report_on(inputs: &[PathBuf], out: &std::path::Path, options: &Options, v
     }
 }
 
+/// Write a fresh report of the records under `inputs` as the folder `out`, quietly: into a
+/// temporary folder beside it, which then replaces `out` whole (so that no plot of an earlier
+/// report stays behind), keeping the `README.md` a study's discussion lives in.
+pub fn report_replacing(inputs: &[PathBuf], out: &std::path::Path) -> anyhow::Result<i32> {
+    let loaded = report::load(inputs, VersionPolicy::Refuse)?;
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| crate::Error::io(parent, e))?;
+    let fresh = tempfile::Builder::new().prefix(".report-").tempdir_in(parent).map_err(|e| crate::Error::io(parent, e))?;
+    let written = report::write(&report::summarise(&loaded), &loaded, fresh.path(), &Options::default())?;
+    for w in written.warnings.iter().chain(loaded.warnings.iter()) {
+        eprintln!("warning: {w}");
+    }
+    let readme = out.join("README.md");
+    if readme.is_file() {
+        std::fs::copy(&readme, fresh.path().join("README.md")).map_err(|e| crate::Error::io(&readme, e))?;
+    }
+    std::fs::set_permissions(fresh.path(), std::os::unix::fs::PermissionsExt::from_mode(0o755))
+        .map_err(|e| crate::Error::io(fresh.path(), e))?;
+    let fresh = fresh.keep();
+    if out.exists() {
+        let old = tempfile::Builder::new().prefix(".old-report-").tempdir_in(parent).map_err(|e| crate::Error::io(parent, e))?;
+        std::fs::rename(out, old.path().join("old")).map_err(|e| crate::Error::io(out, e))?;
+    }
+    std::fs::rename(&fresh, out).map_err(|e| crate::Error::io(out, e))?;
+    Ok(if loaded.skipped.is_empty() { 0 } else { 2 })
+}
+
 /// The width of `compare`'s terminal table.
 pub const TERMINAL_COLUMNS: usize = 100;
 
@@ -97,7 +130,8 @@ fn cut(text: &str, n: usize) -> String {
 #[must_use]
 pub fn compact_table(summary: &report::Summary) -> String {
     let header = ["strategy", "runs", "collision % [95% CI]", "lane change % [95% CI]", "LC m", "LC s", "gap m", "km/h"];
-    let median = |s: Option<&report::stats::Spread>, scale: f64, digits: usize| s.map_or("-".into(), |s| format!("{:.digits$}", s.median * scale));
+    let median =
+        |s: Option<&report::stats::Spread>, scale: f64, digits: usize| s.map_or("-".into(), |s| format!("{:.digits$}", s.median * scale));
     let mut blocks: Vec<(String, Vec<[String; 8]>, Vec<String>)> = Vec::new();
     for (i, g) in summary.groups.iter().enumerate() {
         if i == 0 || !summary.groups[i - 1].key.same_block(&g.key) {
@@ -133,9 +167,15 @@ pub fn compact_table(summary: &report::Summary) -> String {
         }
         s.push_str(&cut(title, TERMINAL_COLUMNS));
         s.push('\n');
-        let widths: Vec<usize> = (0..header.len()).map(|i| rows.iter().map(|r| r[i].chars().count()).chain([header[i].len()]).max().unwrap_or(0)).collect();
+        let widths: Vec<usize> =
+            (0..header.len()).map(|i| rows.iter().map(|r| r[i].chars().count()).chain([header[i].len()]).max().unwrap_or(0)).collect();
         let line = |cells: Vec<&str>| {
-            let padded: Vec<String> = cells.iter().zip(&widths).enumerate().map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") }).collect();
+            let padded: Vec<String> = cells
+                .iter()
+                .zip(&widths)
+                .enumerate()
+                .map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") })
+                .collect();
             format!("  {}\n", cut(padded.join("  ").trim_end(), TERMINAL_COLUMNS - 2))
         };
         s.push_str(&line(header.to_vec()));

@@ -6,14 +6,16 @@ use std::path::PathBuf;
 use crate::experiment::run::Backend;
 use std::time::Duration;
 
-use crate::experiment::runner::{interrupted, parse_run_timeout, run_points, runs_dir, RunnerOptions};
-use crate::experiment::sweep::{is_done, parse_shard, shard, Axis, Seeds, Sweep};
+use crate::experiment::runner::{RunnerOptions, interrupted, parse_run_timeout, run_points, runs_dir};
+use crate::experiment::study::{NamedSweep, Study};
+use crate::experiment::sweep::{Axis, Seeds, Sweep, is_done, parse_shard, shard};
 
 /// Arguments of `sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// A sweep file (TOML: scenario, backend, strategies, seeds, `[grid]`); without it the
-    /// flags below describe the sweep.
+    /// A sweep file (TOML: scenario, backend, strategies, seeds, trace_seeds, `[grid]`; a
+    /// study adds named `[[sweep]]`s, each run into `<out>/<name>/`, and the `[[report]]`s
+    /// written when every run is done); without it the flags below describe the sweep.
     pub sweep_file: Option<PathBuf>,
     /// Scenario file (without a sweep file).
     #[arg(long, default_value_os_t = crate::cli::run::bundled_scenario("flow.toml"), conflicts_with = "sweep_file")]
@@ -43,9 +45,10 @@ pub struct SweepArgs {
     /// Run only slice K of N of the grid (1-based), e.g. `--shard 2/8` in array job 2 of 8.
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
-    /// Seeds whose runs also write per-step traces (for snapshot plots), comma-separated.
+    /// Seeds whose runs also write per-step traces (for snapshot plots), comma-separated
+    /// (default: the sweep file's `trace_seeds`, else none).
     #[arg(long, value_delimiter = ',')]
-    pub trace_seeds: Vec<u64>,
+    pub trace_seeds: Option<Vec<u64>>,
     /// List the runs that would be done and exit.
     #[arg(long)]
     pub dry_run: bool,
@@ -61,11 +64,21 @@ fn parse_axis(s: &str) -> Result<Axis, String> {
     Ok(Axis { field: field.trim().to_string(), values })
 }
 
-/// The sweep the arguments describe.
-pub fn sweep_of(args: &SweepArgs) -> anyhow::Result<Sweep> {
+/// The sweeps the arguments describe: a sweep file's, or the flags' one.
+pub fn study_of(args: &SweepArgs) -> anyhow::Result<Study> {
     Ok(match &args.sweep_file {
-        Some(file) => Sweep::from_file(file)?,
-        None => Sweep::new(&args.scenario, args.backend, &args.strategies, &Seeds::Count(args.seeds), args.grid.clone(), "command line --grid")?,
+        Some(file) => Study::from_file(file)?,
+        None => {
+            let sweep = Sweep::new(
+                &args.scenario,
+                args.backend,
+                &args.strategies,
+                &Seeds::Count(args.seeds),
+                args.grid.clone(),
+                "command line --grid",
+            )?;
+            Study { sweeps: vec![NamedSweep { name: None, sweep, trace_seeds: None }], reports: vec![] }
+        }
     })
 }
 
@@ -75,16 +88,50 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
 }
 
-/// Run `sweep`.
+/// Run `sweep`: every sweep of the file in order, then its reports (not for one shard of it,
+/// nor when a run failed: the reports wait for the whole study).
 pub fn run(args: &SweepArgs) -> anyhow::Result<i32> {
-    let sweep = sweep_of(args)?;
+    let study = study_of(args)?;
     let jobs = args.jobs.map_or_else(default_jobs, usize::from);
-    let code = execute(&sweep, &args.out, jobs, args.shard, &args.trace_seeds, args.run_timeout, args.dry_run)?;
+    let mut code = 0;
+    for (i, named) in study.sweeps.iter().enumerate() {
+        if let Some(name) = &named.name {
+            eprintln!("sweep {}/{}: {name}", i + 1, study.sweeps.len());
+        }
+        let trace_seeds = args.trace_seeds.clone().or_else(|| named.trace_seeds.clone()).unwrap_or_default();
+        let c = execute(&named.sweep, &named.folder(&args.out), jobs, args.shard, &trace_seeds, args.run_timeout, args.dry_run)?;
+        if c == 130 {
+            return Ok(c);
+        }
+        code = code.max(c);
+    }
+    if study.reports.is_empty() || args.dry_run {
+        return Ok(code);
+    }
+    if args.shard.is_some() || code != 0 {
+        let why = if code == 0 { "this is one shard of the runs" } else { "some runs failed" };
+        eprintln!("sweep: {} report(s) not written: {why}; run the file again without --shard once every run is done", study.reports.len());
+        return Ok(code);
+    }
+    for r in &study.reports {
+        let inputs: Vec<PathBuf> = r.sweeps.iter().map(|&i| runs_dir(&study.sweeps[i].folder(&args.out))).collect();
+        let c = crate::cli::report::report_replacing(&inputs, &r.out)?;
+        eprintln!("sweep: report in {}", r.out.display());
+        code = code.max(c);
+    }
     Ok(code)
 }
 
 /// Run a sweep into `out` (shared by `sweep` and `compare`); returns the exit code.
-pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Option<(usize, usize)>, trace_seeds: &[u64], run_timeout: Duration, dry_run: bool) -> anyhow::Result<i32> {
+pub fn execute(
+    sweep: &Sweep,
+    out: &std::path::Path,
+    jobs: usize,
+    shard_of: Option<(usize, usize)>,
+    trace_seeds: &[u64],
+    run_timeout: Duration,
+    dry_run: bool,
+) -> anyhow::Result<i32> {
     sweep.claim(out, false)?;
     let all = sweep.points();
     let total = all.len();
@@ -95,7 +142,12 @@ pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Opti
     let runs = runs_dir(out);
     let (done, todo): (Vec<_>, Vec<_>) = mine.into_iter().partition(|p| is_done(&runs, p));
     let slice = shard_of.map_or(String::new(), |(k, n)| format!(" ({} in shard {k}/{n})", done.len() + todo.len()));
-    eprintln!("sweep: {total} grid points{slice}, {} already done, {} to run, {jobs} at a time, records in {}", done.len(), todo.len(), runs.display());
+    eprintln!(
+        "sweep: {total} grid points{slice}, {} already done, {} to run, {jobs} at a time, records in {}",
+        done.len(),
+        todo.len(),
+        runs.display()
+    );
     if dry_run {
         for p in &todo {
             println!("{}", p.file_name);
@@ -114,12 +166,20 @@ pub fn execute(sweep: &Sweep, out: &std::path::Path, jobs: usize, shard_of: Opti
     };
     let summary = run_points(todo, &options)?;
     if interrupted() {
-        eprintln!("sweep: interrupted after {} runs ({} not started); run the same command again to resume", summary.ok + summary.failed, summary.not_run);
+        eprintln!(
+            "sweep: interrupted after {} runs ({} not started); run the same command again to resume",
+            summary.ok + summary.failed,
+            summary.not_run
+        );
         return Ok(130);
     }
     eprintln!("sweep: {} runs done, {} failed", summary.ok, summary.failed);
     if summary.failed > 0 {
-        eprintln!("sweep: {} run(s) failed; their records (status `failed`, with the error) are in {}; running the command again retries them", summary.failed, runs.display());
+        eprintln!(
+            "sweep: {} run(s) failed; their records (status `failed`, with the error) are in {}; running the command again retries them",
+            summary.failed,
+            runs.display()
+        );
         return Ok(1);
     }
     Ok(0)

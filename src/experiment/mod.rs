@@ -6,10 +6,11 @@ pub mod record;
 pub mod run;
 pub mod runner;
 pub mod scenario;
+pub mod study;
 pub mod sweep;
 
 pub use record::{RunRecord, RunStatus};
-pub use run::{run, Backend, RunRequest};
+pub use run::{Backend, RunRequest, run};
 pub use scenario::{LoadedScenario, Scenario, ScenarioKind};
 
 /// The ego's vehicle id in every backend.

@@ -11,38 +11,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::record::{write_atomic, RunRecord, RunStatus};
-use super::run::{scenario_digest, Backend};
-use super::naming::{file_part, join_parts};
 use super::LoadedScenario;
-use crate::config::parse_toml;
+use super::naming::{file_part, join_parts};
+use super::record::{RunRecord, RunStatus, write_atomic};
+use super::run::{Backend, scenario_digest};
 use crate::cosim::EgoStrategy;
 use crate::{Error, Result};
 
 /// Version of the `sweep.json` layout.
 pub const MANIFEST_FORMAT: u32 = 1;
-
-/// A sweep as written in a sweep file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepFile {
-    /// The scenario file, relative to the sweep file.
-    pub scenario: PathBuf,
-    /// Which simulator.
-    #[serde(default = "default_backend")]
-    pub backend: Backend,
-    /// Strategies to run (`nominal`, `adaptive`, `robust`, `sumo`).
-    pub strategies: Vec<String>,
-    /// Seeds: a count `n` (seeds 0 to n-1) or a list.
-    pub seeds: Seeds,
-    /// Scenario fields to vary, each with its values (dotted names, TOML values).
-    #[serde(default)]
-    pub grid: toml::Table,
-}
-
-fn default_backend() -> Backend {
-    Backend::Sumo
-}
 
 /// Most grid points of one sweep (points x strategies x seeds): far beyond any sweep run so
 /// far (16 densities x 4 strategies x 200 seeds is 12 800), and refused before anything is
@@ -183,15 +160,30 @@ impl Sweep {
     /// `grid_origin`, e.g. `command line --grid`). Repeats are refused, not merged: a
     /// strategy or seed listed twice, or two grid values that give the same scenario
     /// (`5` and `5.0`), would be duplicate runs that narrow the report's intervals.
-    pub fn new(scenario: &Path, backend: Backend, strategies: &[String], seeds: &Seeds, axes: Vec<Axis>, grid_origin: &str) -> Result<Self> {
+    pub fn new(
+        scenario: &Path,
+        backend: Backend,
+        strategies: &[String],
+        seeds: &Seeds,
+        axes: Vec<Axis>,
+        grid_origin: &str,
+    ) -> Result<Self> {
         let base = LoadedScenario::load(scenario)?;
         let bad = |field: &str, reason: String| Error::config("<sweep>", field, reason);
         if strategies.is_empty() {
             return Err(bad("strategies", "empty: name at least one of nominal, adaptive, robust, sumo".into()));
         }
-        let strategies = strategies.iter().map(|s| s.parse::<EgoStrategy>().map_err(|e| bad("strategies", e))).collect::<Result<Vec<_>>>()?;
+        let strategies =
+            strategies.iter().map(|s| s.parse::<EgoStrategy>().map_err(|e| bad("strategies", e))).collect::<Result<Vec<_>>>()?;
         if let Some((i, s)) = strategies.iter().enumerate().find(|(i, s)| strategies[..*i].contains(s)) {
-            return Err(bad("strategies", format!("`{s}` is listed twice (entries {} and {}); list each strategy once", strategies.iter().position(|x| x == s).unwrap_or(0) + 1, i + 1)));
+            return Err(bad(
+                "strategies",
+                format!(
+                    "`{s}` is listed twice (entries {} and {}); list each strategy once",
+                    strategies.iter().position(|x| x == s).unwrap_or(0) + 1,
+                    i + 1
+                ),
+            ));
         }
         if backend == Backend::Kinematic && strategies.contains(&EgoStrategy::Sumo) {
             return Err(bad("strategies", "`sumo` hands the ego to SUMO's lane-change model and needs the SUMO backend".into()));
@@ -211,7 +203,11 @@ impl Sweep {
         if total > MAX_GRID_POINTS as u64 {
             return Err(bad(
                 "seeds",
-                format!("{combos} grid value combinations x {} strategies x {} seeds = {total} runs is out of range, expected at most {MAX_GRID_POINTS}", strategies.len(), seeds.len()),
+                format!(
+                    "{combos} grid value combinations x {} strategies x {} seeds = {total} runs is out of range, expected at most {MAX_GRID_POINTS}",
+                    strategies.len(),
+                    seeds.len()
+                ),
             ));
         }
         let seeds = seeds.checked().map_err(|reason| bad("seeds", reason))?;
@@ -224,27 +220,15 @@ impl Sweep {
                 return Err(Error::config(
                     grid_origin,
                     "grid",
-                    format!("`{}` and `{}` give the same scenario, so the same runs twice; list each value once", show(&earlier), show(&combo)),
+                    format!(
+                        "`{}` and `{}` give the same scenario, so the same runs twice; list each value once",
+                        show(&earlier),
+                        show(&combo)
+                    ),
                 ));
             }
         }
         Ok(sweep)
-    }
-
-    /// A sweep from a sweep file.
-    pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let file: SweepFile = parse_toml(&text, &path.display().to_string())?;
-        let scenario = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
-        let mut axes = Vec::new();
-        for (field, values) in &file.grid {
-            let values = match values {
-                toml::Value::Array(a) => a.iter().map(ToString::to_string).collect(),
-                other => vec![other.to_string()],
-            };
-            axes.push(Axis { field: field.clone(), values });
-        }
-        Self::new(&scenario, file.backend, &file.strategies, &file.seeds, axes, &format!("{} [grid]", path.display()))
     }
 
     /// Every combination of axis values, as overrides, in grid order.
@@ -253,11 +237,13 @@ impl Sweep {
         for a in &self.axes {
             out = out
                 .into_iter()
-                .flat_map(|prefix| a.values.iter().map(move |v| {
-                    let mut p = prefix.clone();
-                    p.push((a.field.clone(), v.clone()));
-                    p
-                }))
+                .flat_map(|prefix| {
+                    a.values.iter().map(move |v| {
+                        let mut p = prefix.clone();
+                        p.push((a.field.clone(), v.clone()));
+                        p
+                    })
+                })
                 .collect();
         }
         out
@@ -271,7 +257,13 @@ impl Sweep {
             for strategy in &self.strategies {
                 for &seed in &self.seeds {
                     let file_name = record_name(&self.base.scenario.name, strategy, &overrides, seed);
-                    points.push(GridPoint { index: points.len(), strategy: strategy.clone(), seed, overrides: overrides.clone(), file_name });
+                    points.push(GridPoint {
+                        index: points.len(),
+                        strategy: strategy.clone(),
+                        seed,
+                        overrides: overrides.clone(),
+                        file_name,
+                    });
                 }
             }
         }
@@ -297,14 +289,21 @@ impl Sweep {
         let mine = self.manifest();
         if path.exists() {
             let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-            let theirs: Manifest = serde_json::from_str(&text).map_err(|e| Error::Parse { path: path.display().to_string(), message: e.to_string() })?;
+            let theirs: Manifest =
+                serde_json::from_str(&text).map_err(|e| Error::Parse { path: path.display().to_string(), message: e.to_string() })?;
             if theirs != mine {
                 return Err(Error::invalid(
                     format!("output folder {}", out.display()),
                     format!(
                         "it holds records of another sweep (scenario {} digest {}, backend {}, fields [{}]; this one: scenario {} digest {}, backend {}, fields [{}]); use another --out",
-                        theirs.scenario, theirs.scenario_digest, theirs.backend.name(), theirs.fields.join(", "),
-                        mine.scenario, mine.scenario_digest, mine.backend.name(), mine.fields.join(", ")
+                        theirs.scenario,
+                        theirs.scenario_digest,
+                        theirs.backend.name(),
+                        theirs.fields.join(", "),
+                        mine.scenario,
+                        mine.scenario_digest,
+                        mine.backend.name(),
+                        mine.fields.join(", ")
                     ),
                 ));
             }
@@ -388,7 +387,8 @@ mod tests {
             let s: Vec<String> = strategies.iter().map(|x| x.to_string()).collect();
             Sweep::new(&scenario, Backend::Kinematic, &s, &Seeds::List(seeds), axes, "cli --grid").unwrap_err().to_string()
         };
-        let axis = |field: &str, values: &[&str]| vec![Axis { field: field.into(), values: values.iter().map(|v| v.to_string()).collect() }];
+        let axis =
+            |field: &str, values: &[&str]| vec![Axis { field: field.into(), values: values.iter().map(|v| v.to_string()).collect() }];
         assert!(e(&[], vec![0], vec![]).contains("strategies"));
         assert!(e(&["fast"], vec![0], vec![]).contains("unknown strategy `fast`"));
         assert!(e(&["robust"], vec![], vec![]).contains("no seeds"));
@@ -398,8 +398,12 @@ mod tests {
         // Repeats are refused, naming them.
         assert!(e(&["robust"], vec![1, 1, 2], vec![]).contains("seed 1 is listed twice"));
         assert!(e(&["robust", "nominal", "robust"], vec![0], vec![]).contains("`robust` is listed twice (entries 1 and 3)"));
-        assert!(e(&["robust"], vec![0], axis("duration_s", &["5", "5.0"])).contains("`duration_s=5` and `duration_s=5.0` give the same scenario"));
-        let huge = Sweep::new(&scenario, Backend::Kinematic, &["robust".into()], &Seeds::Count(u64::MAX), vec![], "x").unwrap_err().to_string();
+        assert!(
+            e(&["robust"], vec![0], axis("duration_s", &["5", "5.0"]))
+                .contains("`duration_s=5` and `duration_s=5.0` give the same scenario")
+        );
+        let huge =
+            Sweep::new(&scenario, Backend::Kinematic, &["robust".into()], &Seeds::Count(u64::MAX), vec![], "x").unwrap_err().to_string();
         assert!(huge.contains("18446744073709551615 seeds = 18446744073709551615 runs is out of range, expected at most 100000"), "{huge}");
         assert_eq!(parse_shard("3/2").unwrap_err(), "`3/2`: expected 1 <= K <= N");
         assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
