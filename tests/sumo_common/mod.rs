@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use lanegame::sim::sumo::{Departure, StartOptions, Sumo};
+use lanegame::sim::sumo::{Departure, StartOptions, Sumo, VehicleReading};
 
 /// Hold this while a test uses SUMO. A test that failed while holding it poisons the mutex;
 /// the next test goes on (libsumo was closed by the failed test's `Sumo` being dropped).
@@ -17,10 +17,7 @@ pub fn sumo_lock() -> MutexGuard<'static, ()> {
 
 /// `sumo_nets/<net>/<file>` in the repository.
 pub fn net_file(net: &str, file: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("sumo_nets")
-        .join(net)
-        .join(file)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sumo_nets").join(net).join(file)
 }
 
 /// Start `<net>/bare.sumocfg` (the net, the vehicle types and the route `main`; no traffic).
@@ -30,23 +27,15 @@ pub fn start_bare(net: &str) -> Sumo {
 
 /// A departure on `lane` at `pos_m` with `speed_mps`.
 pub fn at(lane: usize, pos_m: f64, speed_mps: f64) -> Departure {
-    Departure {
-        lane,
-        pos_m,
-        speed_mps,
-    }
+    Departure { lane, pos_m, speed_mps }
 }
 
 /// Add `id` of type `normal` on route `main`, step once so that it is inserted, and make it a
 /// remote-controlled vehicle (no speed checks, no lane changes of its own).
 pub fn add_remote(sumo: &mut Sumo, id: &str, departure: Departure) {
-    sumo.add_vehicle(id, "main", "normal", departure)
-        .expect("add vehicle");
+    sumo.add_vehicle(id, "main", "normal", departure).expect("add vehicle");
     sumo.step().expect("step");
-    assert!(
-        sumo.vehicle_ids().unwrap().contains(&id.to_string()),
-        "{id} was not inserted"
-    );
+    assert!(sumo.vehicle_ids().unwrap().contains(&id.to_string()), "{id} was not inserted");
     sumo.set_speed_mode(id, 0).unwrap();
     sumo.set_lane_change_mode(id, 0).unwrap();
     sumo.set_speed(id, departure.speed_mps).unwrap();
@@ -56,4 +45,9 @@ pub fn add_remote(sumo: &mut Sumo, id: &str, departure: Departure) {
 #[track_caller]
 pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tolerance {tol})");
+}
+
+/// The lane a reading is on; panics naming the vehicle when it is off the network.
+pub fn lane_of(reading: &VehicleReading) -> &lanegame::sim::sumo::LanePlace {
+    reading.lane.as_ref().unwrap_or_else(|| panic!("{} is off the network", reading.id))
 }

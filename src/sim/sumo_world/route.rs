@@ -1,0 +1,230 @@
+//! The road frame of a SUMO route: the reference line along the rightmost through lane,
+//! the lanes aligned by the network's links, and the stretches where other lanes are drivable.
+
+use crate::geometry::{LaneSpan, Road, RoadFrame, UNBOUNDED_M, Vec2};
+use crate::sim::sumo::Sumo;
+use crate::sim::sumo_net;
+use crate::{Error, Result};
+
+/// A route's geometry: the road frame along it, the road, and where each edge starts.
+#[derive(Debug, Clone)]
+pub struct RouteGeometry {
+    /// The frame along the centre line of the rightmost through lane (frame lane 0).
+    pub frame: RoadFrame,
+    /// Lane count and width.
+    pub road: Road,
+    /// Each edge with the frame distance where its lane 0 starts.
+    pub edges: Vec<(String, f64)>,
+    /// Per edge, the SUMO index of frame lane 0: frame lane `k` is SUMO lane `k + offset`
+    /// (1 on an acceleration lane's edge, 1 on an on-ramp, whose one lane is frame lane -1).
+    pub lane_offsets: Vec<i32>,
+}
+
+/// The profile of a route of the loaded files (lanes, widths, speed limits per edge).
+pub fn route_profile(sumo: &Sumo, route: &str) -> Result<sumo_net::RouteProfile> {
+    let edges = sumo.route_edges(route)?;
+    let net = sumo_net::NetSummary { edges: sumo_net::read_edges(sumo, &edges)?, routes: vec![] };
+    let gaps = sumo_net::junction_gaps(sumo, &edges)?;
+    sumo_net::profile(route, &net, &edges, &gaps)
+        .ok_or_else(|| Error::invalid(format!("route {route}"), "names an edge the network does not have"))
+}
+
+/// The geometry of a route: the road frame along the centre line of the route's rightmost
+/// through lane, the road (through-lane count and width, and the stretches where other lanes
+/// are drivable), and where each edge starts.
+///
+/// Lanes are aligned by the network's links (issue 10): the through lanes are the lanes of
+/// the route's last edge, frame lane `k` being its SUMO lane `k`; going back along the route,
+/// each edge's lanes get the frame numbers of the lanes they lead to (the offset most of its
+/// links agree on). On an on-ramp's acceleration lane, or a lane before a drop, the extra
+/// lane is then frame lane -1 (`y < 0`), and an on-ramp itself holds lane -1 only: its
+/// vehicles are seen and predicted like any other, and the road's [`LaneSpan`]s let the ego
+/// drive there, so a route may start on the ramp; an exit lane, which leads off the route,
+/// is no part of the road. A frame lane on two consecutive edges
+/// must go on from one to the other. Where an edge has no frame lane 0 (an on-ramp), the
+/// reference line is its nearest lane's centre line offset to where lane 0 would be. On a
+/// route of one lane count every offset is 0 and there are no spans.
+pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
+    let edges = sumo.route_edges(route).map_err(|e| match e {
+        Error::Sumo { message, .. } => {
+            Error::invalid("sumo.route", format!("`{route}` is not a route of the loaded SUMO files ({message})"))
+        }
+        other => other,
+    })?;
+    let bad_route = |reason: String| Error::invalid(format!("route {route}"), reason);
+    let last = edges.last().ok_or_else(|| bad_route("has no edges".into()))?;
+    let counts: Vec<i32> = edges.iter().map(|e| sumo.lane_count(e).map(|n| i32::try_from(n).unwrap_or(i32::MAX))).collect::<Result<_>>()?;
+    if counts.contains(&0) {
+        return Err(bad_route("has an edge without lanes".into()));
+    }
+    let width = sumo.lane_width_m(&format!("{last}_0"))?;
+    for (e, &n) in edges.iter().zip(&counts) {
+        for k in 0..n {
+            let w = sumo.lane_width_m(&format!("{e}_{k}"))?;
+            if (w - width).abs() > 0.01 {
+                return Err(bad_route(format!("lane {e}_{k} is {w} m wide, {last}_0 is {width} m: the road frame needs one lane width")));
+            }
+        }
+    }
+    // Every lane's successor lanes, read once.
+    let links: Vec<Vec<Vec<String>>> = edges
+        .iter()
+        .zip(&counts)
+        .map(|(e, &n)| (0..n).map(|j| sumo.lane_successor_lanes(&format!("{e}_{j}"))).collect::<Result<_>>())
+        .collect::<Result<_>>()?;
+    let offsets = lane_offsets(&edges, &counts, &links).map_err(bad_route)?;
+    let lanes = counts[counts.len() - 1];
+    let (points, starts) = reference_line(sumo, &edges, &counts, &offsets, width)?;
+    let spans = drivable_spans(&edges, &counts, &offsets, &links, &starts);
+    let lanes_u = u32::try_from(lanes).map_err(|_| bad_route("too many lanes".into()))?;
+    let road = Road { spans, ..Road::uniform(lanes_u, width) };
+    let right = offsets.iter().copied().max().unwrap_or(0).max(0);
+    let left = counts.iter().zip(&offsets).map(|(n, off)| n - off).max().unwrap_or(lanes).max(lanes);
+    let frame = RoadFrame::new(&points, f64::from(left + right) * width + 20.0)?;
+    Ok(RouteGeometry { frame, road, edges: starts, lane_offsets: offsets })
+}
+
+/// Each edge's offset (the SUMO index of frame lane 0), from the last edge (0) back: the
+/// offset most of its links to the next edge agree on, a tie to the larger one (the extra
+/// lanes on the right); an error when a frame lane on both edges does not go on into
+/// itself. `links[i][j]` are the successor lanes of SUMO lane `j` of edge `i`.
+fn lane_offsets(edges: &[String], counts: &[i32], links: &[Vec<Vec<String>>]) -> std::result::Result<Vec<i32>, String> {
+    let mut offsets = vec![0i32; edges.len()];
+    for i in (0..edges.len().saturating_sub(1)).rev() {
+        let next = format!("{}_", edges[i + 1]);
+        let mut votes: std::collections::BTreeMap<i32, usize> = std::collections::BTreeMap::new();
+        for (j, succ) in (0..counts[i]).zip(&links[i]) {
+            for k in succ.iter().filter_map(|to| to.strip_prefix(&next).and_then(|k| k.parse::<i32>().ok())) {
+                *votes.entry(j - k + offsets[i + 1]).or_default() += 1;
+            }
+        }
+        offsets[i] = votes
+            .iter()
+            .max_by_key(|(off, n)| (**n, **off))
+            .map(|(off, _)| *off)
+            .ok_or_else(|| format!("no lane of {} leads to {}", edges[i], edges[i + 1]))?;
+        let both = (-offsets[i]).max(-offsets[i + 1])..=(counts[i] - 1 - offsets[i]).min(counts[i + 1] - 1 - offsets[i + 1]);
+        for f in both {
+            let (from, to) = (format!("{}_{}", edges[i], f + offsets[i]), format!("{}_{}", edges[i + 1], f + offsets[i + 1]));
+            if !links[i][(f + offsets[i]) as usize].contains(&to) {
+                return Err(format!(
+                    "lane {from} does not lead to {to}: lanes are counted by where they lead, and a lane that is on both edges must go on from one to the other"
+                ));
+            }
+        }
+    }
+    Ok(offsets)
+}
+
+/// Each edge of a route with the frame distance where it starts (m).
+type EdgeStarts = Vec<(String, f64)>;
+
+/// The road frame's reference line, frame lane 0's centre line edge by edge, and the frame
+/// distance where each edge starts. Where an edge has no frame lane 0 (an on-ramp), its
+/// nearest lane's centre line is moved to where lane 0 would be; consecutive edges moved
+/// by the same number of lanes are moved as one line, so that the corners at their
+/// junctions are mitred as SUMO's lanes are.
+fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, EdgeStarts)> {
+    // Each edge's lane nearest frame lane 0, and how far lane 0 lies left of it.
+    let mut shapes: Vec<(Vec<Vec2>, i32)> = Vec::with_capacity(edges.len());
+    for (i, e) in edges.iter().enumerate() {
+        let nearest = offsets[i].clamp(0, counts[i] - 1);
+        let centre = sumo.lane_shape(&format!("{e}_{nearest}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        shapes.push((centre, offsets[i] - nearest));
+    }
+    let mut k = 0;
+    while k < shapes.len() {
+        let shift = shapes[k].1;
+        let run = shapes[k..].iter().take_while(|(_, s)| *s == shift).count();
+        if shift != 0 {
+            let joined: Vec<Vec2> = shapes[k..k + run].iter().flat_map(|(p, _)| p.iter().copied()).collect();
+            let mut moved = offset_line(&joined, f64::from(shift) * width)?.into_iter();
+            for (p, _) in &mut shapes[k..k + run] {
+                *p = moved.by_ref().take(p.len()).collect();
+            }
+        }
+        k += run;
+    }
+    let mut points: Vec<Vec2> = Vec::new();
+    let mut starts = Vec::with_capacity(edges.len());
+    let mut length = 0.0;
+    let mut last_shift = None;
+    for (e, (shape, shift)) in edges.iter().zip(shapes) {
+        if let (Some(&a), Some(&b)) = (points.last(), shape.first()) {
+            let mut gap = vec![a];
+            if last_shift != Some(shift) && points.len() >= 2 && shape.len() >= 2 {
+                // Where a moved line meets a lane of its own (an on-ramp joining), the
+                // junction may turn sharply: each side goes on straight for a third of the
+                // gap first, so that both edges' ends keep their own normals in the frame.
+                let third = (b - a).norm() / 3.0;
+                gap.push(a + (a - points[points.len() - 2]).normalize() * third);
+                gap.push(b - (shape[1] - b).normalize() * third);
+            }
+            gap.push(b);
+            length += gap.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+            points.extend(&gap[1..gap.len() - 1]);
+        }
+        last_shift = Some(shift);
+        starts.push((e.clone(), length));
+        length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+        points.extend(shape);
+    }
+    Ok((points, starts))
+}
+
+/// The stretches where the drivable lanes differ from the through lanes. Drivable are, on
+/// the last edge, all its lanes; before it, those that lead into a drivable lane of the
+/// next edge or end (an acceleration lane); an exit lane, which leads off the route, is
+/// not: the ego in it would leave its route. Each edge's lanes hold from its start until
+/// the next edge starts.
+fn drivable_spans(
+    edges: &[String],
+    counts: &[i32],
+    offsets: &[i32],
+    links: &[Vec<Vec<String>>],
+    starts: &[(String, f64)],
+) -> Vec<LaneSpan> {
+    let n = edges.len();
+    let lanes = counts[n - 1];
+    let mut drivable: Vec<(i32, i32)> = vec![(0, lanes - 1); n];
+    let mut next: Vec<String> = (0..lanes).map(|k| format!("{}_{k}", edges[n - 1])).collect();
+    for i in (0..n.saturating_sub(1)).rev() {
+        let keep: Vec<i32> = (0..counts[i])
+            .zip(&links[i])
+            .filter(|(_, succ)| succ.is_empty() || succ.iter().any(|l| next.contains(l)))
+            .map(|(j, _)| j)
+            .collect();
+        let (lo, hi) = match (keep.first(), keep.last()) {
+            (Some(&lo), Some(&hi)) => (lo, hi),
+            _ => (0, counts[i] - 1),
+        };
+        drivable[i] = (lo - offsets[i], hi - offsets[i]);
+        next = (lo..=hi).map(|j| format!("{}_{j}", edges[i])).collect();
+    }
+    let mut spans: Vec<LaneSpan> = Vec::new();
+    for (i, &(lowest, highest)) in drivable.iter().enumerate() {
+        let from_x = if i == 0 { -UNBOUNDED_M } else { starts[i].1 };
+        let to_x = starts.get(i + 1).map_or(UNBOUNDED_M, |(_, x)| *x);
+        match spans.last_mut() {
+            _ if (lowest, highest) == (0, lanes - 1) => {}
+            Some(s) if s.to_x == from_x && (s.lowest, s.highest) == (lowest, highest) => s.to_x = to_x,
+            _ => spans.push(LaneSpan { from_x, to_x, lowest, highest }),
+        }
+    }
+    spans
+}
+
+/// A lane's centre line moved `left_m` to its left (negative: to its right) with mitred
+/// corners, as SUMO builds an edge's lanes side by side.
+fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
+    let frame = RoadFrame::new(centre, left_m.abs() + 1.0)?;
+    let mut s = 0.0;
+    let mut out = Vec::with_capacity(centre.len());
+    for (k, p) in centre.iter().enumerate() {
+        if k > 0 {
+            s += (p - centre[k - 1]).norm();
+        }
+        out.push(frame.to_world(s.min(frame.length()), left_m).0);
+    }
+    Ok(out)
+}

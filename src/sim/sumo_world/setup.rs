@@ -1,0 +1,122 @@
+//! Everything the SUMO backend needs to set a scenario up: the network and route, the
+//! vehicles placed at the start, the flow traffic and the live view.
+
+use std::path::PathBuf;
+
+use crate::game::safety::SafeGaps;
+use crate::model::VehicleDims;
+use crate::sim::LaneStart;
+use crate::sim::levelk::LevelKSpec;
+
+/// A SUMO driver placed at the start of a scenario (the humans of `paper_sumo`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SumoDriverStart {
+    /// Vehicle id.
+    pub id: String,
+    /// SUMO vehicle type.
+    pub type_id: String,
+    /// Its start.
+    pub start: LaneStart,
+}
+
+/// Random traffic from flows on every lane, and when to insert the ego into it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowTraffic {
+    /// Vehicles per hour per lane of the generated flows; `None`: none generated, the
+    /// config's own traffic runs as it is.
+    pub density_veh_h_lane: Option<f64>,
+    /// Share of `aggressive` drivers; the rest are `cautious`.
+    pub aggressive_share: f64,
+    /// Simulated time before the ego is inserted (s).
+    pub warmup_s: f64,
+    /// Where the ego is inserted (road-frame x, m).
+    pub insert_x_m: f64,
+    /// Length of the section after the insertion point within which the lane change counts (m).
+    pub section_m: f64,
+    /// Lane the ego is inserted in (frame lane: -1 an on-ramp's or acceleration lane).
+    pub insert_lane: i32,
+    /// The route of the generated flows (`None`: the ego's).
+    pub traffic_route: Option<String>,
+    /// Longest wait for a free spot (s).
+    pub insert_timeout_s: f64,
+    /// Until when the flows insert vehicles (s).
+    pub end_s: f64,
+    /// With `Some`, the ego is inserted only where both safe-distance rules hold at the
+    /// speed of the vehicle ahead (at most `v_max`), counting every vehicle whose body
+    /// reaches into the lane, where it will be when the ego is placed a step later; with
+    /// `None`, where a 1 s headway (at least 10 m) is free on each side of the lane's
+    /// centre-line vehicles, at their mean speed.
+    pub safe_insertion: Option<SafeInsertion>,
+}
+
+/// The safe-distance rules a flow insertion respects (see [`FlowTraffic::safe_insertion`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeInsertion {
+    /// The rules (both on).
+    pub rules: SafeGaps,
+    /// The ego's top speed (m/s).
+    pub v_max: f64,
+}
+
+/// Everything the SUMO backend needs to set a scenario up.
+#[derive(Debug, Clone)]
+pub struct SumoSetup {
+    /// The `.sumocfg` to start.
+    pub config: PathBuf,
+    /// The route of every scenario vehicle; the road frame runs along it.
+    pub route: String,
+    /// Route distance of the scenario's `x = 0` (m).
+    pub origin_m: f64,
+    /// Extra SUMO options.
+    pub extra_args: Vec<String>,
+    /// SUMO's `--seed`.
+    pub seed: u64,
+    /// Folder for SUMO's FCD and collision outputs, if wanted.
+    pub outputs: Option<PathBuf>,
+    /// Folder for generated files (flow routes).
+    pub work_dir: PathBuf,
+    /// The ego's id.
+    pub ego_id: String,
+    /// The ego's SUMO vehicle type.
+    pub ego_type: String,
+    /// The modelled car's size (with `ego_size_from_type`, only its axle distances count).
+    pub ego_dims: VehicleDims,
+    /// Take the ego's length and width from its SUMO type; otherwise the type must have
+    /// `ego_dims`'s size.
+    pub ego_size_from_type: bool,
+    /// Vehicle types the scenario gives a ground truth for (`sumo.driver_levels`); each
+    /// must be a type of the loaded files.
+    pub truth_types: Vec<String>,
+    /// Ask SUMO's lane-change model of the remote-controlled ego for the change to the
+    /// target lane while it is out of it (`sumo.announce_lane_change`).
+    pub announce_lane_change: bool,
+    /// The ego's start (`paper` kinds); `None` for `flow`.
+    pub ego_start: Option<LaneStart>,
+    /// The lane the ego is heading for (what level-k humans assume of it).
+    pub ego_target_lane: u32,
+    /// Remote-controlled level-k humans (`paper`).
+    pub level_k: Option<LevelKSpec>,
+    /// SUMO drivers placed at the start (`paper_sumo`).
+    pub sumo_drivers: Vec<SumoDriverStart>,
+    /// Random flow traffic (`flow`).
+    pub flow: Option<FlowTraffic>,
+    /// Sensor range around the ego (m).
+    pub sensor_radius_m: f64,
+    /// The scenario file, named in errors about its starts.
+    pub scenario_file: String,
+    /// The decision period (s): a whole number of SUMO steps.
+    pub decision_period_s: f64,
+    /// The ego's top speed (m/s), compared with the lane speed limits.
+    pub ego_v_max_mps: f64,
+    /// How long the run lasts after the ego starts (s).
+    pub duration_s: f64,
+    /// Run in `sumo-gui` with the ego's view drawn ([`Simulator::show`]), if set.
+    pub gui: Option<GuiSetup>,
+}
+
+/// The live view in `sumo-gui`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GuiSetup {
+    /// A screenshot of the view at the end of the run (PNG), if wanted.
+    pub screenshot: Option<PathBuf>,
+}
