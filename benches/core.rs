@@ -6,13 +6,13 @@
 //! Run with `cargo bench --bench core`; `scripts/bench_cost.sh` runs the decision group
 //! and plots its cost growth into `results/cost-growth/`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 use lanegame::config::CoreConfig;
-use lanegame::game::policy::{level0, Agent};
+use lanegame::game::policy::{Agent, level0};
 use lanegame::game::{Belief, Level, Model, Objective, Reward, ZoneShape};
-use lanegame::geometry::{intersects_obb_grown, intersects_obb_obb, Obb, Road, Vec2};
+use lanegame::geometry::{Obb, Road, Vec2, intersects_obb_grown, intersects_obb_obb};
 use lanegame::model::{Action, VehicleState};
 use lanegame::planner::{Neighbour, Planner, Strategy};
 use lanegame::sim::levelk::{EgoAsSeen, LevelKDriver, LevelKDrivers};
@@ -60,7 +60,12 @@ fn policy(c: &mut Criterion) {
     let model = Model::new(&cfg);
     let reward = Reward::new(&cfg.reward, &road, &model.actions);
     let v = 70.0 / 3.6;
-    let agents = [agent(&cfg, &road, 5.0, 1, v, 2), agent(&cfg, &road, 25.0, 0, v, 0), agent(&cfg, &road, 30.0, 1, v, 1), agent(&cfg, &road, 5.0, 2, v, 2)];
+    let agents = [
+        agent(&cfg, &road, 5.0, 1, v, 2),
+        agent(&cfg, &road, 25.0, 0, v, 0),
+        agent(&cfg, &road, 30.0, 1, v, 1),
+        agent(&cfg, &road, 5.0, 2, v, 2),
+    ];
     c.bench_function("policy/level0_paper_N2", |bn| bn.iter(|| level0(&model, &reward, black_box(&agents), 0)));
 }
 
@@ -121,11 +126,23 @@ fn control_step(c: &mut Criterion) {
     let ego = agent(&cfg, &road, 5.0, 1, v, 2);
     let humans: Vec<LevelKDriver> = [("1", 25.0, 0), ("3", 30.0, 1), ("4", 5.0, 2)]
         .iter()
-        .map(|&(id, x, lane)| LevelKDriver { id: id.into(), level: Level::Level1, state: agent(&cfg, &road, x, lane, v, lane).state, dims: cfg.dims(), target_lane: lane, held: Action::new(0.0, 0.0) })
+        .map(|&(id, x, lane)| LevelKDriver {
+            id: id.into(),
+            level: Level::Level1,
+            state: agent(&cfg, &road, x, lane, v, lane).state,
+            dims: cfg.dims(),
+            target_lane: lane,
+            held: Action::new(0.0, 0.0),
+        })
         .collect();
     let neighbours: Vec<Neighbour> = humans
         .iter()
-        .map(|h| Neighbour { id: h.id.clone(), agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane), belief: Belief::default(), signalling: None })
+        .map(|h| Neighbour {
+            id: h.id.clone(),
+            agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane),
+            belief: Belief::default(),
+            signalling: None,
+        })
         .collect();
     let mut drivers = LevelKDrivers::new(humans, &cfg, road.clone(), 0.5, 0.0, 0).unwrap();
     let seen = EgoAsSeen { state: ego.state, dims: ego.dims, target_lane: 2 };

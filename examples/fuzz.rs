@@ -5,10 +5,10 @@
 //! exit code is 1 when there was any. Accepted inputs join the corpus that later inputs are
 //! mutated from.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
-use lanegame::fuzz::{check_scenario, check_sweep, Mutator};
+use lanegame::fuzz::{Mutator, check_scenario, check_sweep};
 
 /// Largest accepted scenario that is also run (kinematic steps), to keep the rate up.
 const MAX_STEPS: usize = 400;
@@ -32,7 +32,11 @@ fn main() {
         let (input, overrides) = if sweep { (mutator.sweep(), vec![]) } else { mutator.scenario(&corpus) };
         let t = Instant::now();
         let result = catch_unwind(AssertUnwindSafe(|| {
-            if sweep { check_sweep(&input, work.path()) } else { check_scenario(&input, &overrides, strategies[(execs % 3) as usize], MAX_STEPS) }
+            if sweep {
+                check_sweep(&input, work.path())
+            } else {
+                check_scenario(&input, &overrides, strategies[(execs % 3) as usize], MAX_STEPS)
+            }
         }));
         slowest = slowest.max(t.elapsed());
         execs += 1;

@@ -79,54 +79,134 @@ fn files_under(dir: &Path) -> Vec<String> {
 
 #[test]
 fn values_that_would_never_end_are_refused_with_their_range() {
-    refused(&run_set(&["ego.speed_kmh=1e12"]), &["command line --set ego.speed_kmh=1e12", "field `ego.speed_kmh`", "1e12 is out of range", "[0, 300] km/h"], &["paper.toml"]);
-    refused(&run_set(&["core.vehicle.v_max_kmh=1e308"]), &["field `core.vehicle.v_max_kmh`", "1e308", "(vehicle.v_min_kmh = 50, 300] km/h"], &[]);
+    refused(
+        &run_set(&["ego.speed_kmh=1e12"]),
+        &["command line --set ego.speed_kmh=1e12", "field `ego.speed_kmh`", "1e12 is out of range", "[0, 300] km/h"],
+        &["paper.toml"],
+    );
+    refused(
+        &run_set(&["core.vehicle.v_max_kmh=1e308"]),
+        &["field `core.vehicle.v_max_kmh`", "1e308", "(vehicle.v_min_kmh = 50, 300] km/h"],
+        &[],
+    );
     // The same on the SUMO backend: refused at load, before SUMO starts.
-    refused(&lanegame(&["run", "--set", "core.vehicle.v_max_kmh=1e308"]), &["command line --set core.vehicle.v_max_kmh=1e308", "300] km/h"], &[]);
+    refused(
+        &lanegame(&["run", "--set", "core.vehicle.v_max_kmh=1e308"]),
+        &["command line --set core.vehicle.v_max_kmh=1e308", "300] km/h"],
+        &[],
+    );
     refused(&run_set(&["core.timing.decision_period_s=1e-9"]), &["field `core.timing.decision_period_s`", "1e-9", "[0.05, 5] s"], &[]);
     let flow = scenario("flow.toml");
-    refused(&lanegame(&["run", "--scenario", &flow, "--set", "flow.density_veh_h_lane=1e-20"]), &["field `flow.density_veh_h_lane`", "1e-20", "[1, 3600] vehicles per hour per lane"], &[]);
-    refused(&lanegame(&["simulate", "--config", "x.sumocfg", "--time", "1e308"]), &["--time 1e308", "expected seconds in [0, 604800]"], &[]);
+    refused(
+        &lanegame(&["run", "--scenario", &flow, "--set", "flow.density_veh_h_lane=1e-20"]),
+        &["field `flow.density_veh_h_lane`", "1e-20", "[1, 3600] vehicles per hour per lane"],
+        &[],
+    );
+    refused(
+        &lanegame(&["simulate", "--config", "x.sumocfg", "--time", "1e308"]),
+        &["--time 1e308", "expected seconds in [0, 604800]"],
+        &[],
+    );
     refused(&run_set(&["duration_s=1e9"]), &["field `duration_s`", "[0.5, 3600] s"], &[]);
     refused(&run_set(&["core.actions.decel_max=0"]), &["field `core.actions.decel_max`", "[0.1, 20] m/s^2"], &[]);
-    refused(&lanegame(&["run", "--scenario", &flow, "--set", "flow.warmup_s=1e300"]), &["field `flow.warmup_s`", "1e300", "[0, 3600] s"], &[]);
+    refused(
+        &lanegame(&["run", "--scenario", &flow, "--set", "flow.warmup_s=1e300"]),
+        &["field `flow.warmup_s`", "1e300", "[0, 3600] s"],
+        &[],
+    );
 }
 
 #[test]
 fn values_that_make_no_sense_are_refused() {
     refused(&run_set(&["core.timing.decision_period_s=1e308"]), &["core.timing.decision_period_s", "[0.05, 5] s"], &[]);
     refused(&run_set(&["mismatch_scale=1e308"]), &["field `mismatch_scale`", "[0, 100]"], &[]);
-    refused(&run_set(&["core.actions.steer_nom=0.02"]), &["field `core.actions.steer_nom`", "0.02 is out of range", "(at most actions.steer_max)"], &[]);
+    refused(
+        &run_set(&["core.actions.steer_nom=0.02"]),
+        &["field `core.actions.steer_nom`", "0.02 is out of range", "(at most actions.steer_max)"],
+        &[],
+    );
     // Here the file's steer_nom is fine, but the command line lowered steer_max below it.
-    refused(&run_set(&["core.actions.steer_max=0.001"]), &["command line --set core.actions.steer_max=0.001", "field `core.actions.steer_nom`"], &[]);
-    refused(&run_set(&["duration_s=1", "core.timing.decision_period_s=2"]), &["field `duration_s`", "at least core.timing.decision_period_s"], &[]);
+    refused(
+        &run_set(&["core.actions.steer_max=0.001"]),
+        &["command line --set core.actions.steer_max=0.001", "field `core.actions.steer_nom`"],
+        &[],
+    );
+    refused(
+        &run_set(&["duration_s=1", "core.timing.decision_period_s=2"]),
+        &["field `duration_s`", "at least core.timing.decision_period_s"],
+        &[],
+    );
     refused(&run_set(&["sumo.origin_m=1e308"]), &["field `sumo.origin_m`", "[0, 100000] m"], &[]);
-    refused(&run_set(&["humans=[{ id = \"1\", x_m = 1e308, lane = 0, speed_kmh = 70.0 }]"]), &["field `humans[0].x_m`", "[-100000, 100000] m"], &[]);
-    refused(&run_set(&["kinematic_step_s=0.3"]), &["field `kinematic_step_s`", "does not divide core.timing.decision_period_s = 0.5 s"], &[]);
+    refused(
+        &run_set(&["humans=[{ id = \"1\", x_m = 1e308, lane = 0, speed_kmh = 70.0 }]"]),
+        &["field `humans[0].x_m`", "[-100000, 100000] m"],
+        &[],
+    );
+    refused(
+        &run_set(&["kinematic_step_s=0.3"]),
+        &["field `kinematic_step_s`", "does not divide core.timing.decision_period_s = 0.5 s"],
+        &[],
+    );
     refused(&run_set(&["core.reward.w_collision=1e300"]), &["field `core.reward.w_collision`", "[0, 1000000000]"], &[]);
     refused(&run_set(&["sensor_radius_m=0"]), &["field `sensor_radius_m`", "[1, 1000] m"], &[]);
     let crowd: Vec<String> = (0..33).map(|i| format!("{{ id = \"h{i}\", x_m = {}.0, lane = 0, speed_kmh = 70.0 }}", 10 * i)).collect();
-    refused(&run_set(&[&format!("humans=[{}]", crowd.join(", "))]), &["field `humans`", "33 humans is out of range, expected at most 32"], &[]);
-    refused(&run_set(&["road.lanes=0", "road.lane_width=4.0"]), &["command line --set road.lanes=0", "field `road.lanes`", "1 to 8 lanes"], &[]);
+    refused(
+        &run_set(&[&format!("humans=[{}]", crowd.join(", "))]),
+        &["field `humans`", "33 humans is out of range, expected at most 32"],
+        &[],
+    );
+    refused(
+        &run_set(&["road.lanes=0", "road.lane_width=4.0"]),
+        &["command line --set road.lanes=0", "field `road.lanes`", "1 to 8 lanes"],
+        &[],
+    );
 }
 
 #[test]
 fn lanes_and_positions_are_checked_against_the_road_in_use() {
     // SUMO backend: the network's road.
-    refused(&lanegame(&["run", "--set", "ego.lane=5"]), &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on route `main` (3 lanes", "expected 0 to 2"], &[]);
+    refused(
+        &lanegame(&["run", "--set", "ego.lane=5"]),
+        &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on route `main` (3 lanes", "expected 0 to 2"],
+        &[],
+    );
     let sumo_human = "humans=[{ id = \"1\", x_m = 25.0, lane = 5, speed_kmh = 70.0 }]";
-    refused(&lanegame(&["run", "--scenario", &scenario("paper-sumo.toml"), "--set", sumo_human]), &["command line --set humans=", "field `humans[0].lane`", "lane 5 does not exist"], &[]);
-    refused(&lanegame(&["run", "--set", "sumo.origin_m=90000"]), &["command line --set sumo.origin_m=90000", "field `ego.x_m`", "is off route `main`", "expected x in"], &["ego not inserted"]);
+    refused(
+        &lanegame(&["run", "--scenario", &scenario("paper-sumo.toml"), "--set", sumo_human]),
+        &["command line --set humans=", "field `humans[0].lane`", "lane 5 does not exist"],
+        &[],
+    );
+    refused(
+        &lanegame(&["run", "--set", "sumo.origin_m=90000"]),
+        &["command line --set sumo.origin_m=90000", "field `ego.x_m`", "is off route `main`", "expected x in"],
+        &["ego not inserted"],
+    );
     // The kinematic backend of a scenario that also has a [sumo] section: the scenario's road.
-    refused(&lanegame(&["run", "--set", "core.timing.decision_period_s=0.05"]), &["command line --set core.timing.decision_period_s=0.05", "0.05 s is not a whole number of SUMO steps of 0.1 s"], &[]);
-    refused(&run_set(&["ego.lane=5"]), &["command line --set ego.lane=5", "field `ego.lane`", "lane 5 does not exist on the kinematic backend's road of 3 lanes, expected 0 to 2"], &[]);
+    refused(
+        &lanegame(&["run", "--set", "core.timing.decision_period_s=0.05"]),
+        &["command line --set core.timing.decision_period_s=0.05", "0.05 s is not a whole number of SUMO steps of 0.1 s"],
+        &[],
+    );
+    refused(
+        &run_set(&["ego.lane=5"]),
+        &[
+            "command line --set ego.lane=5",
+            "field `ego.lane`",
+            "lane 5 does not exist on the kinematic backend's road of 3 lanes, expected 0 to 2",
+        ],
+        &[],
+    );
     refused(&run_set(&["target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"], &[]);
     // A scenario with no [sumo] section is checked at load.
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
     let plain = text[..text.find("[sumo]").unwrap()].replace("lane = 0\n", "lane = 3\n");
     let file = write(dir.path(), "nosumo.toml", &plain);
-    refused(&lanegame(&["run", "--scenario", file.to_str().unwrap(), "--backend", "kinematic"]), &["nosumo.toml", "field `humans[0].lane`", "on a road of 3 lanes"], &[]);
+    refused(
+        &lanegame(&["run", "--scenario", file.to_str().unwrap(), "--backend", "kinematic"]),
+        &["nosumo.toml", "field `humans[0].lane`", "on a road of 3 lanes"],
+        &[],
+    );
 }
 
 #[test]
@@ -134,10 +214,25 @@ fn run_writes_only_inside_out_whatever_the_scenario_name() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("a/b");
     for (name, expected) in [("../x", "_._x"), ("/tmp/lanegame-abs", "_tmp_lanegame_abs"), ("..", "_.")] {
-        let o = lanegame(&["run", "--backend", "kinematic", "--set", &format!("name=\"{name}\""), "--set", "duration_s=1", "--trace", "--out", out.to_str().unwrap()]);
+        let o = lanegame(&[
+            "run",
+            "--backend",
+            "kinematic",
+            "--set",
+            &format!("name=\"{name}\""),
+            "--set",
+            "duration_s=1",
+            "--trace",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let file = format!("{expected}-kinematic-adaptive-seed0");
-        assert!(out.join(format!("{file}.json")).is_file() && out.join(format!("{file}.trace.jsonl")).is_file(), "{:?}", files_under(dir.path()));
+        assert!(
+            out.join(format!("{file}.json")).is_file() && out.join(format!("{file}.trace.jsonl")).is_file(),
+            "{:?}",
+            files_under(dir.path())
+        );
     }
     assert!(!Path::new("/tmp/lanegame-abs-kinematic-adaptive-seed0.json").exists());
     // Everything is inside a/b: three records, three traces.
@@ -152,10 +247,42 @@ fn run_writes_only_inside_out_whatever_the_scenario_name() {
 fn sweep_and_compare_folders_stay_inside_too() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
-    let o = lanegame(&["sweep", "--scenario", &scenario("paper.toml"), "--backend", "kinematic", "--strategies", "nominal", "--seeds", "1", "--grid", "name=\"../../y\"", "--grid", "duration_s=1", "--out", out.to_str().unwrap()]);
+    let o = lanegame(&[
+        "sweep",
+        "--scenario",
+        &scenario("paper.toml"),
+        "--backend",
+        "kinematic",
+        "--strategies",
+        "nominal",
+        "--seeds",
+        "1",
+        "--grid",
+        "name=\"../../y\"",
+        "--grid",
+        "duration_s=1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let named = write(dir.path(), "z.toml", &format!("base = {:?}\nname = \"../z\"\n", scenario("paper.toml")));
-    let c = lanegame_in(Some(dir.path()), &[], &["compare", "--scenario", named.to_str().unwrap(), "--backend", "kinematic", "--strategies", "nominal", "--seeds", "1", "--set", "duration_s=1"]);
+    let c = lanegame_in(
+        Some(dir.path()),
+        &[],
+        &[
+            "compare",
+            "--scenario",
+            named.to_str().unwrap(),
+            "--backend",
+            "kinematic",
+            "--strategies",
+            "nominal",
+            "--seeds",
+            "1",
+            "--set",
+            "duration_s=1",
+        ],
+    );
     assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
     let all = files_under(dir.path());
     assert!(all.iter().any(|f| f.starts_with("s/runs/paper-nominal-name=_._.._y-duration_s=1-seed0.json")), "{all:?}");
@@ -166,12 +293,20 @@ fn sweep_and_compare_folders_stay_inside_too() {
 #[test]
 fn seed_counts_that_overflow_are_refused_before_allocating() {
     let paper = scenario("paper.toml");
-    refused(&lanegame(&["sweep", "--scenario", &paper, "--seeds", "18446744073709551615", "--dry-run"]), &["field `seeds`", "18446744073709551615 runs is out of range, expected at most 100000"], &[]);
+    refused(
+        &lanegame(&["sweep", "--scenario", &paper, "--seeds", "18446744073709551615", "--dry-run"]),
+        &["field `seeds`", "18446744073709551615 runs is out of range, expected at most 100000"],
+        &[],
+    );
     refused(&lanegame(&["sweep", "--scenario", &paper, "--seeds", "1000000000", "--dry-run"]), &["4000000000 runs is out of range"], &[]);
     refused(&lanegame(&["compare", "--backend", "kinematic", "--seeds", "18446744073709551615"]), &["expected at most 100000"], &[]);
     let dir = tempfile::tempdir().unwrap();
     let sweep = |seeds: &str| {
-        let f = write(dir.path(), "s.toml", &format!("scenario = {paper:?}\nbackend = \"kinematic\"\nstrategies = [\"nominal\"]\nseeds = {seeds}\n"));
+        let f = write(
+            dir.path(),
+            "s.toml",
+            &format!("scenario = {paper:?}\nbackend = \"kinematic\"\nstrategies = [\"nominal\"]\nseeds = {seeds}\n"),
+        );
         lanegame(&["sweep", f.to_str().unwrap(), "--dry-run"])
     };
     refused(&sweep("-1"), &["s.toml", "line 4", "expected a number of seeds (1 to 100000) or a list of seeds"], &["untagged", "enum"]);
@@ -190,7 +325,11 @@ fn a_hostile_python_environment_is_ignored_and_reported() {
     }
     let dir = tempfile::tempdir().unwrap();
     let record = dir.path().join("r.json");
-    let o = lanegame_in(None, &[("PYTHONHOME", "/nonexistent"), ("PYTHONPATH", "/nonexistent")], &["run", "--set", "duration_s=1", "--record", record.to_str().unwrap(), "--quiet"]);
+    let o = lanegame_in(
+        None,
+        &[("PYTHONHOME", "/nonexistent"), ("PYTHONPATH", "/nonexistent")],
+        &["run", "--set", "duration_s=1", "--record", record.to_str().unwrap(), "--quiet"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
     assert_eq!(r["status"], "completed");
@@ -198,7 +337,11 @@ fn a_hostile_python_environment_is_ignored_and_reported() {
 
 #[test]
 fn messages_name_the_field_not_a_rust_type() {
-    refused(&run_set(&["core.timing.horizon=nan"]), &["command line --set core.timing.horizon=nan", "field `core.timing.horizon`", "expected a whole number >= 0"], &["usize", "paper.toml"]);
+    refused(
+        &run_set(&["core.timing.horizon=nan"]),
+        &["command line --set core.timing.horizon=nan", "field `core.timing.horizon`", "expected a whole number >= 0"],
+        &["usize", "paper.toml"],
+    );
     refused(&run_set(&["target_lane=-1"]), &["field `target_lane`", "expected a whole number >= 0"], &["u32"]);
     refused(&run_set(&["ego=5"]), &["field `ego`", "expected a table"], &["struct", "Start"]);
     refused(&run_set(&["kind=5"]), &["field `kind`", "expected one of its names as a string"], &["unit variant"]);
@@ -218,13 +361,49 @@ fn repeated_sweep_entries_are_refused_naming_them() {
     let f = file("strategies = [\"nominal\"]\nseeds = [1, 1, 2]\n");
     refused(&lanegame(&["sweep", f.to_str().unwrap(), "--out", o]), &["field `seeds`", "seed 1 is listed twice"], &[]);
     let f = file("strategies = [\"nominal\", \"robust\", \"nominal\"]\nseeds = 2\n");
-    refused(&lanegame(&["sweep", f.to_str().unwrap(), "--out", o]), &["field `strategies`", "`nominal` is listed twice (entries 1 and 3)"], &[]);
+    refused(
+        &lanegame(&["sweep", f.to_str().unwrap(), "--out", o]),
+        &["field `strategies`", "`nominal` is listed twice (entries 1 and 3)"],
+        &[],
+    );
     let f = file("strategies = [\"nominal\"]\nseeds = 2\n[grid]\nduration_s = [5, 5.0]\n");
-    refused(&lanegame(&["sweep", f.to_str().unwrap(), "--out", o]), &["d.toml [grid]", "`duration_s=5` and `duration_s=5.0` give the same scenario"], &[]);
-    refused(&lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--strategies", "robust,robust", "--out", o]), &["`robust` is listed twice"], &[]);
-    refused(&lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--strategies", "nominal", "--grid", "mismatch_scale=0,0.0", "--out", o]), &["command line --grid", "`mismatch_scale=0` and `mismatch_scale=0.0` give the same scenario"], &[]);
-    refused(&lanegame(&["compare", "--backend", "kinematic", "--strategies", "nominal,nominal", "--out", o]), &["`nominal` is listed twice"], &[]);
-    refused(&lanegame(&["sweep", "--scenario", &paper, "--grid", "core.timing.decision_period_s=0.5,1e-9", "--out", o]), &["command line --grid core.timing.decision_period_s=1e-9", "[0.05, 5] s"], &[]);
+    refused(
+        &lanegame(&["sweep", f.to_str().unwrap(), "--out", o]),
+        &["d.toml [grid]", "`duration_s=5` and `duration_s=5.0` give the same scenario"],
+        &[],
+    );
+    refused(
+        &lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--strategies", "robust,robust", "--out", o]),
+        &["`robust` is listed twice"],
+        &[],
+    );
+    refused(
+        &lanegame(&[
+            "sweep",
+            "--scenario",
+            &paper,
+            "--backend",
+            "kinematic",
+            "--strategies",
+            "nominal",
+            "--grid",
+            "mismatch_scale=0,0.0",
+            "--out",
+            o,
+        ]),
+        &["command line --grid", "`mismatch_scale=0` and `mismatch_scale=0.0` give the same scenario"],
+        &[],
+    );
+    refused(
+        &lanegame(&["compare", "--backend", "kinematic", "--strategies", "nominal,nominal", "--out", o]),
+        &["`nominal` is listed twice"],
+        &[],
+    );
+    refused(
+        &lanegame(&["sweep", "--scenario", &paper, "--grid", "core.timing.decision_period_s=0.5,1e-9", "--out", o]),
+        &["command line --grid core.timing.decision_period_s=1e-9", "[0.05, 5] s"],
+        &[],
+    );
     assert!(!Path::new(o).exists(), "nothing is written for a refused sweep");
 }
 
@@ -234,8 +413,27 @@ fn a_run_over_its_wall_time_limit_is_stopped_and_recorded_as_failed() {
     let out = dir.path().join("slow");
     // An hour of simulated time in 0.01 s steps takes seconds; the limit is 0.3 s.
     let o = lanegame(&[
-        "sweep", "--scenario", &scenario("paper.toml"), "--backend", "kinematic", "--strategies", "nominal", "--seeds", "2", "--jobs", "2",
-        "--grid", "duration_s=3600", "--grid", "kinematic_step_s=0.01", "--grid", "name=fast,slow", "--run-timeout", "0.3", "--out", out.to_str().unwrap(),
+        "sweep",
+        "--scenario",
+        &scenario("paper.toml"),
+        "--backend",
+        "kinematic",
+        "--strategies",
+        "nominal",
+        "--seeds",
+        "2",
+        "--jobs",
+        "2",
+        "--grid",
+        "duration_s=3600",
+        "--grid",
+        "kinematic_step_s=0.01",
+        "--grid",
+        "name=fast,slow",
+        "--run-timeout",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");

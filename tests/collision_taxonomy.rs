@@ -19,14 +19,28 @@ static SUMO: Mutex<()> = Mutex::new(());
 fn staged(actions: Vec<ActionKind>, backend: Backend) -> RunOutput {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
     let scenario = LoadedScenario::load_with(&path, &[("kinematic_step_s".into(), "0.1".into())]).unwrap();
-    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy: EgoStrategy::Fixed(actions), seed: 0, backend, trace: false, sumo_outputs: None, gui: None };
+    let req = RunRequest {
+        base_digest: scenario_digest(&scenario),
+        scenario,
+        parameters: BTreeMap::new(),
+        strategy: EgoStrategy::Fixed(actions),
+        seed: 0,
+        backend,
+        trace: false,
+        sumo_outputs: None,
+        gui: None,
+    };
     let _g = (backend == Backend::Sumo).then(|| SUMO.lock().unwrap_or_else(|p| p.into_inner()));
     run(&req).unwrap()
 }
 
 fn by(out: &RunOutput, source: CollisionSource, other: &str) -> EgoCollision {
     let o = out.record.outcome.as_ref().unwrap();
-    o.ego_collisions.iter().find(|e| e.source == source && e.other == other).unwrap_or_else(|| panic!("no {source:?} collision with {other}: {:?}", o.ego_collisions)).clone()
+    o.ego_collisions
+        .iter()
+        .find(|e| e.source == source && e.other == other)
+        .unwrap_or_else(|| panic!("no {source:?} collision with {other}: {:?}", o.ego_collisions))
+        .clone()
 }
 
 /// Both at 70 km/h, 20 m bumper to bumper: the ego gains speed and hits vehicle 3 from

@@ -13,7 +13,19 @@ fn compare_prints_the_key_columns_within_100_columns_and_keeps_the_rest_in_table
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("c");
     let scenario = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper-mc.toml");
-    let o = lanegame(&["compare", "--scenario", scenario.to_str().unwrap(), "--backend", "kinematic", "--seeds", "3", "--jobs", "1", "--out", out.to_str().unwrap()]);
+    let o = lanegame(&[
+        "compare",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--backend",
+        "kinematic",
+        "--seeds",
+        "3",
+        "--jobs",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let table: Vec<&str> = stdout.lines().take_while(|l| !l.starts_with("wrote:")).collect();

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
 use lanegame::cosim::EgoStrategy;
-use lanegame::experiment::run::{run, scenario_digest, Backend, RunOutput, RunRequest};
+use lanegame::experiment::run::{Backend, RunOutput, RunRequest, run, scenario_digest};
 use lanegame::experiment::{LoadedScenario, RunStatus};
 use lanegame::game::Level;
 use lanegame::model::ActionKind;
@@ -31,7 +31,17 @@ fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
 }
 
 fn go(scenario: LoadedScenario, strategy: EgoStrategy, seed: u64, backend: Backend, trace: bool) -> RunOutput {
-    let req = RunRequest { base_digest: scenario_digest(&scenario), scenario, parameters: BTreeMap::new(), strategy, seed, backend, trace, sumo_outputs: None, gui: None };
+    let req = RunRequest {
+        base_digest: scenario_digest(&scenario),
+        scenario,
+        parameters: BTreeMap::new(),
+        strategy,
+        seed,
+        backend,
+        trace,
+        sumo_outputs: None,
+        gui: None,
+    };
     run(&req).unwrap()
 }
 
@@ -118,7 +128,12 @@ fn an_announced_lane_change_keeps_the_ego_where_its_model_puts_it() {
 #[test]
 fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffic() {
     let _g = lock();
-    let base = [("flow.density_veh_h_lane", "1200"), ("core.prediction.level0_others", "constant_speed"), ("core.belief.update", "likelihood"), ("core.belief.distance", "longitudinal")];
+    let base = [
+        ("flow.density_veh_h_lane", "1200"),
+        ("core.prediction.level0_others", "constant_speed"),
+        ("core.belief.update", "likelihood"),
+        ("core.belief.distance", "longitudinal"),
+    ];
     let harder_braking_at_level1 = |extra: &[(&str, &str)]| {
         let overrides: Vec<(&str, &str)> = base.iter().chain(extra).copied().collect();
         let out = go(load("flow.toml", &overrides), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
@@ -143,7 +158,13 @@ fn the_driver_box_reaches_across_the_road_only_for_sumo_drivers_that_signal_or_m
     let _g = lock();
     let (model, driver) = (0.05, 2.0 / 3.0);
     let lateral_boxes = |lateral: &str| {
-        let out = go(load("flow.toml", &[("flow.density_veh_h_lane", "1200"), ("core.disturbance.driver_lateral", lateral)]), EgoStrategy::Planner(Strategy::Robust), 0, Backend::Sumo, true);
+        let out = go(
+            load("flow.toml", &[("flow.density_veh_h_lane", "1200"), ("core.disturbance.driver_lateral", lateral)]),
+            EgoStrategy::Planner(Strategy::Robust),
+            0,
+            Backend::Sumo,
+            true,
+        );
         let (mut on, mut off) = (vec![], vec![]);
         for row in out.trace.iter().filter(|r| r.decision.is_some()) {
             for f in &row.decision.as_ref().unwrap().forecasts {
@@ -155,7 +176,12 @@ fn the_driver_box_reaches_across_the_road_only_for_sumo_drivers_that_signal_or_m
     };
     let (on, off) = lateral_boxes("signalled");
     // Most forecasts are of drivers keeping to their lane (49 against 423 on this run).
-    assert!(!on.is_empty() && off.len() > 4 * on.len(), "{} boxes of drivers signalling or moving sideways, {} of others", on.len(), off.len());
+    assert!(
+        !on.is_empty() && off.len() > 4 * on.len(),
+        "{} boxes of drivers signalling or moving sideways, {} of others",
+        on.len(),
+        off.len()
+    );
     assert!(on.iter().all(|y| (y - model - driver).abs() < 1e-12), "{on:?}");
     assert!(off.iter().all(|y| (y - model).abs() < 1e-12), "{off:?}");
     let (on, off) = lateral_boxes("always");
@@ -171,7 +197,8 @@ fn road_frame_of_every_network_matches_sumo_lanes() {
     use lanegame::sim::sumo::{StartOptions, Sumo};
     use lanegame::sim::sumo_world::route_geometry;
     let _g = lock();
-    let routes = [("highway3", "main"), ("motorway3", "main"), ("motorway160", "main"), ("curved3", "main"), ("ramp3", "main"), ("ramp3", "ramp")];
+    let routes =
+        [("highway3", "main"), ("motorway3", "main"), ("motorway160", "main"), ("curved3", "main"), ("ramp3", "main"), ("ramp3", "ramp")];
     for (net, route) in routes {
         let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sumo_nets/{net}/bare.sumocfg"));
         let mut sumo = Sumo::start(&StartOptions::config(&cfg)).unwrap();
@@ -312,7 +339,15 @@ fn ramp_drivers_are_seen_right_of_the_road_and_the_ego_crosses_the_merge() {
     let mut ramp_inferred = 0;
     for row in &out.trace {
         let s = row.ego_sensed.expect("the ego is in SUMO");
-        assert!((row.ego.x - s.x).hypot(row.ego.y - s.y) < 0.02, "t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})", row.time_s, row.ego.x, row.ego.y, s.x, s.y);
+        assert!(
+            (row.ego.x - s.x).hypot(row.ego.y - s.y) < 0.02,
+            "t={}: model ({:.3}, {:.3}) SUMO ({:.3}, {:.3})",
+            row.time_s,
+            row.ego.x,
+            row.ego.y,
+            s.x,
+            s.y
+        );
         for n in row.neighbours.iter().filter(|n| n.id.starts_with("ramp.")) {
             if n.state.y < 0.0 {
                 ramp_seen += 1;

@@ -10,7 +10,11 @@ use std::process::{Command, Output};
 /// SUMO's game ramp config in the project environment.
 fn game_ramp() -> PathBuf {
     let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/lib");
-    let python = std::fs::read_dir(&lib).unwrap().flatten().find(|e| e.file_name().to_string_lossy().starts_with("python3")).expect("a python3.x folder in .venv/lib");
+    let python = std::fs::read_dir(&lib)
+        .unwrap()
+        .flatten()
+        .find(|e| e.file_name().to_string_lossy().starts_with("python3"))
+        .expect("a python3.x folder in .venv/lib");
     let config = python.path().join("site-packages/sumo/tools/game/ramp.sumocfg");
     assert!(config.is_file(), "{} (scripts/setup.sh installs eclipse-sumo)", config.display());
     config
@@ -20,7 +24,7 @@ fn lanegame(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_lanegame")).args(args).output().expect("the binary runs")
 }
 
-/// The scenario README "Your own network" shows for it.
+/// The scenario docs/own-network.md shows for it.
 fn scenario_text(config: &Path) -> String {
     let flow = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow.toml");
     format!(
@@ -55,7 +59,11 @@ fn the_road_frame_matches_every_lane_of_every_route() {
                 for (x, y) in sumo.lane_shape(&format!("{edge}_{k}")).unwrap() {
                     let p = g.frame.to_frame(lanegame::geometry::Vec2::new(x, y)).unwrap();
                     let want = f64::from(k - offset) * g.road.lane_width;
-                    assert!((p.d - want).abs() < 0.05, "{route} {edge}_{k} at ({x:.1}, {y:.1}): {:.3} from lane 0's centre, expected {want}", p.d);
+                    assert!(
+                        (p.d - want).abs() < 0.05,
+                        "{route} {edge}_{k} at ({x:.1}, {y:.1}): {:.3} from lane 0's centre, expected {want}",
+                        p.d
+                    );
                     points += 1;
                 }
             }
@@ -78,7 +86,18 @@ fn every_strategy_runs_on_the_foreign_net_with_its_own_demand() {
     std::fs::write(&file, scenario_text(&game_ramp())).unwrap();
     for strategy in ["nominal", "adaptive", "robust", "sumo"] {
         let record = dir.path().join(format!("{strategy}.json"));
-        let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", strategy, "--seed", "1", "--quiet", "--record", record.to_str().unwrap()]);
+        let out = lanegame(&[
+            "run",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--strategy",
+            strategy,
+            "--seed",
+            "1",
+            "--quiet",
+            "--record",
+            record.to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{strategy}: {err}");
         // The density the base scenario sets is not used, and the run says so.
@@ -121,7 +140,18 @@ fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
     let mapped = "ego_type = \"passenger\"\ndriver_levels = { passenger = \"level1\", truck = \"level0\" }\n";
     std::fs::write(&file, scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", mapped)).unwrap();
     let record = dir.path().join("adaptive.json");
-    let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--seed", "1", "--quiet", "--record", record.to_str().unwrap()]);
+    let out = lanegame(&[
+        "run",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--strategy",
+        "adaptive",
+        "--seed",
+        "1",
+        "--quiet",
+        "--record",
+        record.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: lanegame::experiment::RunRecord = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
     // Every updated neighbour is scored, trucks as level-0-like and cars as level-1-like.
@@ -144,7 +174,12 @@ fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
     let c = &summary["classifiers"][0]["classifier"];
     assert_eq!((c["positives"].as_u64(), c["negatives"].as_u64()), (Some(trucks as u64), Some((updated.len() - trucks) as u64)));
     // A type the config does not have is refused in one line naming the field.
-    std::fs::write(&file, scenario_text(&game_ramp()).replace("ego_type = \"passenger\"\n", "ego_type = \"passenger\"\ndriver_levels = { lorry = \"level0\" }\n")).unwrap();
+    std::fs::write(
+        &file,
+        scenario_text(&game_ramp())
+            .replace("ego_type = \"passenger\"\n", "ego_type = \"passenger\"\ndriver_levels = { lorry = \"level0\" }\n"),
+    )
+    .unwrap();
     let out = lanegame(&["run", "--scenario", file.to_str().unwrap(), "--strategy", "adaptive", "--quiet"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");

@@ -2,7 +2,7 @@
 //! to its end on the kinematic backend within `ceil(duration / step) + 1` steps without a
 //! panic, and every refusal, of a scenario or a sweep, is one line.
 
-use lanegame::fuzz::{check_scenario, check_sweep, Mutator};
+use lanegame::fuzz::{Mutator, check_scenario, check_sweep};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
@@ -13,7 +13,12 @@ fn num(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 
 /// A `paper` scenario's text from generated values.
 fn paper_scenario() -> impl Strategy<Value = String> {
-    let timing = (num(0.03, 1.0), prop_oneof![9 => 1usize..4, 1 => 0usize..6], num(0.0, 1.05), prop::option::of(prop_oneof![Just(0.05), Just(0.1), Just(0.25), num(0.0, 1.0)]));
+    let timing = (
+        num(0.03, 1.0),
+        prop_oneof![9 => 1usize..4, 1 => 0usize..6],
+        num(0.0, 1.05),
+        prop::option::of(prop_oneof![Just(0.05), Just(0.1), Just(0.25), num(0.0, 1.0)]),
+    );
     let road = (prop_oneof![9 => 2u32..5, 1 => 0u32..10], num(1.5, 7.0), 0u32..4, num(0.0, 20.0), num(0.5, 120.0));
     let car = (num(0.0, 320.0), num(0.0, 0.025), num(0.02, 0.05), num(0.0, 22.0), num(0.0, 5.0));
     let humans = prop::collection::vec((num(-50.0, 80.0), prop_oneof![9 => 0u32..3, 1 => 0u32..9], num(0.0, 320.0), any::<bool>()), 0..5);

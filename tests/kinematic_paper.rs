@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use lanegame::cosim::{EgoStrategy, Outcome};
-use lanegame::experiment::run::{run, scenario_digest, Backend, RunOutput, RunRequest};
 use lanegame::experiment::LoadedScenario;
+use lanegame::experiment::run::{Backend, RunOutput, RunRequest, run, scenario_digest};
 use lanegame::planner::Strategy;
 
 fn paper(overrides: &[(&str, &str)]) -> LoadedScenario {

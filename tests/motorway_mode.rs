@@ -1,4 +1,4 @@
-//! The motorway mode beyond the paper (README "The motorway mode"): flow scenarios turn
+//! The motorway mode beyond the paper (docs/motorway-mode.md): flow scenarios turn
 //! the safe-distance rules on unless they say otherwise, paper scenarios keep the
 //! paper's form, and in real SUMO flows the ego is inserted only where both rules hold.
 
@@ -8,7 +8,7 @@ use std::sync::{Mutex, MutexGuard};
 
 use lanegame::config::SafetyConfig;
 use lanegame::cosim::EgoStrategy;
-use lanegame::experiment::run::{run, scenario_digest, Backend, RunRequest};
+use lanegame::experiment::run::{Backend, RunRequest, run, scenario_digest};
 use lanegame::experiment::{LoadedScenario, RunStatus};
 use lanegame::planner::Strategy;
 
@@ -43,7 +43,15 @@ fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_
         assert_eq!(load(name, &[]).scenario.core.safety, SafetyConfig::default(), "{name}");
     }
     let paper = SafetyConfig::default();
-    assert!(!paper.safe_distance_ahead && !paper.cut_in && !paper.lateral_reaction && paper.cut_in_grading_m == 0.0 && paper.cut_in_weight == 1.0 && paper.cut_in_hard_brake_mps2 == 0.0 && !paper.gap_seeking);
+    assert!(
+        !paper.safe_distance_ahead
+            && !paper.cut_in
+            && !paper.lateral_reaction
+            && paper.cut_in_grading_m == 0.0
+            && paper.cut_in_weight == 1.0
+            && paper.cut_in_hard_brake_mps2 == 0.0
+            && !paper.gap_seeking
+    );
     // A flow scenario written from scratch, with no [core] at all, gets the mode too...
     let text = "version = 1\nname = \"mine\"\nkind = \"flow\"\n[flow]\ndensity_veh_h_lane = 800\ninsert_x_m = 500\nsection_m = 500\n[sumo]\nconfig = \"../motorway3/bare.sumocfg\"\n";
     let mine = LoadedScenario::from_toml(text, &scenario_path("mine.toml")).unwrap().scenario;
@@ -88,7 +96,8 @@ fn the_ego_is_inserted_where_both_rules_hold() {
             let Some(n) = n else { continue };
             let s = &n.state;
             let gap = (s.x - ego.x).abs() - 0.5 * (n.length_m + 5.0);
-            let need = if ahead { rules.ahead.unwrap().required(ego.v, s.v) } else { rules.cut_in.unwrap().required(s.v, ego.v) } + rules.min_gap_m;
+            let need = if ahead { rules.ahead.unwrap().required(ego.v, s.v) } else { rules.cut_in.unwrap().required(s.v, ego.v) }
+                + rules.min_gap_m;
             assert!(gap >= need - s.v.max(ego.v) * 0.1, "seed {seed}: {} at gap {gap:.2} m needs {need:.2} m", n.id);
             checked += 1;
         }
@@ -112,7 +121,12 @@ fn speeds_from_the_lane_limit_match_the_hand_scaled_160_scenario() {
     let by_hand = load("flow-160.toml", &[]).scenario.core;
     assert!((core.vehicle.v_max_kmh - 160.0).abs() < 0.1 && (core.reward.v_ref_kmh - 160.0).abs() < 0.1, "{:?}", core.vehicle);
     assert_eq!(core.vehicle.v_min_kmh, 0.0);
-    assert!((core.actions.steer_nom - by_hand.actions.steer_nom).abs() < 1e-5 && (core.actions.steer_max - by_hand.actions.steer_max).abs() < 1e-5, "{:?}", core.actions);
+    assert!(
+        (core.actions.steer_nom - by_hand.actions.steer_nom).abs() < 1e-5
+            && (core.actions.steer_max - by_hand.actions.steer_max).abs() < 1e-5,
+        "{:?}",
+        core.actions
+    );
     assert!(check_on_net(&limited).unwrap().iter().all(|w| !w.contains("speed limit")));
     // With the config's own demand the limit is the default; set, the scenario's speeds stay.
     let own_demand = [on_160[0], ("flow.demand", "config")];

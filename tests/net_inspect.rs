@@ -46,7 +46,15 @@ fn inspect_a_bare_net_lists_its_through_route_with_lanes_widths_lengths_and_limi
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(out.contains("2 edges (6 lanes), 0 route(s) loaded"), "{out}");
     assert!(out.contains("through route 1: 2 edges, 4000.0 m, 3 lanes, speed limit 120 km/h"), "{out}");
-    let row = |edge: &str| out.lines().find(|l| l.trim_start().starts_with(&format!("{edge} "))).unwrap_or_else(|| panic!("no row {edge}: {out}")).split_whitespace().skip(1).collect::<Vec<_>>().join(" ");
+    let row = |edge: &str| {
+        out.lines()
+            .find(|l| l.trim_start().starts_with(&format!("{edge} ")))
+            .unwrap_or_else(|| panic!("no row {edge}: {out}"))
+            .split_whitespace()
+            .skip(1)
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     assert_eq!(row("e0"), "0.0 1500.0 3 3.50 120");
     assert_eq!(row("e1"), "1500.0 2500.0 3 3.50 120");
     assert!(out.contains(r#"<route id="main" edges="e0 e1"/>"#), "{out}");
@@ -101,14 +109,23 @@ fn a_scenario_is_checked_against_its_net_with_the_field_named() {
     assert_one_line_error(&o, &["field `flow.insert_x_m`", "1 m is off route `main`", "expected x in [2.5, 3997.5] m"]);
     // Lanes that do not exist.
     let paper = scenario("paper-sumo.toml");
-    assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "ego.lane=3"]), &["field `ego.lane`", "lane 3 does not exist on route `main` (3 lanes", "expected 0 to 2"]);
-    assert_one_line_error(&lanegame(&["inspect", "--scenario", &paper, "--set", "target_lane=4"]), &["field `target_lane`", "lane 4 does not exist"]);
+    assert_one_line_error(
+        &lanegame(&["inspect", "--scenario", &paper, "--set", "ego.lane=3"]),
+        &["field `ego.lane`", "lane 3 does not exist on route `main` (3 lanes", "expected 0 to 2"],
+    );
+    assert_one_line_error(
+        &lanegame(&["inspect", "--scenario", &paper, "--set", "target_lane=4"]),
+        &["field `target_lane`", "lane 4 does not exist"],
+    );
     // From the on-ramp: the ramp has lane -1 only, and the flows need a route that exists.
     let onramp = scenario("flow-onramp.toml");
     let ok = lanegame(&["inspect", "--scenario", &onramp]);
     assert!(stdout(&ok).contains("fits route `ramp`") && stderr(&ok).is_empty(), "{}{}", stdout(&ok), stderr(&ok));
     let o = lanegame(&["inspect", "--scenario", &onramp, "--set", "flow.insert_lane=1"]);
-    assert_one_line_error(&o, &["field `flow.insert_lane`", "lane 1 does not exist at flow.insert_x_m = 250 m of route `ramp`", "expected -1 to -1 there"]);
+    assert_one_line_error(
+        &o,
+        &["field `flow.insert_lane`", "lane 1 does not exist at flow.insert_x_m = 250 m of route `ramp`", "expected -1 to -1 there"],
+    );
     let dir = tempfile::tempdir().unwrap();
     let o = lanegame(&["run", "--scenario", &onramp, "--set", "flow.traffic_route=nope", "--out", dir.path().to_str().unwrap()]);
     assert_one_line_error(&o, &["flow.traffic_route", "`nope` is not a route of the loaded SUMO files"]);
@@ -121,13 +138,22 @@ fn the_check_warns_of_an_ego_far_below_the_speed_limit_and_of_a_run_past_the_rou
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let err = stderr(&o);
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.starts_with("warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h is far below the lane speed limit of 120 km/h on route `main`"), "{err}");
+    assert!(
+        err.starts_with(
+            "warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h is far below the lane speed limit of 120 km/h on route `main`"
+        ),
+        "{err}"
+    );
     // 100 km/h is within 80 % of 120 km/h: no warning.
     assert!(stderr(&lanegame(&["inspect", "--scenario", &flow, "--set", "core.vehicle.v_max_kmh=100"])).is_empty());
     // paper-sumo at 70 km/h for 300 s on a 3500 m route.
     let paper = scenario("paper-sumo.toml");
     let err = stderr(&lanegame(&["inspect", "--scenario", &paper, "--set", "duration_s=300"]));
-    assert!(err.contains("warning: ego.x_m: at its start speed of 70 km/h the ego reaches the end of route `main`") && err.contains("the run may end with EgoArrived"), "{err}");
+    assert!(
+        err.contains("warning: ego.x_m: at its start speed of 70 km/h the ego reaches the end of route `main`")
+            && err.contains("the run may end with EgoArrived"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -139,7 +165,19 @@ fn a_run_stops_before_the_warm_up_on_a_section_past_the_route_end_and_warns_on_a
     assert_one_line_error(&o, &["field `flow.section_m`", "past the end of route `main`"]);
     // Refused before the 120 s warm-up (which takes several seconds of wall time).
     assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
-    let o = lanegame(&["run", "--scenario", &flow, "--set", "core.vehicle.v_max_kmh=90", "--set", "flow.warmup_s=5", "--set", "duration_s=2", "--out", out.path().to_str().unwrap()]);
+    let o = lanegame(&[
+        "run",
+        "--scenario",
+        &flow,
+        "--set",
+        "core.vehicle.v_max_kmh=90",
+        "--set",
+        "flow.warmup_s=5",
+        "--set",
+        "duration_s=2",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).starts_with("warning: core.vehicle.v_max_kmh: the ego's top speed of 90 km/h"), "{}", stderr(&o));
 }
@@ -153,7 +191,20 @@ fn inspect_describes_a_netgenerate_grid() {
     let net = dir.path().join("grid.net.xml");
     let netgenerate = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/netgenerate");
     let made = Command::new(netgenerate)
-        .args(["--grid", "--grid.number", "3", "--grid.length", "200", "--default.lanenumber", "2", "--default.lanewidth", "3.2", "--no-turnarounds", "true", "-o"])
+        .args([
+            "--grid",
+            "--grid.number",
+            "3",
+            "--grid.length",
+            "200",
+            "--default.lanenumber",
+            "2",
+            "--default.lanewidth",
+            "3.2",
+            "--no-turnarounds",
+            "true",
+            "-o",
+        ])
         .arg(&net)
         .output()
         .expect("run netgenerate");

@@ -21,11 +21,7 @@ fn folder() -> tempfile::TempDir {
                 let traced = mismatch == 3.0 && (seed == 2 || seed == 1 && strategy != "adaptive");
                 let mut out = paper_run(strategy, seed, mismatch, traced);
                 for (id, b) in &mut out.record.beliefs {
-                    b.kind = if id == "1" {
-                        "aggressive".into()
-                    } else {
-                        "cautious".into()
-                    };
+                    b.kind = if id == "1" { "aggressive".into() } else { "cautious".into() };
                     b.updates = b.updates.max(1);
                 }
                 use lanegame::cosim::{CollisionKind, CollisionPhase};
@@ -76,11 +72,7 @@ fn every_plot_is_a_png_of_its_size() {
     ];
     for (name, size) in expect {
         let path = out.path().join(name);
-        assert!(
-            written.files.contains(&path),
-            "{name} not written: {:?}",
-            written.files
-        );
+        assert!(written.files.contains(&path), "{name} not written: {:?}", written.files);
         assert_eq!(png_size(&path), size, "{name}");
     }
     assert!(written.notes.is_empty(), "{:?}", written.notes);
@@ -102,29 +94,18 @@ fn the_snapshot_seed_and_belief_run_can_be_chosen() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     // Seed 2 has all three strategies traced.
-    assert_eq!(
-        png_size(&out.path().join("snapshots.png")),
-        (3 * 600, 5 * 210 + 66)
-    );
-    assert_eq!(
-        png_size(&out.path().join("belief_paper-m3-robust-seed2.png")),
-        (1400, 640)
-    );
-    assert!(
-        !out.path()
-            .join("belief_paper-m1-adaptive-seed0.png")
-            .exists()
-    );
+    assert_eq!(png_size(&out.path().join("snapshots.png")), (3 * 600, 5 * 210 + 66));
+    assert_eq!(png_size(&out.path().join("belief_paper-m3-robust-seed2.png")), (1400, 640));
+    assert!(!out.path().join("belief_paper-m1-adaptive-seed0.png").exists());
 
-    let o = report(&[
-        dir.path().to_str().unwrap(),
-        "--out",
-        out.path().to_str().unwrap(),
-        "--snapshot-seed",
-        "0",
-    ]);
+    let o = report(&[dir.path().to_str().unwrap(), "--out", out.path().to_str().unwrap(), "--snapshot-seed", "0"]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(stderr(&o).contains("warning: seed 0 has no traces (*.trace.jsonl) of at least two of nominal, adaptive and robust: no snapshots.png"), "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("warning: seed 0 has no traces (*.trace.jsonl) of at least two of nominal, adaptive and robust: no snapshots.png"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -138,11 +119,7 @@ fn snapshots_come_from_traces_and_bad_traces_are_passed_over_with_a_warning() {
         }
     }
     // Seed 2 is left, with one of its three traces unreadable: two columns still.
-    std::fs::write(
-        dir.path().join("paper-m3-nominal-seed2.trace.jsonl"),
-        "{\"time_s\": 0.0}\n",
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("paper-m3-nominal-seed2.trace.jsonl"), "{\"time_s\": 0.0}\n").unwrap();
     let out = tempfile::tempdir().unwrap();
     let written = write(dir.path(), out.path(), &Options::default());
     assert_eq!(written.warnings.len(), 1, "{:?}", written.warnings);
@@ -152,10 +129,7 @@ fn snapshots_come_from_traces_and_bad_traces_are_passed_over_with_a_warning() {
         "{:?}",
         written.warnings
     );
-    assert_eq!(
-        png_size(&out.path().join("snapshots.png")),
-        (2 * 600, 5 * 210 + 66)
-    );
+    assert_eq!(png_size(&out.path().join("snapshots.png")), (2 * 600, 5 * 210 + 66));
 
     for entry in std::fs::read_dir(dir.path()).unwrap() {
         let path = entry.unwrap().path();
@@ -166,9 +140,5 @@ fn snapshots_come_from_traces_and_bad_traces_are_passed_over_with_a_warning() {
     let out = tempfile::tempdir().unwrap();
     let written = write(dir.path(), out.path(), &Options::default());
     assert!(!out.path().join("snapshots.png").exists());
-    assert!(
-        written.notes.iter().any(|n| n.contains("no snapshots.png")),
-        "{:?}",
-        written.notes
-    );
+    assert!(written.notes.iter().any(|n| n.contains("no snapshots.png")), "{:?}", written.notes);
 }

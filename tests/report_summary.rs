@@ -13,10 +13,7 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn group<'a>(s: &'a Summary, strategy: &str) -> &'a Group {
-    s.groups
-        .iter()
-        .find(|g| g.key.strategy == strategy)
-        .unwrap_or_else(|| panic!("no {strategy} group"))
+    s.groups.iter().find(|g| g.key.strategy == strategy).unwrap_or_else(|| panic!("no {strategy} group"))
 }
 
 /// Robust: 12 runs, 10 completed (2 collisions, one also by geometry; 7 lane changes
@@ -29,35 +26,13 @@ fn known_folder() -> tempfile::TempDir {
         let k = seed as f64;
         let lc = (seed < 7).then_some((100.0 + 10.0 * k, 4.0 + 0.5 * k));
         // Names that sort before the nominal ones: the report orders by strategy, not file.
-        write_record(
-            dir.path(),
-            &format!("a-robust-{seed}"),
-            &completed(&robust, seed, seed < 2, seed == 0, lc),
-        );
+        write_record(dir.path(), &format!("a-robust-{seed}"), &completed(&robust, seed, seed < 2, seed == 0, lc));
     }
-    write_record(
-        dir.path(),
-        "a-robust-10",
-        &not_completed(&robust, 10, RunStatus::EgoNotInserted { waited_s: 30.0 }),
-    );
-    write_record(
-        dir.path(),
-        "a-robust-11",
-        &not_completed(
-            &robust,
-            11,
-            RunStatus::Failed {
-                error: "boom".into(),
-            },
-        ),
-    );
+    write_record(dir.path(), "a-robust-10", &not_completed(&robust, 10, RunStatus::EgoNotInserted { waited_s: 30.0 }));
+    write_record(dir.path(), "a-robust-11", &not_completed(&robust, 11, RunStatus::Failed { error: "boom".into() }));
     let nominal = paper_run("nominal", 0, 0.0, false).record;
     for seed in 0..20u64 {
-        write_record(
-            dir.path(),
-            &format!("b-nominal-{seed}"),
-            &completed(&nominal, seed, false, false, Some((120.0, 5.0))),
-        );
+        write_record(dir.path(), &format!("b-nominal-{seed}"), &completed(&nominal, seed, false, false, Some((120.0, 5.0))));
     }
     dir
 }
@@ -66,39 +41,19 @@ fn known_folder() -> tempfile::TempDir {
 fn rates_and_intervals_match_the_hand_computed_ones() {
     let dir = known_folder();
     let loaded = report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap();
-    assert!(
-        loaded.warnings.is_empty() && loaded.skipped.is_empty(),
-        "{:?}",
-        loaded.warnings
-    );
+    assert!(loaded.warnings.is_empty() && loaded.skipped.is_empty(), "{:?}", loaded.warnings);
     let s = report::summarise(&loaded);
-    assert_eq!(
-        s.groups
-            .iter()
-            .map(|g| g.key.strategy.as_str())
-            .collect::<Vec<_>>(),
-        ["nominal", "robust"]
-    );
+    assert_eq!(s.groups.iter().map(|g| g.key.strategy.as_str()).collect::<Vec<_>>(), ["nominal", "robust"]);
 
     let r = group(&s, "robust");
-    assert_eq!(
-        (r.runs, r.completed, r.ego_not_inserted, r.failed),
-        (12, 10, 1, 1)
-    );
+    assert_eq!((r.runs, r.completed, r.ego_not_inserted, r.failed), (12, 10, 1, 1));
     assert_eq!(r.first_error.as_deref(), Some("boom"));
     // Wilson 95 % by the formula: 2/10 -> [0.0567, 0.5098], 1/10 -> [0.0179, 0.4042],
     // 7/10 -> [0.3968, 0.8922].
     let ci = |rate: &lanegame::report::stats::Rate| rate.ci95.unwrap();
     assert_eq!((r.collision.count, r.collision.trials), (2, 10));
-    assert!(
-        close(ci(&r.collision).low, 0.0567) && close(ci(&r.collision).high, 0.5098),
-        "{:?}",
-        r.collision
-    );
-    assert!(
-        close(ci(&r.collision_geometry).low, 0.0179)
-            && close(ci(&r.collision_geometry).high, 0.4042)
-    );
+    assert!(close(ci(&r.collision).low, 0.0567) && close(ci(&r.collision).high, 0.5098), "{:?}", r.collision);
+    assert!(close(ci(&r.collision_geometry).low, 0.0179) && close(ci(&r.collision_geometry).high, 0.4042));
     assert_eq!(r.lane_change.count, 7);
     assert!(close(ci(&r.lane_change).low, 0.3968) && close(ci(&r.lane_change).high, 0.8922));
     assert_eq!(r.off_road.count, 0);
@@ -116,22 +71,9 @@ fn rates_and_intervals_match_the_hand_computed_ones() {
     assert!(close(ci(&n.lane_change).low, 0.8389) && close(ci(&n.lane_change).high, 1.0));
 
     let md = s.table_markdown();
-    assert!(
-        md.contains(
-            "| robust | 12 (10 completed) | 20.0 % [5.7, 51.0] | 10.0 % | 70.0 % [39.7, 89.2] |"
-        ),
-        "{md}"
-    );
-    assert!(
-        md.contains("| 130.0 [115.0, 145.0] | 5.50 [4.75, 6.25] |"),
-        "{md}"
-    );
-    assert!(
-        md.contains(
-            "robust: 10 of 12 runs completed; ego not inserted in 1; 1 failed (first error: boom)"
-        ),
-        "{md}"
-    );
+    assert!(md.contains("| robust | 12 (10 completed) | 20.0 % [5.7, 51.0] | 10.0 % | 70.0 % [39.7, 89.2] |"), "{md}");
+    assert!(md.contains("| 130.0 [115.0, 145.0] | 5.50 [4.75, 6.25] |"), "{md}");
+    assert!(md.contains("robust: 10 of 12 runs completed; ego not inserted in 1; 1 failed (first error: boom)"), "{md}");
     assert!(s.table_text().contains("20.0 % [5.7, 51.0]"));
 }
 
@@ -142,88 +84,41 @@ fn the_written_summary_and_csv_hold_every_run() {
     let loaded = report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap();
     let s = report::summarise(&loaded);
     let written = report::write(&s, &loaded, out.path(), &Options::default()).unwrap();
-    for f in [
-        "summary.json",
-        "runs.csv",
-        "tables.md",
-        "lane_change_distance.png",
-    ] {
-        assert!(
-            written.files.contains(&out.path().join(f)),
-            "{f} not written: {written:?}"
-        );
+    for f in ["summary.json", "runs.csv", "tables.md", "lane_change_distance.png"] {
+        assert!(written.files.contains(&out.path().join(f)), "{f} not written: {written:?}");
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
-            .unwrap();
-    let robust = json["groups"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|g| g["key"]["strategy"] == "robust")
-        .unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    let robust = json["groups"].as_array().unwrap().iter().find(|g| g["key"]["strategy"] == "robust").unwrap();
     assert_eq!(robust["collision"]["count"], 2);
-    assert!(close(
-        robust["collision"]["ci95"]["high"].as_f64().unwrap(),
-        0.5098
-    ));
+    assert!(close(robust["collision"]["ci95"]["high"].as_f64().unwrap(), 0.5098));
     assert_eq!(json["records"], 32);
 
     let mut csv = csv::Reader::from_path(out.path().join("runs.csv")).unwrap();
     let header = csv.headers().unwrap().clone();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .unwrap_or_else(|| panic!("no column {name}"))
-    };
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
     let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), 32);
-    let row = rows
-        .iter()
-        .find(|r| r[col("strategy")] == *"robust" && r[col("seed")] == *"3")
-        .unwrap();
+    let row = rows.iter().find(|r| r[col("strategy")] == *"robust" && r[col("seed")] == *"3").unwrap();
     assert_eq!(&row[col("mismatch_scale")], "0.0");
     assert_eq!(&row[col("status")], "completed");
     assert_eq!(&row[col("collided")], "false");
     assert_eq!(&row[col("lane_change_distance_m")], "130");
     assert_eq!(&row[col("lane_change_time_s")], "5.5");
     let failed = rows.iter().find(|r| r[col("seed")] == *"11").unwrap();
-    assert_eq!(
-        (&failed[col("status")], &failed[col("collided")]),
-        ("failed", "")
-    );
+    assert_eq!((&failed[col("status")], &failed[col("collided")]), ("failed", ""));
     // Nothing but the outputs: no temporary files left behind.
-    assert!(
-        std::fs::read_dir(out.path()).unwrap().all(|e| !e
-            .unwrap()
-            .file_name()
-            .to_string_lossy()
-            .starts_with('.'))
-    );
+    assert!(std::fs::read_dir(out.path()).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with('.')));
 }
 
 #[test]
 fn groups_follow_scenario_parameters_then_strategy_order() {
     let dir = tempfile::tempdir().unwrap();
-    for (m, strategy) in [
-        (10.0, "robust"),
-        (2.0, "robust"),
-        (10.0, "nominal"),
-        (2.0, "adaptive"),
-        (2.0, "nominal"),
-    ] {
+    for (m, strategy) in [(10.0, "robust"), (2.0, "robust"), (10.0, "nominal"), (2.0, "adaptive"), (2.0, "nominal")] {
         let r = paper_run(strategy, 0, m, false).record;
         write_record(dir.path(), &format!("{strategy}-{m}"), &r);
     }
-    let s = report::summarise(
-        &report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap(),
-    );
-    let order: Vec<(String, &str)> = s
-        .groups
-        .iter()
-        .map(|g| (g.key.parameters_label(), g.key.strategy.as_str()))
-        .collect();
+    let s = report::summarise(&report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap());
+    let order: Vec<(String, &str)> = s.groups.iter().map(|g| (g.key.parameters_label(), g.key.strategy.as_str())).collect();
     let expect = [
         ("mismatch_scale = 2.0", "nominal"),
         ("mismatch_scale = 2.0", "adaptive"),
@@ -232,12 +127,7 @@ fn groups_follow_scenario_parameters_then_strategy_order() {
         ("mismatch_scale = 10.0", "robust"),
     ];
     assert_eq!(order, expect.map(|(p, s)| (p.to_string(), s)));
-    assert_eq!(
-        s.table_markdown()
-            .matches("## paper v1, kinematic, mismatch_scale")
-            .count(),
-        2
-    );
+    assert_eq!(s.table_markdown().matches("## paper v1, kinematic, mismatch_scale").count(), 2);
 }
 
 #[test]
@@ -256,42 +146,23 @@ fn the_classifier_scores_final_p0_of_updated_neighbours_against_their_type() {
     // Positives 0.9, 0.6, 0.4; negatives 0.6, 0.2: AUC 4.5 / 6 = 0.75 (the tie counts
     // half), 3 of 5 right at 0.5. Not scored: no update, or an unknown type.
     let runs = [
-        vec![
-            ("a", belief("aggressive", 0.9, 2)),
-            ("b", belief("cautious", 0.6, 1)),
-            ("c", belief("aggressive", 0.1, 0)),
-        ],
-        vec![
-            ("a", belief("level0", 0.6, 3)),
-            ("b", belief("level1", 0.2, 4)),
-            ("c", belief("normal", 0.9, 5)),
-        ],
+        vec![("a", belief("aggressive", 0.9, 2)), ("b", belief("cautious", 0.6, 1)), ("c", belief("aggressive", 0.1, 0))],
+        vec![("a", belief("level0", 0.6, 3)), ("b", belief("level1", 0.2, 4)), ("c", belief("normal", 0.9, 5))],
         vec![("a", belief("aggressive", 0.4, 1))],
     ];
     for (seed, beliefs) in runs.into_iter().enumerate() {
         let mut r = base.clone();
         r.seed = seed as u64;
-        r.beliefs = beliefs
-            .into_iter()
-            .map(|(id, b)| (id.to_string(), b))
-            .collect();
+        r.beliefs = beliefs.into_iter().map(|(id, b)| (id.to_string(), b)).collect();
         write_record(dir.path(), &format!("adaptive-{seed}"), &r);
     }
-    let s = report::summarise(
-        &report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap(),
-    );
+    let s = report::summarise(&report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap());
     let c = group(&s, "adaptive").classifier.unwrap();
     assert_eq!((c.positives, c.negatives), (3, 2));
-    assert!(
-        close(c.auc.unwrap(), 0.75) && close(c.accuracy_at_half, 0.6),
-        "{c:?}"
-    );
+    assert!(close(c.auc.unwrap(), 0.75) && close(c.accuracy_at_half, 0.6), "{c:?}");
     assert_eq!(s.classifiers.len(), 1);
     assert_eq!(s.classifiers[0].roc.len(), 5);
-    assert!(
-        s.table_markdown()
-            .contains("| paper v1, kinematic | adaptive | 3 / 2 | 0.750 | 0.600 |")
-    );
+    assert!(s.table_markdown().contains("| paper v1, kinematic | adaptive | 3 / 2 | 0.750 | 0.600 |"));
 }
 
 #[test]
@@ -306,35 +177,24 @@ fn bad_files_are_skipped_with_warnings_and_others_ignored_silently() {
     let mut future = serde_json::to_value(&r).unwrap();
     future["record_format"] = serde_json::json!(99);
     std::fs::write(dir.path().join("future.json"), future.to_string()).unwrap();
-    std::fs::write(
-        dir.path().join("sweep.json"),
-        r#"{"grid": {"seed": [0, 1]}}"#,
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("sweep.json"), r#"{"grid": {"seed": [0, 1]}}"#).unwrap();
     std::fs::write(dir.path().join(".tmpA1b2C3"), "{half a rec").unwrap();
     std::fs::write(dir.path().join(".tmpX.json"), "{half a rec").unwrap();
     std::fs::write(dir.path().join("good.trace.jsonl"), "not json\n").unwrap();
     let loaded = report::load(&[dir.path().to_path_buf()], VersionPolicy::Refuse).unwrap();
     assert_eq!(loaded.runs.len(), 1);
-    let names: Vec<String> = loaded
-        .skipped
-        .iter()
-        .map(|(p, _)| p.file_name().unwrap().to_string_lossy().into_owned())
-        .collect();
+    let names: Vec<String> = loaded.skipped.iter().map(|(p, _)| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["broken.json", "future.json", "good-again.json"]);
     let w = loaded.warnings.join("\n");
+    assert!(w.contains("broken.json: not valid JSON: EOF while parsing"), "{w}");
     assert!(
-        w.contains("broken.json: not valid JSON: EOF while parsing"),
+        w.contains(&format!(
+            "future.json: record format 99, but this lanegame reads format {}",
+            lanegame::experiment::record::RECORD_FORMAT
+        )),
         "{w}"
     );
-    assert!(
-        w.contains(&format!("future.json: record format 99, but this lanegame reads format {}", lanegame::experiment::record::RECORD_FORMAT)),
-        "{w}"
-    );
-    assert!(
-        w.contains("good-again.json: the same run (strategy nominal, seed 0) as"),
-        "{w}"
-    );
+    assert!(w.contains("good-again.json: the same run (strategy nominal, seed 0) as"), "{w}");
     assert_eq!(loaded.warnings.len(), 3, "{w}");
 }
 

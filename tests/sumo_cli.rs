@@ -14,14 +14,7 @@ fn lanegame(args: &[&str], env: &[(&str, &str)]) -> Output {
     let dir = tempfile::tempdir().unwrap();
     let mut command = Command::new(env!("CARGO_BIN_EXE_lanegame"));
     command.args(args).current_dir(dir.path());
-    for var in [
-        "PYTHONPATH",
-        "PYTHONHOME",
-        "LD_LIBRARY_PATH",
-        "VIRTUAL_ENV",
-        "LANEGAME_VENV",
-        "SUMO_HOME",
-    ] {
+    for var in ["PYTHONPATH", "PYTHONHOME", "LD_LIBRARY_PATH", "VIRTUAL_ENV", "LANEGAME_VENV", "SUMO_HOME"] {
         command.env_remove(var);
     }
     command.envs(env.iter().copied());
@@ -47,14 +40,8 @@ fn assert_one_line_error(output: &Output, parts: &[&str]) {
 
 /// The number after `label` in `simulate`'s report.
 fn count(stdout: &str, label: &str) -> usize {
-    let line = stdout
-        .lines()
-        .find(|l| l.starts_with(label))
-        .unwrap_or_else(|| panic!("no {label:?} in {stdout}"));
-    line[label.len()..]
-        .trim()
-        .parse()
-        .unwrap_or_else(|_| panic!("{line:?}"))
+    let line = stdout.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("no {label:?} in {stdout}"));
+    line[label.len()..].trim().parse().unwrap_or_else(|_| panic!("{line:?}"))
 }
 
 #[test]
@@ -72,10 +59,7 @@ fn doctor_finds_python_and_libsumo_from_anywhere() {
         &venv_site.display().to_string(),
         "everything lanegame needs is in place",
     ] {
-        assert!(
-            stdout.contains(expected),
-            "doctor output lacks {expected:?}:\n{stdout}"
-        );
+        assert!(stdout.contains(expected), "doctor output lacks {expected:?}:\n{stdout}");
     }
 }
 
@@ -84,10 +68,7 @@ fn doctor_explains_a_wrong_lanegame_venv_and_fails() {
     let output = lanegame(&["doctor"], &[("LANEGAME_VENV", "/nonexistent/venv")]);
     let stdout = text(&output.stdout);
     assert_eq!(output.status.code(), Some(1), "{stdout}");
-    assert!(
-        stdout.contains("problem: $LANEGAME_VENV /nonexistent/venv: no such directory"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("problem: $LANEGAME_VENV /nonexistent/venv: no such directory"), "{stdout}");
     assert!(stdout.contains("scripts/setup.sh"), "{stdout}");
 }
 
@@ -101,11 +82,7 @@ fn fake_venv() -> (tempfile::TempDir, std::path::PathBuf) {
         .find(|name| name.to_string_lossy().starts_with("python"))
         .expect("the project environment has lib/pythonX.Y");
     let venv = tempfile::tempdir().unwrap();
-    let site_packages = venv
-        .path()
-        .join("lib")
-        .join(python_dir)
-        .join("site-packages");
+    let site_packages = venv.path().join("lib").join(python_dir).join("site-packages");
     std::fs::create_dir_all(&site_packages).unwrap();
     (venv, site_packages)
 }
@@ -114,25 +91,13 @@ fn fake_venv() -> (tempfile::TempDir, std::path::PathBuf) {
 fn a_libsumo_that_cannot_be_imported_is_explained() {
     let (venv, site_packages) = fake_venv();
     std::fs::create_dir(site_packages.join("libsumo")).unwrap();
-    std::fs::write(
-        site_packages.join("libsumo/__init__.py"),
-        "raise ImportError('broken on purpose')\n",
-    )
-    .unwrap();
+    std::fs::write(site_packages.join("libsumo/__init__.py"), "raise ImportError('broken on purpose')\n").unwrap();
     let env = [("VIRTUAL_ENV", venv.path().to_str().unwrap())];
     let output = lanegame(&["doctor"], &env);
     let stdout = text(&output.stdout);
     assert_eq!(output.status.code(), Some(1), "{stdout}");
-    for expected in [
-        "cannot import libsumo (broken on purpose)",
-        "$VIRTUAL_ENV",
-        "used",
-        "scripts/setup.sh",
-    ] {
-        assert!(
-            stdout.contains(expected),
-            "doctor output lacks {expected:?}:\n{stdout}"
-        );
+    for expected in ["cannot import libsumo (broken on purpose)", "$VIRTUAL_ENV", "used", "scripts/setup.sh"] {
+        assert!(stdout.contains(expected), "doctor output lacks {expected:?}:\n{stdout}");
     }
     let config = net_file("highway3", "bare.sumocfg");
     let output = lanegame(&["simulate", "--config", config.to_str().unwrap()], &env);
@@ -143,10 +108,7 @@ fn a_libsumo_that_cannot_be_imported_is_explained() {
 fn a_virtual_env_without_libsumo_is_passed_over() {
     // A virtual environment for the same Python as the project's, but without libsumo.
     let (empty, _) = fake_venv();
-    let output = lanegame(
-        &["doctor"],
-        &[("VIRTUAL_ENV", empty.path().to_str().unwrap())],
-    );
+    let output = lanegame(&["doctor"], &[("VIRTUAL_ENV", empty.path().to_str().unwrap())]);
     let stdout = text(&output.stdout);
     assert!(output.status.success(), "{stdout}");
     assert!(stdout.contains("site-packages has no libsumo"), "{stdout}");
@@ -156,18 +118,7 @@ fn a_virtual_env_without_libsumo_is_passed_over() {
 #[test]
 fn simulate_reports_what_happened() {
     let config = net_file("highway3", "flow_1200.sumocfg");
-    let output = lanegame(
-        &[
-            "simulate",
-            "--config",
-            config.to_str().unwrap(),
-            "--time",
-            "60",
-            "--seed",
-            "4",
-        ],
-        &[],
-    );
+    let output = lanegame(&["simulate", "--config", config.to_str().unwrap(), "--time", "60", "--seed", "4"], &[]);
     let stdout = text(&output.stdout);
     assert!(output.status.success(), "{stdout}{}", text(&output.stderr));
     assert!(stdout.starts_with("simulated 60.0 s of"), "{stdout}");
@@ -175,11 +126,7 @@ fn simulate_reports_what_happened() {
     let inserted = count(&stdout, "vehicles inserted:");
     assert!((35..=90).contains(&inserted), "{stdout}");
     assert_eq!(count(&stdout, "vehicles arrived:"), 0, "{stdout}");
-    assert_eq!(
-        count(&stdout, "vehicles still running:"),
-        inserted,
-        "{stdout}"
-    );
+    assert_eq!(count(&stdout, "vehicles still running:"), inserted, "{stdout}");
     assert_eq!(count(&stdout, "collisions:"), 0, "{stdout}");
     assert!(stdout.contains("wall time:"), "{stdout}");
 }
@@ -201,72 +148,36 @@ fn simulate_lists_collisions_with_who_and_when() {
     .unwrap();
     let config = net_file("highway3", "bare.sumocfg");
     let routes_arg = format!("--sumo-arg={}", routes.display());
-    let args = [
-        "simulate",
-        "--config",
-        config.to_str().unwrap(),
-        "--time",
-        "3",
-        "--sumo-arg=--route-files",
-        &routes_arg,
-    ];
+    let args = ["simulate", "--config", config.to_str().unwrap(), "--time", "3", "--sumo-arg=--route-files", &routes_arg];
     let output = lanegame(&args, &[]);
     let stdout = text(&output.stdout);
     assert!(output.status.success(), "{stdout}{}", text(&output.stderr));
     assert_eq!(count(&stdout, "vehicles inserted:"), 2, "{stdout}");
     assert_eq!(count(&stdout, "collisions:"), 1, "{stdout}");
-    let event = stdout
-        .lines()
-        .find(|l| l.trim_start().starts_with("t = "))
-        .unwrap_or_else(|| panic!("{stdout}"));
-    let start_s: f64 = event.trim_start()[4..]
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let event = stdout.lines().find(|l| l.trim_start().starts_with("t = ")).unwrap_or_else(|| panic!("{stdout}"));
+    let start_s: f64 = event.trim_start()[4..].split(' ').next().unwrap().parse().unwrap();
     assert!((1.0..=1.5).contains(&start_s), "{event}");
-    assert!(
-        event.contains("behind (normal") && event.contains("hit ahead (cautious"),
-        "{event}"
-    );
+    assert!(event.contains("behind (normal") && event.contains("hit ahead (cautious"), "{event}");
     assert!(event.contains("on lane e0_1 at 100.0 m"), "{event}");
 }
 
 #[test]
 fn simulate_refuses_bad_input_in_one_line() {
     let missing = "/nonexistent/x.sumocfg";
-    assert_one_line_error(
-        &lanegame(&["simulate", "--config", missing], &[]),
-        &[missing, "Could not access"],
-    );
+    assert_one_line_error(&lanegame(&["simulate", "--config", missing], &[]), &[missing, "Could not access"]);
 
     let dir = tempfile::tempdir().unwrap();
     let broken = dir.path().join("broken.sumocfg");
     std::fs::write(&broken, "<configuration><input>\n<net-file value=").unwrap();
     let broken = broken.to_str().unwrap();
-    assert_one_line_error(
-        &lanegame(&["simulate", "--config", broken], &[]),
-        &[broken, "line/column"],
-    );
+    assert_one_line_error(&lanegame(&["simulate", "--config", broken], &[]), &[broken, "line/column"]);
 
     let config = net_file("highway3", "bare.sumocfg");
     let config = config.to_str().unwrap();
     for time in ["-1", "NaN", "inf", "1e308"] {
         let output = lanegame(&["simulate", "--config", config, "--time", time], &[]);
-        assert_one_line_error(
-            &output,
-            &["--time", "expected seconds in [0, 604800]"],
-        );
+        assert_one_line_error(&output, &["--time", "expected seconds in [0, 604800]"]);
     }
-    let output = lanegame(
-        &[
-            "simulate",
-            "--config",
-            config,
-            "--sumo-arg=--no-such-option",
-        ],
-        &[],
-    );
+    let output = lanegame(&["simulate", "--config", config, "--sumo-arg=--no-such-option"], &[]);
     assert_one_line_error(&output, &["no-such-option"]);
 }

@@ -23,18 +23,10 @@ fn sumo_error(err: Error) -> (String, String) {
 fn assert_start_fails(options: StartOptions, file: &Path, message_part: &str) -> String {
     let (call, message) = sumo_error(Sumo::start(&options).unwrap_err());
     let name = file.display().to_string();
-    assert!(
-        call.starts_with("simulation.start(") && call.contains(&name),
-        "call {call:?}"
-    );
-    assert!(
-        message.contains(message_part),
-        "message {message:?} lacks {message_part:?}"
-    );
+    assert!(call.starts_with("simulation.start(") && call.contains(&name), "call {call:?}");
+    assert!(message.contains(message_part), "message {message:?} lacks {message_part:?}");
     assert!(!message.contains('\n'), "one line: {message:?}");
-    start_bare("highway3")
-        .close()
-        .expect("SUMO starts again after a failed start");
+    start_bare("highway3").close().expect("SUMO starts again after a failed start");
     message
 }
 
@@ -42,11 +34,7 @@ fn assert_start_fails(options: StartOptions, file: &Path, message_part: &str) ->
 fn missing_config_and_net_files_are_named() {
     let _guard = sumo_lock();
     let config = Path::new("/nonexistent/lanegame.sumocfg");
-    assert_start_fails(
-        StartOptions::config(config),
-        config,
-        "Could not access configuration",
-    );
+    assert_start_fails(StartOptions::config(config), config, "Could not access configuration");
     let net = Path::new("/nonexistent/lanegame.net.xml");
     assert_start_fails(StartOptions::net(net), net, "is not accessible");
 }
@@ -56,16 +44,8 @@ fn malformed_config_and_net_files_are_named_with_the_place_of_the_fault() {
     let _guard = sumo_lock();
     let dir = tempfile::tempdir().unwrap();
     let config = dir.path().join("broken.sumocfg");
-    std::fs::write(
-        &config,
-        "<configuration>\n  <input>\n    <net-file value=\"x.net.xml\"/>\n  <broken",
-    )
-    .unwrap();
-    let message = assert_start_fails(
-        StartOptions::config(&config),
-        &config,
-        "Could not load configuration",
-    );
+    std::fs::write(&config, "<configuration>\n  <input>\n    <net-file value=\"x.net.xml\"/>\n  <broken").unwrap();
+    let message = assert_start_fails(StartOptions::config(&config), &config, "Could not load configuration");
     assert!(message.contains("line/column"), "{message}");
 
     // A net cut off in the middle of an element.
@@ -81,18 +61,10 @@ fn a_route_file_failing_after_the_net_loaded_leaves_libsumo_closed() {
     let _guard = sumo_lock();
     let dir = tempfile::tempdir().unwrap();
     let routes = dir.path().join("unknown_route.rou.xml");
-    std::fs::write(
-        &routes,
-        r#"<routes><flow id="f" route="nowhere" begin="0" end="10" period="1"/></routes>"#,
-    )
-    .unwrap();
+    std::fs::write(&routes, r#"<routes><flow id="f" route="nowhere" begin="0" end="10" period="1"/></routes>"#).unwrap();
     let config = net_file("highway3", "bare.sumocfg");
     let options = StartOptions::config(&config).with_routes(&routes);
-    assert_start_fails(
-        options,
-        &config,
-        "The route 'nowhere' for flow 'f' is not known.",
-    );
+    assert_start_fails(options, &config, "The route 'nowhere' for flow 'f' is not known.");
 }
 
 #[test]
@@ -102,41 +74,19 @@ fn unknown_ids_name_the_call_and_the_simulation_goes_on() {
     let (call, message) = sumo_error(sumo.vehicle("nobody").unwrap_err());
     assert_eq!(call, r#"vehicle.getPosition("nobody")"#);
     assert_eq!(message, "Vehicle 'nobody' is not known.");
-    let (call, _) = sumo_error(
-        sumo.move_to_xy(
-            "nobody",
-            Pose {
-                x_m: 1.0,
-                y_m: 0.0,
-                angle_deg: 90.0,
-            },
-        )
-        .unwrap_err(),
-    );
+    let (call, _) = sumo_error(sumo.move_to_xy("nobody", Pose { x_m: 1.0, y_m: 0.0, angle_deg: 90.0 }).unwrap_err());
     assert_eq!(call, r#"vehicle.moveToXY("nobody")"#);
     let (call, _) = sumo_error(sumo.set_speed("nobody", 3.0).unwrap_err());
     assert_eq!(call, r#"vehicle.setSpeed("nobody", 3)"#);
-    let (call, message) = sumo_error(
-        sumo.add_vehicle("v", "nowhere", "normal", at(0, 0.0, 0.0))
-            .unwrap_err(),
-    );
-    assert!(
-        call.starts_with(r#"vehicle.add("v", route "nowhere""#),
-        "{call}"
-    );
+    let (call, message) = sumo_error(sumo.add_vehicle("v", "nowhere", "normal", at(0, 0.0, 0.0)).unwrap_err());
+    assert!(call.starts_with(r#"vehicle.add("v", route "nowhere""#), "{call}");
     assert!(message.contains("nowhere"), "{message}");
-    let (call, _) = sumo_error(
-        sumo.add_vehicle("v", "main", "no_such_type", at(0, 0.0, 0.0))
-            .unwrap_err(),
-    );
+    let (call, _) = sumo_error(sumo.add_vehicle("v", "main", "no_such_type", at(0, 0.0, 0.0)).unwrap_err());
     assert!(call.starts_with("vehicle.add("), "{call}");
     let (call, _) = sumo_error(sumo.lane_shape("e9_0").unwrap_err());
     assert_eq!(call, r#"lane.getShape("e9_0")"#);
     let (call, _) = sumo_error(sumo.subscribe_context("nobody", 50.0).unwrap_err());
-    assert!(
-        call.starts_with(r#"vehicle.subscribeContext("nobody""#),
-        "{call}"
-    );
+    assert!(call.starts_with(r#"vehicle.subscribeContext("nobody""#), "{call}");
     // The simulation is still usable.
     add_remote(&mut sumo, "v", at(0, 10.0, 5.0));
     sumo.step().unwrap();
@@ -144,10 +94,7 @@ fn unknown_ids_name_the_call_and_the_simulation_goes_on() {
     sumo.remove_vehicle("v").unwrap();
     assert!(sumo.vehicle_ids().unwrap().is_empty(), "removed at once");
     let (call, message) = sumo_error(sumo.remove_vehicle("v").unwrap_err());
-    assert_eq!(
-        (call.as_str(), message.as_str()),
-        (r#"vehicle.remove("v")"#, "Vehicle 'v' is not known.")
-    );
+    assert_eq!((call.as_str(), message.as_str()), (r#"vehicle.remove("v")"#, "Vehicle 'v' is not known."));
 }
 
 #[test]
@@ -158,28 +105,10 @@ fn bad_numbers_are_refused_before_reaching_sumo() {
     let refusals = [
         sumo.set_speed("v", f64::NAN).unwrap_err(),
         sumo.set_speed("v", -1.0).unwrap_err(),
-        sumo.move_to_xy(
-            "v",
-            Pose {
-                x_m: f64::NAN,
-                y_m: 0.0,
-                angle_deg: 90.0,
-            },
-        )
-        .unwrap_err(),
-        sumo.move_to_xy(
-            "v",
-            Pose {
-                x_m: 20.0,
-                y_m: 0.0,
-                angle_deg: f64::INFINITY,
-            },
-        )
-        .unwrap_err(),
-        sumo.add_vehicle("w", "main", "normal", at(0, -3.0, 0.0))
-            .unwrap_err(),
-        sumo.add_vehicle("w", "main", "normal", at(0, 3.0, f64::NAN))
-            .unwrap_err(),
+        sumo.move_to_xy("v", Pose { x_m: f64::NAN, y_m: 0.0, angle_deg: 90.0 }).unwrap_err(),
+        sumo.move_to_xy("v", Pose { x_m: 20.0, y_m: 0.0, angle_deg: f64::INFINITY }).unwrap_err(),
+        sumo.add_vehicle("w", "main", "normal", at(0, -3.0, 0.0)).unwrap_err(),
+        sumo.add_vehicle("w", "main", "normal", at(0, 3.0, f64::NAN)).unwrap_err(),
         sumo.change_lane("v", 2, -1.0).unwrap_err(),
         sumo.add_route("empty", &[]).unwrap_err(),
     ];
@@ -196,14 +125,9 @@ fn bad_numbers_are_refused_before_reaching_sumo() {
 fn only_one_simulation_at_a_time_and_nothing_after_close() {
     let _guard = sumo_lock();
     let mut first = start_bare("highway3");
-    let (call, message) = sumo_error(
-        Sumo::start(&StartOptions::config(net_file("motorway3", "bare.sumocfg"))).unwrap_err(),
-    );
+    let (call, message) = sumo_error(Sumo::start(&StartOptions::config(net_file("motorway3", "bare.sumocfg"))).unwrap_err());
     assert!(call.starts_with("simulation.start("), "{call}");
-    assert!(
-        message.contains("another SUMO simulation is open"),
-        "{message}"
-    );
+    assert!(message.contains("another SUMO simulation is open"), "{message}");
     first.step().expect("the open simulation is unaffected");
     assert!((first.time_s().unwrap() - 0.1).abs() < 1e-9);
 
@@ -211,10 +135,7 @@ fn only_one_simulation_at_a_time_and_nothing_after_close() {
     assert!(!first.is_open());
     first.close().expect("closing twice is harmless");
     let (call, message) = sumo_error(first.step().unwrap_err());
-    assert_eq!(
-        (call.as_str(), message.as_str()),
-        ("simulation.step()", "the simulation is closed")
-    );
+    assert_eq!((call.as_str(), message.as_str()), ("simulation.step()", "the simulation is closed"));
     let (call, _) = sumo_error(first.vehicle("v").unwrap_err());
     assert_eq!(call, r#"vehicle.getPosition("v")"#);
     let (call, _) = sumo_error(first.collisions().unwrap_err());
@@ -224,12 +145,7 @@ fn only_one_simulation_at_a_time_and_nothing_after_close() {
 
     let mut second = start_bare("motorway3");
     second.step().unwrap();
-    assert!(
-        (second.time_s().unwrap() - 0.1).abs() < 1e-9,
-        "a fresh simulation"
-    );
+    assert!((second.time_s().unwrap() - 0.1).abs() < 1e-9, "a fresh simulation");
     drop(second);
-    start_bare("curved3")
-        .step()
-        .expect("dropping closed the previous one");
+    start_bare("curved3").step().expect("dropping closed the previous one");
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use lanegame::model::ActionKind;
-use lanegame::sim::view::{action_colour, p0_colour, Colour, PLAN_COLOUR};
+use lanegame::sim::view::{Colour, PLAN_COLOUR, action_colour, p0_colour};
 
 fn scenario(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios").join(name).display().to_string()
@@ -50,7 +50,8 @@ fn the_live_view_shows_the_beliefs_and_the_plan_and_runs_as_libsumo_does() {
     assert!(plain.status.success(), "{}", String::from_utf8_lossy(&plain.stderr));
     // A neighbour the ego is still unsure of (P0 = 0.5, purple: no SUMO type has that
     // colour), the ego in one of its action colours, and the plan line.
-    let ego: usize = [ActionKind::Maintain, ActionKind::Accelerate, ActionKind::Decelerate].iter().map(|&a| pixels_near(&shot, action_colour(a))).sum();
+    let ego: usize =
+        [ActionKind::Maintain, ActionKind::Accelerate, ActionKind::Decelerate].iter().map(|&a| pixels_near(&shot, action_colour(a))).sum();
     for (name, n) in [("P0 = 0.5", pixels_near(&shot, p0_colour(0.5))), ("ego", ego), ("plan", pixels_near(&shot, PLAN_COLOUR))] {
         assert!(n >= 10, "{n} {name} pixels in {}", shot.display());
     }

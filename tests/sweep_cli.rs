@@ -13,8 +13,21 @@ const SEEDS: &str = "4";
 fn sweep_args(out: &Path) -> Vec<String> {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
     [
-        "sweep", "--scenario", scenario.to_str().unwrap(), "--strategies", "nominal,adaptive", "--seeds", SEEDS,
-        "--grid", "mismatch_scale=1.0,3.0", "--grid", "duration_s=3.0", "--jobs", "2", "--out", out.to_str().unwrap(),
+        "sweep",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--strategies",
+        "nominal,adaptive",
+        "--seeds",
+        SEEDS,
+        "--grid",
+        "mismatch_scale=1.0,3.0",
+        "--grid",
+        "duration_s=3.0",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
     ]
     .iter()
     .map(|s| s.to_string())
@@ -54,7 +67,8 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
 
     // Start the same sweep in its own process group and kill the whole group once a
     // few records are there.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lanegame")).args(sweep_args(&broken)).process_group(0).stderr(Stdio::null()).spawn().unwrap();
+    let mut child =
+        Command::new(env!("CARGO_BIN_EXE_lanegame")).args(sweep_args(&broken)).process_group(0).stderr(Stdio::null()).spawn().unwrap();
     let runs = broken.join("runs");
     let started = Instant::now();
     while runs.read_dir().map_or(0, |d| d.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".json")).count()) < 3 {

@@ -59,18 +59,22 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
         // Checked once against the network before any run starts: a bad start or section
         // fails here in one line instead of in every run's record.
         let loaded = crate::experiment::LoadedScenario::load_with(&args.scenario, &args.overrides)?;
-        let warnings = crate::experiment::run::check_on_net(&loaded).map_err(|e| crate::experiment::scenario::blame_override(e, &args.overrides, COMMAND_LINE))?;
+        let warnings = crate::experiment::run::check_on_net(&loaded)
+            .map_err(|e| crate::experiment::scenario::blame_override(e, &args.overrides, COMMAND_LINE))?;
         for w in warnings {
             eprintln!("warning: {w}");
         }
     }
     let sweep = Sweep::new(&args.scenario, args.backend, &strategies, &Seeds::Count(args.seeds), axes, COMMAND_LINE)?;
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()])));
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()]))
+    });
     let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);
     let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, args.run_timeout, false)?;
     if code == 130 {
         return Ok(code);
     }
-    let report_code = crate::cli::report::report_on(&[out.join("runs")], &out.join("report"), &Options::default(), VersionPolicy::Refuse, true)?;
+    let report_code =
+        crate::cli::report::report_on(&[out.join("runs")], &out.join("report"), &Options::default(), VersionPolicy::Refuse, true)?;
     Ok(code.max(report_code))
 }

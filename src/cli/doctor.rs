@@ -71,7 +71,9 @@ fn report_python(env: &PythonEnvironment, problems: &mut Vec<String>) {
     }
     for name in sumo::IGNORED_VARIABLES {
         match sumo::ignored_variables().iter().find(|(n, _)| n == name) {
-            Some((_, value)) => println!("  {name}:{:pad$}{value:?} ignored (lanegame runs its interpreter from its own home)", "", pad = 14 - name.len()),
+            Some((_, value)) => {
+                println!("  {name}:{:pad$}{value:?} ignored (lanegame runs its interpreter from its own home)", "", pad = 14 - name.len())
+            }
             None => println!("  {name}:{:pad$}unset", "", pad = 14 - name.len()),
         }
     }
@@ -81,11 +83,7 @@ fn report_python(env: &PythonEnvironment, problems: &mut Vec<String>) {
         None => println!("  site-packages: none found"),
     }
     for (i, probe) in env.probes.iter().enumerate() {
-        let label = if i == 0 {
-            "  looked in:     "
-        } else {
-            "                 "
-        };
+        let label = if i == 0 { "  looked in:     " } else { "                 " };
         println!("{label}{probe}");
     }
 }
@@ -95,10 +93,6 @@ fn loaded_libpython() -> Option<String> {
     let maps = std::fs::read_to_string("/proc/self/maps").ok()?;
     maps.lines()
         .filter_map(|line| line.split_whitespace().nth(5))
-        .find(|path| {
-            path.rsplit('/')
-                .next()
-                .is_some_and(|name| name.starts_with("libpython"))
-        })
+        .find(|path| path.rsplit('/').next().is_some_and(|name| name.starts_with("libpython")))
         .map(str::to_string)
 }

@@ -5,12 +5,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::experiment::run::check_on_net;
-use crate::experiment::scenario::{blame_override, COMMAND_LINE};
 use crate::experiment::LoadedScenario;
+use crate::experiment::run::check_on_net;
+use crate::experiment::scenario::{COMMAND_LINE, blame_override};
 use crate::sim::sumo::{StartOptions, Sumo};
+use crate::sim::sumo_net::{RouteProfile, junction_gaps, profile, read_net, through_routes};
 use crate::sim::sumo_world::route_geometry;
-use crate::sim::sumo_net::{junction_gaps, profile, read_net, through_routes, RouteProfile};
 
 /// Most routes shown.
 const MAX_ROUTES: usize = 12;
@@ -76,7 +76,10 @@ fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<Str
         (net.routes.iter().take(MAX_ROUTES).cloned().collect(), false)
     };
     if derived {
-        let _ = writeln!(s, "no routes loaded; the through routes the network's links allow (a scenario needs one as a route in an additional file, e.g. <route id=\"main\" edges=\"...\"/>):");
+        let _ = writeln!(
+            s,
+            "no routes loaded; the through routes the network's links allow (a scenario needs one as a route in an additional file, e.g. <route id=\"main\" edges=\"...\"/>):"
+        );
     } else if net.routes.len() > MAX_ROUTES {
         let _ = writeln!(s, "the first {MAX_ROUTES} routes:");
     }
@@ -95,7 +98,9 @@ fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<Str
         } else {
             id.clone()
         };
-        let frame = route_geometry(sumo, &route_id).map(|g| (g.road.lanes, g.lane_offsets)).map_err(|e| e.to_string().replace(&format!("route {route_id}"), &format!("route {id}")));
+        let frame = route_geometry(sumo, &route_id)
+            .map(|g| (g.road.lanes, g.lane_offsets))
+            .map_err(|e| e.to_string().replace(&format!("route {route_id}"), &format!("route {id}")));
         s.push('\n');
         s.push_str(&route_text(&p, derived, is_config, &frame));
     }
@@ -104,11 +109,7 @@ fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<Str
 
 /// `lo` or `lo-hi`, with `digits` decimals.
 fn span(lo: f64, hi: f64, digits: usize) -> String {
-    if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
-        format!("{lo:.digits$}")
-    } else {
-        format!("{lo:.digits$}-{hi:.digits$}")
-    }
+    if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) { format!("{lo:.digits$}") } else { format!("{lo:.digits$}-{hi:.digits$}") }
 }
 
 /// One route: its edges, then what a scenario on it needs.
@@ -118,15 +119,35 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
     let (lo, hi) = p.lane_range();
     let (vlo, vhi) = p.speed_range_mps();
     let name = if derived { p.id.clone() } else { format!("route `{}`", p.id) };
-    let _ = writeln!(s, "{name}: {} edges, {length:.1} m, {} lanes, speed limit {} km/h", p.sections.len(), span(lo as f64, hi as f64, 0), span(vlo * 3.6, vhi * 3.6, 0));
-    let _ = writeln!(s, "  {:<24} {:>9} {:>10} {:>5} {:>10} {:>12}", "edge", "from [m]", "length [m]", "lanes", "width [m]", "limit [km/h]");
+    let _ = writeln!(
+        s,
+        "{name}: {} edges, {length:.1} m, {} lanes, speed limit {} km/h",
+        p.sections.len(),
+        span(lo as f64, hi as f64, 0),
+        span(vlo * 3.6, vhi * 3.6, 0)
+    );
+    let _ =
+        writeln!(s, "  {:<24} {:>9} {:>10} {:>5} {:>10} {:>12}", "edge", "from [m]", "length [m]", "lanes", "width [m]", "limit [km/h]");
     for e in &p.sections {
-        let _ = writeln!(s, "  {:<24} {:>9.1} {:>10.1} {:>5} {:>10} {:>12}", e.edge, e.from_m, e.length_m, e.lanes, span(e.width_m.0, e.width_m.1, 2), span(e.max_speed_mps.0 * 3.6, e.max_speed_mps.1 * 3.6, 0));
+        let _ = writeln!(
+            s,
+            "  {:<24} {:>9.1} {:>10.1} {:>5} {:>10} {:>12}",
+            e.edge,
+            e.from_m,
+            e.length_m,
+            e.lanes,
+            span(e.width_m.0, e.width_m.1, 2),
+            span(e.max_speed_mps.0 * 3.6, e.max_speed_mps.1 * 3.6, 0)
+        );
     }
     let _ = writeln!(s, "  a scenario here:");
     if derived {
         let edges: Vec<&str> = p.sections.iter().map(|e| e.edge.as_str()).collect();
-        let _ = writeln!(s, "    route file: <route id=\"main\" edges=\"{}\"/> in an additional file of a .sumocfg; [sumo] config = that .sumocfg, route = \"main\"", edges.join(" "));
+        let _ = writeln!(
+            s,
+            "    route file: <route id=\"main\" edges=\"{}\"/> in an additional file of a .sumocfg; [sumo] config = that .sumocfg, route = \"main\"",
+            edges.join(" ")
+        );
     } else if is_config {
         let _ = writeln!(s, "    [sumo] config = this .sumocfg, route = \"{}\"", p.id);
     } else {
@@ -138,7 +159,12 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
         }
         Ok((through, offsets)) => {
             let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
-            let _ = writeln!(s, "    lanes 0 to {} (0 the rightmost through lane): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}", through - 1, if *through < 2 { " (missing here)" } else { "" });
+            let _ = writeln!(
+                s,
+                "    lanes 0 to {} (0 the rightmost through lane): target_lane, ego.lane, humans[i].lane; a flow inserts the ego in lane 1{}",
+                through - 1,
+                if *through < 2 { " (missing here)" } else { "" }
+            );
             if lo != hi {
                 let other: Vec<String> = p
                     .sections
@@ -148,11 +174,26 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
                     .filter(|(_, lo, hi)| (*lo, *hi) != (0, *through as i32 - 1))
                     .map(|(e, lo, hi)| if lo == hi { format!("{} lane {lo}", e.edge) } else { format!("{} lanes {lo} to {hi}", e.edge) })
                     .collect();
-                let _ = writeln!(s, "    lanes counted by where they lead: the road is the {through} lanes of the last edge; elsewhere {} (lane -1 lies right of lane 0; the ego may drive a lane where it exists, except an exit lane, which leads off the route)", other.join(", "));
+                let _ = writeln!(
+                    s,
+                    "    lanes counted by where they lead: the road is the {through} lanes of the last edge; elsewhere {} (lane -1 lies right of lane 0; the ego may drive a lane where it exists, except an exit lane, which leads off the route)",
+                    other.join(", ")
+                );
             }
-            let _ = writeln!(s, "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included", 2.0 * half, length - half);
+            let _ = writeln!(
+                s,
+                "    positions: scenario x = route distance - sumo.origin_m; a {:.0} m car's centre in [{half:.1}, {:.1}] m of route distance, flow.insert_x_m + flow.section_m included",
+                2.0 * half,
+                length - half
+            );
         }
     }
-    let _ = writeln!(s, "    speeds: [core.vehicle] v_max_kmh = {:.0} and [core.reward] v_ref_kmh = {:.0} (the highest limit); a run warns below {:.0} km/h", vhi * 3.6, vhi * 3.6, 0.8 * vhi * 3.6);
+    let _ = writeln!(
+        s,
+        "    speeds: [core.vehicle] v_max_kmh = {:.0} and [core.reward] v_ref_kmh = {:.0} (the highest limit); a run warns below {:.0} km/h",
+        vhi * 3.6,
+        vhi * 3.6,
+        0.8 * vhi * 3.6
+    );
     s
 }

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
+use crate::experiment::LoadedScenario;
 use crate::experiment::record::write_atomic;
 use crate::experiment::run::flow_route_file;
-use crate::experiment::LoadedScenario;
 
 /// Arguments of `routes`.
 #[derive(Debug, clap::Args)]

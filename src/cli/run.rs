@@ -8,11 +8,11 @@ use anyhow::Context as _;
 use crate::cosim::{EgoStrategy, TraceRow};
 use crate::experiment::naming::{file_part, join_parts};
 use crate::experiment::record::write_atomic;
-use crate::experiment::scenario::{blame_override, COMMAND_LINE};
-use crate::experiment::run::{run, scenario_digest, Backend, RunRequest};
+use crate::experiment::run::{Backend, RunRequest, run, scenario_digest};
+use crate::experiment::scenario::{COMMAND_LINE, blame_override};
 use crate::experiment::{LoadedScenario, RunRecord, RunStatus};
-use crate::sim::sumo_world::GuiSetup;
 use crate::model::{Action, ActionKind, ActionSet};
+use crate::sim::sumo_world::GuiSetup;
 
 /// Arguments of `run`.
 #[derive(Debug, clap::Args)]
@@ -83,7 +83,11 @@ fn annotate_road(text: &str, backend: Backend) -> String {
     if backend != Backend::Sumo {
         return text.to_string();
     }
-    text.replacen("[road]\n", "# [road]: the kinematic backend's road; this SUMO run takes the lanes and their width from the net (`lanegame inspect`)\n[road]\n", 1)
+    text.replacen(
+        "[road]\n",
+        "# [road]: the kinematic backend's road; this SUMO run takes the lanes and their width from the net (`lanegame inspect`)\n[road]\n",
+        1,
+    )
 }
 
 /// Parse `FIELD=VALUE`.
@@ -106,7 +110,12 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         print!("{}", annotate_road(&toml::to_string(&scenario.scenario).context("printing the scenario")?, args.backend));
         return Ok(0);
     }
-    let name = join_parts(&[file_part(&scenario.scenario.name), args.backend.name().into(), file_part(&args.strategy.to_string()), format!("seed{}", args.seed)]);
+    let name = join_parts(&[
+        file_part(&scenario.scenario.name),
+        args.backend.name().into(),
+        file_part(&args.strategy.to_string()),
+        format!("seed{}", args.seed),
+    ]);
     let parameters = crate::experiment::runner::parameters(&args.overrides);
     let req = RunRequest {
         base_digest: scenario_digest(&base),
@@ -116,8 +125,12 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         seed: args.seed,
         backend: args.backend,
         trace: args.trace || args.steps,
-        sumo_outputs: args.sumo_outputs.then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
-        gui: args.gui.then(|| GuiSetup { screenshot: args.gui_screenshot.as_ref().map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())) }),
+        sumo_outputs: args
+            .sumo_outputs
+            .then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
+        gui: args
+            .gui
+            .then(|| GuiSetup { screenshot: args.gui_screenshot.as_ref().map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())) }),
     };
     let out = run(&req).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
     for w in &out.warnings {
@@ -169,15 +182,40 @@ fn kind_name(k: ActionKind) -> String {
 /// One block per decision step: every vehicle's pose and action, the ego's P0 of it.
 fn steps_table(trace: &[TraceRow], set: &ActionSet) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "{:>6}  {:<8} {:>9} {:>7} {:>8} {:>8}  {:<26} {:>6}", "t [s]", "vehicle", "x [m]", "y [m]", "psi[deg]", "v[km/h]", "action (neighbours: observed)", "P0");
+    let _ = writeln!(
+        s,
+        "{:>6}  {:<8} {:>9} {:>7} {:>8} {:>8}  {:<26} {:>6}",
+        "t [s]", "vehicle", "x [m]", "y [m]", "psi[deg]", "v[km/h]", "action (neighbours: observed)", "P0"
+    );
     for row in trace.iter().filter(|r| r.decision.is_some() || r.action.is_none() && r.time_s.fract().abs() < 1e-9) {
         let e = &row.ego;
         let action = row.action.map(kind_name).unwrap_or_else(|| "sumo".into());
-        let _ = writeln!(s, "{:>6.1}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26}", row.time_s, "ego", e.x, e.y, e.psi.to_degrees(), e.v * 3.6, action);
+        let _ = writeln!(
+            s,
+            "{:>6.1}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26}",
+            row.time_s,
+            "ego",
+            e.x,
+            e.y,
+            e.psi.to_degrees(),
+            e.v * 3.6,
+            action
+        );
         for n in &row.neighbours {
             let st = &n.state;
             let obs = n.observed.map(|a| action_label(&a, set)).unwrap_or_else(|| "-".into());
-            let _ = writeln!(s, "{:>6}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26} {:>6.3}", "", n.id, st.x, st.y, st.psi.to_degrees(), st.v * 3.6, obs, n.p0);
+            let _ = writeln!(
+                s,
+                "{:>6}  {:<8} {:>9.2} {:>7.2} {:>8.2} {:>8.1}  {:<26} {:>6.3}",
+                "",
+                n.id,
+                st.x,
+                st.y,
+                st.psi.to_degrees(),
+                st.v * 3.6,
+                obs,
+                n.p0
+            );
         }
     }
     s
@@ -199,7 +237,11 @@ pub fn summary(r: &RunRecord) -> String {
     if let (Some(o), Some(m)) = (&r.outcome, &r.measures) {
         match &o.lane_change {
             Some(lc) => {
-                let _ = writeln!(s, "  lane change completed at x = {:.1} m ({:.1} m from the start), t = {:.1} s", lc.x_m, lc.distance_m, lc.time_s);
+                let _ = writeln!(
+                    s,
+                    "  lane change completed at x = {:.1} m ({:.1} m from the start), t = {:.1} s",
+                    lc.x_m, lc.distance_m, lc.time_s
+                );
             }
             None => {
                 let _ = writeln!(s, "  no lane change completed");
@@ -224,7 +266,14 @@ pub fn summary(r: &RunRecord) -> String {
             };
             let speed = closing.map_or(String::new(), |v| format!(", closing at {v:.1} m/s{across}"));
             let judge = format!("{:?}", c.source).to_lowercase();
-            let _ = writeln!(s, "    t = {:.1} s, {} ({judge}): {}, {} the lane change{speed}", c.time_s, c.other, c.kind.label(), c.phase.name());
+            let _ = writeln!(
+                s,
+                "    t = {:.1} s, {} ({judge}): {}, {} the lane change{speed}",
+                c.time_s,
+                c.other,
+                c.kind.label(),
+                c.phase.name()
+            );
         }
         let others = o.collisions.iter().filter(|c| !c.involves(crate::experiment::EGO_ID)).count();
         if others > 0 {
@@ -235,10 +284,19 @@ pub fn summary(r: &RunRecord) -> String {
         }
         let gap = m.min_gap_m.map_or("-".into(), |g| format!("{g:.2} m"));
         let ttc = m.min_ttc_s.map_or("-".into(), |t| format!("{t:.2} s"));
-        let _ = writeln!(s, "  min gap {gap}, min TTC {ttc}, mean speed {:.1} km/h, peak accel {:.1} m/s2", m.mean_speed_mps * 3.6, m.peak_accel_mps2);
+        let _ = writeln!(
+            s,
+            "  min gap {gap}, min TTC {ttc}, mean speed {:.1} km/h, peak accel {:.1} m/s2",
+            m.mean_speed_mps * 3.6,
+            m.peak_accel_mps2
+        );
         let l = &r.timing.latency;
         if l.decisions > 0 {
-            let _ = writeln!(s, "  {} decisions, latency median {:.3} ms, p99 {:.3} ms; run {:.2} s wall", l.decisions, l.median_ms, l.p99_ms, r.timing.wall_s);
+            let _ = writeln!(
+                s,
+                "  {} decisions, latency median {:.3} ms, p99 {:.3} ms; run {:.2} s wall",
+                l.decisions, l.median_ms, l.p99_ms, r.timing.wall_s
+            );
         }
         let _ = writeln!(s, "  ended: {:?} at t = {:.1} s", o.end, o.end_time_s);
     }

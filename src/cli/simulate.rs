@@ -15,12 +15,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub config: PathBuf,
     /// Simulated time to run, seconds.
-    #[arg(
-        long,
-        value_name = "SECONDS",
-        default_value_t = 300.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "SECONDS", default_value_t = 300.0, allow_negative_numbers = true)]
     pub time: f64,
     /// Seed of SUMO's random number generator (SUMO's default seed if not given).
     #[arg(long, value_name = "N")]
@@ -43,20 +38,13 @@ struct Plan {
 impl Plan {
     fn from_args(args: &SimulateArgs) -> anyhow::Result<Plan> {
         if !(args.time.is_finite() && (0.0..=MAX_SIMULATE_S).contains(&args.time)) {
-            anyhow::bail!(
-                "--time {}: out of range, expected seconds in [0, {MAX_SIMULATE_S}] (a week)",
-                crate::config::show(args.time)
-            );
+            anyhow::bail!("--time {}: out of range, expected seconds in [0, {MAX_SIMULATE_S}] (a week)", crate::config::show(args.time));
         }
-        let mut options =
-            StartOptions::config(&args.config).with_args(args.sumo_args.iter().cloned());
+        let mut options = StartOptions::config(&args.config).with_args(args.sumo_args.iter().cloned());
         if let Some(seed) = args.seed {
             options = options.with_seed(seed);
         }
-        Ok(Plan {
-            options,
-            time_s: args.time,
-        })
+        Ok(Plan { options, time_s: args.time })
     }
 }
 
@@ -82,8 +70,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<i32> {
     let plan = Plan::from_args(args)?;
     let wall = Instant::now();
     let mut sumo = Sumo::start(&plan.options)?;
-    let outcome = drive(&mut sumo, plan.time_s)
-        .with_context(|| format!("running {}", args.config.display()))?;
+    let outcome = drive(&mut sumo, plan.time_s).with_context(|| format!("running {}", args.config.display()))?;
     let step_s = sumo.step_length_s();
     sumo.close()?;
     print_outcome(&plan, step_s, &outcome, wall.elapsed());
@@ -114,11 +101,7 @@ fn drive(sumo: &mut Sumo, time_s: f64) -> crate::Result<Outcome> {
                     event
                 }
                 None => {
-                    outcome.collisions.push(CollisionEvent {
-                        start_s: now_s,
-                        steps: 1,
-                        first: collision,
-                    });
+                    outcome.collisions.push(CollisionEvent { start_s: now_s, steps: 1, first: collision });
                     outcome.collisions.len() - 1
                 }
             };
@@ -131,11 +114,7 @@ fn drive(sumo: &mut Sumo, time_s: f64) -> crate::Result<Outcome> {
 }
 
 fn print_outcome(plan: &Plan, step_s: f64, outcome: &Outcome, wall: Duration) {
-    println!(
-        "simulated {:.1} s of {} (step {step_s} s)",
-        plan.time_s,
-        plan.options.main_file().display()
-    );
+    println!("simulated {:.1} s of {} (step {step_s} s)", plan.time_s, plan.options.main_file().display());
     println!("vehicles inserted:      {}", outcome.inserted);
     println!("vehicles arrived:       {}", outcome.arrived);
     println!("vehicles still running: {}", outcome.running);
@@ -158,8 +137,5 @@ fn print_outcome(plan: &Plan, step_s: f64, outcome: &Outcome, wall: Duration) {
         );
     }
     let wall_s = wall.as_secs_f64();
-    println!(
-        "wall time:              {wall_s:.3} s ({:.0}x real time)",
-        plan.time_s / wall_s.max(1e-9)
-    );
+    println!("wall time:              {wall_s:.3} s ({:.0}x real time)", plan.time_s / wall_s.max(1e-9));
 }

@@ -57,7 +57,9 @@ impl UpdateRecord {
         let (predicted, c) = update.compared?;
         let (road, ego, others) = (scene.road, &scene.ego, scene.neighbours);
         let lane = road.lane_of(n.state.y);
-        let ahead = |s: &VehicleState, length: f64| (road.lane_of(s.y) == lane && s.x > n.state.x).then_some(s.x - n.state.x - 0.5 * (length + n.dims.length));
+        let ahead = |s: &VehicleState, length: f64| {
+            (road.lane_of(s.y) == lane && s.x > n.state.x).then_some(s.x - n.state.x - 0.5 * (length + n.dims.length))
+        };
         let ego_gap = ahead(ego, scene.ego_length_m);
         let other_gap = others.iter().filter(|o| o.id != n.id).filter_map(|o| ahead(&o.state, o.dims.length)).reduce(f64::min);
         let leader_gap_m = match (ego_gap, other_gap) {
@@ -65,7 +67,19 @@ impl UpdateRecord {
             (e, o) => e.or(o),
         };
         let ego_is_leader = ego_gap.is_some_and(|e| other_gap.is_none_or(|o| e <= o));
-        Some(Self { time_s: scene.time_s, predicted, observed, d0: c.d0, d1: c.d1, winner: c.winner, p0: update.p0, leader_gap_m, ego_dx_m: ego.x - n.state.x, ego_dy_m: ego.y - n.state.y, ego_is_leader })
+        Some(Self {
+            time_s: scene.time_s,
+            predicted,
+            observed,
+            d0: c.d0,
+            d1: c.d1,
+            winner: c.winner,
+            p0: update.p0,
+            leader_gap_m,
+            ego_dx_m: ego.x - n.state.x,
+            ego_dy_m: ego.y - n.state.y,
+            ego_is_leader,
+        })
     }
 }
 
@@ -93,7 +107,8 @@ mod tests {
         // n in the middle lane at x = 100; a car 40 m ahead in its lane, one 10 m ahead in
         // the left lane, the ego 20 m ahead in its lane.
         let others = [obs("n", 100.0, 5.25), obs("far", 140.0, 5.25), obs("left", 110.0, 8.75)];
-        let mut scene = Scene { time_s: 3.0, neighbours: &others, ego: VehicleState::new(120.0, 5.0, 0.0, 30.0), ego_length_m: 5.0, road: &road };
+        let mut scene =
+            Scene { time_s: 3.0, neighbours: &others, ego: VehicleState::new(120.0, 5.0, 0.0, 30.0), ego_length_m: 5.0, road: &road };
         let r = UpdateRecord::of(&update(true), Action::new(-0.3, 0.0), &others[0], &scene).unwrap();
         assert_eq!(r.leader_gap_m, Some(15.0));
         assert!(r.ego_is_leader);

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{distance_obb_obb, Road};
+use crate::geometry::{Road, distance_obb_obb};
 use crate::model::VehicleState;
 use crate::sim::Observed;
 
@@ -192,7 +192,13 @@ mod tests {
     fn measures_gap_ttc_speed_and_comfort() {
         let road = Road::paper();
         let dims = VehicleDims::paper();
-        let obs = |id: &str, x: f64, y: f64, v: f64| Observed { id: id.into(), state: VehicleState::new(x, y, 0.0, v), dims, kind: "t".into(), signalling: None };
+        let obs = |id: &str, x: f64, y: f64, v: f64| Observed {
+            id: id.into(),
+            state: VehicleState::new(x, y, 0.0, v),
+            dims,
+            kind: "t".into(),
+            signalling: None,
+        };
         let mut acc = MeasureAccumulator::default();
         // Leader 15 m ahead (10 m bumper gap), closing at 5 m/s: TTC 2 s. A car beside
         // in the next lane 4 m over: a 2 m gap, no TTC.

@@ -25,8 +25,8 @@ pub use trace::{TraceDecision, TraceForecast, TraceNeighbour, TraceRow};
 
 use crate::game::belief::{Belief, PredictedFirst};
 use crate::game::{Agent, BeliefTracker, Objective, ZoneShape};
-use crate::geometry::{intersects_obb_obb, Road};
-use crate::model::{infer_action, step, Action, ActionKind, VehicleDims, VehicleState};
+use crate::geometry::{Road, intersects_obb_obb};
+use crate::model::{Action, ActionKind, VehicleDims, VehicleState, infer_action, step};
 use crate::planner::{Neighbour, Planner, Strategy};
 use crate::sim::levelk::steps_per_decision;
 use crate::sim::view::SceneView;
@@ -45,7 +45,6 @@ pub enum EgoStrategy {
     /// By a fixed action sequence, its last action held to the end (staged tests).
     Fixed(Vec<ActionKind>),
 }
-
 
 impl fmt::Display for EgoStrategy {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -215,16 +214,40 @@ impl<'a> Loop<'a> {
     fn new(sim: &'a mut dyn Simulator, planner: &'a Planner, setup: &'a EpisodeSetup) -> Result<Self> {
         let road = sim.road();
         if setup.target_lane >= road.lanes {
-            return Err(Error::invalid("scenario field `target_lane`", format!("lane {} does not exist on a road of {} lanes (0 is the rightmost)", setup.target_lane, road.lanes)));
+            return Err(Error::invalid(
+                "scenario field `target_lane`",
+                format!("lane {} does not exist on a road of {} lanes (0 is the rightmost)", setup.target_lane, road.lanes),
+            ));
         }
         let dt = sim.step_length();
         let steps_per_decision = u64::from(steps_per_decision(planner.config.timing.decision_period_s, dt)?);
         let first = sim.sense()?;
-        let ego = first.ego.as_ref().ok_or_else(|| Error::invalid("ego", format!("`{}` is not in the simulation at the start of the run", setup.ego_id)))?;
+        let ego = first
+            .ego
+            .as_ref()
+            .ok_or_else(|| Error::invalid("ego", format!("`{}` is not in the simulation at the start of the run", setup.ego_id)))?;
         let start = ego.state;
         start.validate("ego start state")?;
-        let outcome = Outcome { end: EndReason::TimeLimit, start_time_s: sim.time(), road: road.clone(), end_time_s: sim.time(), lane_change: None, collided: false, collided_geometry: false, collisions: vec![], ego_collisions: vec![], off_road_at_s: None };
-        let episode = Episode { outcome, measures: Measures::default(), actions: vec![], beliefs: BTreeMap::new(), latency_ms: vec![], trace: vec![] };
+        let outcome = Outcome {
+            end: EndReason::TimeLimit,
+            start_time_s: sim.time(),
+            road: road.clone(),
+            end_time_s: sim.time(),
+            lane_change: None,
+            collided: false,
+            collided_geometry: false,
+            collisions: vec![],
+            ego_collisions: vec![],
+            off_road_at_s: None,
+        };
+        let episode = Episode {
+            outcome,
+            measures: Measures::default(),
+            actions: vec![],
+            beliefs: BTreeMap::new(),
+            latency_ms: vec![],
+            trace: vec![],
+        };
         Ok(Self {
             road: road.clone(),
             dt,
@@ -267,7 +290,15 @@ impl<'a> Loop<'a> {
             let t = self.sim.time();
             let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision)? } else { None };
             if self.setup.trace {
-                self.episode.trace.push(trace::row(t, &self.ego, self.held_kind, &sensing, &self.tracker, decision, &self.observed_actions));
+                self.episode.trace.push(trace::row(
+                    t,
+                    &self.ego,
+                    self.held_kind,
+                    &sensing,
+                    &self.tracker,
+                    decision,
+                    &self.observed_actions,
+                ));
             }
             if self.setup.strategy != EgoStrategy::Sumo {
                 self.ego = step(&self.ego, self.held, &self.dims, &self.planner.model.limits, self.dt);
@@ -344,7 +375,13 @@ impl<'a> Loop<'a> {
         self.tracker.retain_present(sensing.neighbours.iter().map(|n| n.id.as_str()));
         let mut seen = BTreeMap::new();
         self.observed_actions.clear();
-        let scene = belief_log::Scene { time_s: t, neighbours: &sensing.neighbours, ego: self.ego, ego_length_m: self.dims.length, road: &self.road };
+        let scene = belief_log::Scene {
+            time_s: t,
+            neighbours: &sensing.neighbours,
+            ego: self.ego,
+            ego_length_m: self.dims.length,
+            road: &self.road,
+        };
         for n in &sensing.neighbours {
             let mut record = None;
             let update = self.seen_at_last_decision.get(&n.id).map(|before| {

@@ -310,7 +310,8 @@ impl Taxonomy {
         if self.departed_at_s.is_none() && (ego.y - self.start_lane_centre).abs() > LANE_DEPARTURE_M {
             self.departed_at_s = Some(time_s);
         }
-        let mut slot = if self.ring.len() == self.capacity { self.ring.pop_front().unwrap_or_else(Snapshot::empty) } else { Snapshot::empty() };
+        let mut slot =
+            if self.ring.len() == self.capacity { self.ring.pop_front().unwrap_or_else(Snapshot::empty) } else { Snapshot::empty() };
         slot.time_s = time_s;
         slot.ego = *ego;
         copy_into(&mut slot.neighbours, neighbours);
@@ -484,14 +485,21 @@ mod tests {
                 tax.collided(&collision);
                 tax.collided(&Collision { a: "F".into(), b: "G".into(), ..collision.clone() });
             }
-            tax.observe(t, &VehicleState::new(25.0 * t, 6.0, 0.0, 25.0), &[obs("F", 25.0 * t - 40.0, 6.0, 0.0, 25.0), obs("L", 25.25 + 20.0 * t, 6.0, 0.0, 20.0)]);
+            tax.observe(
+                t,
+                &VehicleState::new(25.0 * t, 6.0, 0.0, 25.0),
+                &[obs("F", 25.0 * t - 40.0, 6.0, 0.0, 25.0), obs("L", 25.25 + 20.0 * t, 6.0, 0.0, 20.0)],
+            );
             assert!(tax.ring.len() <= 31 && tax.ring.capacity() < 64);
         }
         assert_eq!(tax.ring.len(), 31);
         let all = tax.finish(None);
         assert_eq!(all.len(), 1, "only the ego's collisions: {all:?}");
         let e = &all[0];
-        assert_eq!((e.kind, e.phase, e.other.as_str(), e.sumo_collider.as_deref()), (CollisionKind::EgoIntoLeader, CollisionPhase::Before, "L", Some("ego")));
+        assert_eq!(
+            (e.kind, e.phase, e.other.as_str(), e.sumo_collider.as_deref()),
+            (CollisionKind::EgoIntoLeader, CollisionPhase::Before, "L", Some("ego"))
+        );
         let near = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-6);
         assert!(near(e.state_time_s, 4.0) && near(e.closing_speed_mps, 5.0) && near(e.gap_m, 0.25) && near(e.ttc_s, 0.05), "{e:?}");
         assert!(near(e.lateral_overlap_m, 2.0) && near(e.lateral_closing_speed_mps, 0.0));
@@ -522,7 +530,10 @@ mod tests {
         assert!(tax.departed_at_s.is_some_and(|t| close(t, 1.6)), "{:?}", tax.departed_at_s);
         let lc = |time_s: f64| LaneChange { time_s, x_m: 0.0, distance_m: 0.0 };
         let e = &tax.clone().finish(None)[0];
-        assert_eq!((e.kind, e.phase, e.other.as_str(), e.sumo_collider.as_deref()), (CollisionKind::SideContact, CollisionPhase::During, "S", None));
+        assert_eq!(
+            (e.kind, e.phase, e.other.as_str(), e.sumo_collider.as_deref()),
+            (CollisionKind::SideContact, CollisionPhase::During, "S", None)
+        );
         assert!(e.lateral_overlap_m.is_some_and(|m| m < 0.0 && m > -0.1), "{e:?}");
         assert!(e.lateral_closing_speed_mps.is_some_and(|v| close(v, 20.0 * 0.05f64.sin())));
         assert_eq!(tax.clone().finish(Some(&lc(2.9)))[0].phase, CollisionPhase::After);
@@ -534,7 +545,8 @@ mod tests {
         let road = Road::paper();
         let start = VehicleState::new(0.0, 6.0, 0.0, 20.0);
         let mut tax = Taxonomy::new("ego", DIMS, &road, &start, 100.0, 0.5);
-        let c = |t: f64, other: &str| Collision { time_s: t, a: "ego".into(), b: other.into(), x_m: None, source: CollisionSource::Geometry };
+        let c =
+            |t: f64, other: &str| Collision { time_s: t, a: "ego".into(), b: other.into(), x_m: None, source: CollisionSource::Geometry };
         tax.observe(100.0, &start, &[obs("A", 4.0, 6.0, 0.0, 20.0)]);
         tax.collided(&c(100.5, "A"));
         tax.observe(100.5, &start, &[obs("A", 4.0, 6.0, 0.0, 20.0)]);
@@ -544,7 +556,10 @@ mod tests {
         tax.collided(&c(103.5, "C"));
         tax.observe(103.5, &start, &[obs("C", 3.0, 6.0, 0.0, 15.0)]);
         let all = tax.finish(None);
-        assert_eq!(all.iter().map(|e| e.kind).collect::<Vec<_>>(), [CollisionKind::AtInsertion, CollisionKind::Unknown, CollisionKind::EgoIntoLeader]);
+        assert_eq!(
+            all.iter().map(|e| e.kind).collect::<Vec<_>>(),
+            [CollisionKind::AtInsertion, CollisionKind::Unknown, CollisionKind::EgoIntoLeader]
+        );
         assert!(all[1].closing_speed_mps.is_none() && all[1].state_time_s.is_none() && all[1].history.is_empty());
         assert_eq!((all[2].state_time_s, all[2].closing_speed_mps, all[2].gap_m), (Some(103.5), Some(5.0), Some(-2.0)));
     }

@@ -7,18 +7,18 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::record::{digest, RunRecord, RunStatus, ScenarioInfo, Timing, RECORD_FORMAT};
+use super::EGO_ID;
+use super::record::{RECORD_FORMAT, RunRecord, RunStatus, ScenarioInfo, Timing, digest};
 use super::scenario::{EgoSize, FlowDemand, FlowSpeeds, LoadedScenario, ScenarioKind};
 use crate::config::CoreConfig;
-use super::EGO_ID;
-use crate::cosim::{run_episode, EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow};
-use crate::planner::Planner;
+use crate::cosim::{EgoStrategy, Episode, EpisodeSetup, Latency, TraceRow, run_episode};
 use crate::game::Level;
 use crate::model::VehicleDims;
+use crate::planner::Planner;
+use crate::sim::LaneStart;
 use crate::sim::kinematic::KinematicWorld;
 use crate::sim::levelk::{EgoAsSeen, LevelKSpec};
 use crate::sim::sumo_world::{FlowTraffic, GuiSetup, SafeInsertion, Started, SumoDriverStart, SumoSetup, SumoWorld};
-use crate::sim::LaneStart;
 use crate::{Error, Result};
 
 /// Which simulator runs the scenario.
@@ -139,8 +139,13 @@ pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenari
     }
     let options = crate::sim::sumo::StartOptions::config(&loaded.sumo_config()?).with_args(sumo.extra_args.iter().cloned());
     let (from, to) = (flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m);
-    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, from, to)?
-        .ok_or_else(|| Error::config(loaded.path.display().to_string(), "flow.speeds", format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", sumo.route)))?;
+    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, from, to)?.ok_or_else(|| {
+        Error::config(
+            loaded.path.display().to_string(),
+            "flow.speeds",
+            format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", sumo.route),
+        )
+    })?;
     let mut out = loaded.clone();
     let (core, paper) = (&mut out.scenario.core, CoreConfig::default());
     let kmh = limit * 3.6;
@@ -240,7 +245,8 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
 pub fn flow_route_file(loaded: &LoadedScenario) -> Result<String> {
     let tmp = std::env::temp_dir();
     let setup = sumo_setup(loaded, 0, tmp, None)?;
-    let flow = setup.flow.as_ref().ok_or_else(|| Error::invalid("scenario", format!("`{}` is not a flow scenario", loaded.scenario.name)))?;
+    let flow =
+        setup.flow.as_ref().ok_or_else(|| Error::invalid("scenario", format!("`{}` is not a flow scenario", loaded.scenario.name)))?;
     let options = crate::sim::sumo::StartOptions::config(&setup.config).with_args(setup.extra_args.iter().cloned());
     crate::sim::sumo_world::flow_route_file(&options, &setup.route, flow)
 }
@@ -257,7 +263,10 @@ pub fn check_on_net(loaded: &LoadedScenario) -> Result<Vec<String>> {
 /// The SUMO setup of a scenario.
 fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Option<PathBuf>) -> Result<SumoSetup> {
     let s = &loaded.scenario;
-    let sumo = s.sumo.as_ref().ok_or_else(|| Error::config(loaded.path.display().to_string(), "sumo", "missing: the SUMO backend needs a [sumo] section"))?;
+    let sumo = s
+        .sumo
+        .as_ref()
+        .ok_or_else(|| Error::config(loaded.path.display().to_string(), "sumo", "missing: the SUMO backend needs a [sumo] section"))?;
     let config = loaded.sumo_config()?;
     let (ego_start, humans) = starts(loaded);
     let flow = s.flow.as_ref().map(|f| FlowTraffic {
@@ -270,11 +279,15 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         traffic_route: f.traffic_route.clone(),
         insert_timeout_s: f.insert_timeout_s,
         end_s: f.warmup_s + f.insert_timeout_s + s.duration_s + 60.0,
-        safe_insertion: f.safe_insertion.then(|| SafeInsertion { rules: s.core.safety.both_rules(s.core.actions.decel_max), v_max: s.core.vehicle.v_max_kmh / 3.6 }),
+        safe_insertion: f
+            .safe_insertion
+            .then(|| SafeInsertion { rules: s.core.safety.both_rules(s.core.actions.decel_max), v_max: s.core.vehicle.v_max_kmh / 3.6 }),
     });
     let (level_k, sumo_drivers) = match s.kind {
         ScenarioKind::Paper => (Some(level_k(loaded, seed)), vec![]),
-        ScenarioKind::PaperSumo => (None, humans.into_iter().map(|(id, _, start)| SumoDriverStart { id, type_id: sumo.human_type.clone(), start }).collect()),
+        ScenarioKind::PaperSumo => {
+            (None, humans.into_iter().map(|(id, _, start)| SumoDriverStart { id, type_id: sumo.human_type.clone(), start }).collect())
+        }
         ScenarioKind::Flow => (None, vec![]),
     };
     Ok(SumoSetup {

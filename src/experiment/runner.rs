@@ -6,8 +6,8 @@
 //! the sweep goes on.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::io::Read as _;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -15,10 +15,10 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::record::RunStatus;
-use super::run::{failed_output, scenario_digest, Backend, RunRequest};
-use super::sweep::GridPoint;
 use super::LoadedScenario;
+use super::record::RunStatus;
+use super::run::{Backend, RunRequest, failed_output, scenario_digest};
+use super::sweep::GridPoint;
 use crate::{Error, Result};
 
 /// How to run the points.
@@ -72,23 +72,25 @@ pub fn run_points(points: Vec<GridPoint>, options: &RunnerOptions) -> Result<Run
     let errors: Mutex<Vec<Error>> = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..options.jobs.clamp(1, total.max(1)) {
-            scope.spawn(|| loop {
-                if INTERRUPTED.load(Ordering::SeqCst) {
-                    break;
-                }
-                let Some(point) = queue.lock().unwrap_or_else(|p| p.into_inner()).next() else { break };
-                started.fetch_add(1, Ordering::SeqCst);
-                match run_one(&point, options) {
-                    Ok(true) => {
-                        ok.fetch_add(1, Ordering::SeqCst);
+            scope.spawn(|| {
+                loop {
+                    if INTERRUPTED.load(Ordering::SeqCst) {
+                        break;
                     }
-                    Ok(false) => {
-                        let n = failed.fetch_add(1, Ordering::SeqCst) + 1;
-                        bar.set_message(format!("{n} failed"));
+                    let Some(point) = queue.lock().unwrap_or_else(|p| p.into_inner()).next() else { break };
+                    started.fetch_add(1, Ordering::SeqCst);
+                    match run_one(&point, options) {
+                        Ok(true) => {
+                            ok.fetch_add(1, Ordering::SeqCst);
+                        }
+                        Ok(false) => {
+                            let n = failed.fetch_add(1, Ordering::SeqCst) + 1;
+                            bar.set_message(format!("{n} failed"));
+                        }
+                        Err(e) => errors.lock().unwrap_or_else(|p| p.into_inner()).push(e),
                     }
-                    Err(e) => errors.lock().unwrap_or_else(|p| p.into_inner()).push(e),
+                    bar.inc(1);
                 }
-                bar.inc(1);
             });
         }
     });
@@ -130,7 +132,9 @@ fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
             let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("the run exited without a message").trim().to_string();
             format!("{last} (exit {})", status.code().map_or("by signal".into(), |c| c.to_string()))
         }
-        ChildEnd::TimedOut => format!("exceeded the per-run wall-time limit of {} s and was stopped (--run-timeout)", options.run_timeout.as_secs_f64()),
+        ChildEnd::TimedOut => {
+            format!("exceeded the per-run wall-time limit of {} s and was stopped (--run-timeout)", options.run_timeout.as_secs_f64())
+        }
     };
     let scenario = LoadedScenario::load_with_origin(&options.scenario, &point.overrides, "grid point")?;
     let base = LoadedScenario::load(&options.scenario)?;

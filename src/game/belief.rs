@@ -277,7 +277,14 @@ mod tests {
     fn a_prior_below_one_and_the_likelihood_rule_by_hand() {
         let set = ActionSet::new(&ActionSetConfig::default());
         assert_eq!((set.max_accel(), set.max_decel()), (4.0, 5.0));
-        let cfg = BeliefConfig { update: UpdateRule::Likelihood, distance: ActionDistance::Longitudinal, noise: 0.2, p_min: 1e-6, prior_p0: 0.5, ..BeliefConfig::default() };
+        let cfg = BeliefConfig {
+            update: UpdateRule::Likelihood,
+            distance: ActionDistance::Longitudinal,
+            noise: 0.2,
+            p_min: 1e-6,
+            prior_p0: 0.5,
+            ..BeliefConfig::default()
+        };
         let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
         assert_eq!(t.belief("new").p0, 0.5);
         t.retain_present(["4"]);
@@ -398,7 +405,15 @@ mod tests {
     #[test]
     fn the_outlier_share_caps_what_one_comparison_can_do() {
         let set = ActionSet::new(&ActionSetConfig::default());
-        let cfg = BeliefConfig { update: UpdateRule::Likelihood, distance: ActionDistance::Longitudinal, noise: 0.13, outlier: 0.03, p_min: 1e-6, prior_p0: 0.5, ..BeliefConfig::default() };
+        let cfg = BeliefConfig {
+            update: UpdateRule::Likelihood,
+            distance: ActionDistance::Longitudinal,
+            noise: 0.13,
+            outlier: 0.03,
+            p_min: 1e-6,
+            prior_p0: 0.5,
+            ..BeliefConfig::default()
+        };
         let logit = |p: f64| (p / (1.0 - p)).ln();
         let mut t = BeliefTracker::with_prior(Belief { p0: cfg.prior_p0 });
         t.predict("4", PredictedFirst { level0: Action::new(0.0, 0.0), level1: Action::new(-5.0, 0.0) });

@@ -78,7 +78,16 @@ mod tests {
     /// rule asks for `0.5 v + 2` m.
     fn rules() -> SafeGaps {
         let rule = GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 5.0 };
-        SafeGaps { ahead: Some(rule), cut_in: Some(rule), min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0, cut_in_weight: 1.0, cut_in_hard: None }
+        SafeGaps {
+            ahead: Some(rule),
+            cut_in: Some(rule),
+            min_gap_m: 2.0,
+            lateral_margin_m: 0.5,
+            w_shortfall: 1e4,
+            cut_in_grading_m: 0.0,
+            cut_in_weight: 1.0,
+            cut_in_hard: None,
+        }
     }
 
     fn car(x: f64) -> LaneCar {

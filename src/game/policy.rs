@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::reward::{EgoChecks, Interaction, Objective, ObstacleZone, OwnTerms, Reward, ZoneShape};
 use super::safety::SafeGaps;
-use super::search::{visit, Model, Sequence, Trajectory};
+use super::search::{Model, Sequence, Trajectory, visit};
 use crate::config::Level0Others;
 use crate::geometry::{Aabb, Vec2};
 use crate::model::{VehicleDims, VehicleState};
@@ -72,11 +72,7 @@ pub fn cruising_track(agent: &Agent, dt: f64, horizon: usize) -> Track {
 /// weighted by `weight`.
 #[must_use]
 pub fn predicted_track(zones: &ZoneShape, trajectory: &Trajectory, box_per_step: Vec2, weight: f64) -> Track {
-    trajectory
-        .iter()
-        .enumerate()
-        .map(|(j, s)| ObstacleZone::new(zones, s, box_per_step * (j + 1) as f64, weight))
-        .collect()
+    trajectory.iter().enumerate().map(|(j, s)| ObstacleZone::new(zones, s, box_per_step * (j + 1) as f64, weight)).collect()
 }
 
 /// How far beyond its own reach an agent's checks look along the road (m, >= 0).
@@ -172,9 +168,7 @@ pub fn level0(model: &Model, reward: &Reward, agents: &[Agent], i: usize) -> Pla
 /// Level-1 plan of `agents[i]`: every other agent follows its level-0 plan.
 #[must_use]
 pub fn level1(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Plan], i: usize) -> Plan {
-    let tracks: Vec<Track> = others(agents, i)
-        .map(|(k, a)| predicted_track(&a.zones, &level0[k].trajectory, Vec2::zeros(), 1.0))
-        .collect();
+    let tracks: Vec<Track> = others(agents, i).map(|(k, a)| predicted_track(&a.zones, &level0[k].trajectory, Vec2::zeros(), 1.0)).collect();
     best_response(model, reward, &agents[i], &tracks, model.level1_gaps)
 }
 
@@ -196,11 +190,7 @@ const PARALLEL_WORK: usize = 40_000;
 
 /// Run `f(i)` for every index, in parallel when the work is large; results in index order.
 fn map_indices<T: Send>(n: usize, work: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
-    if work >= PARALLEL_WORK && n > 1 {
-        (0..n).into_par_iter().map(f).collect()
-    } else {
-        (0..n).map(f).collect()
-    }
+    if work >= PARALLEL_WORK && n > 1 { (0..n).into_par_iter().map(f).collect() } else { (0..n).map(f).collect() }
 }
 
 /// Work estimate of one policy per agent for `n` agents.
@@ -224,7 +214,7 @@ pub fn level1_of(model: &Model, reward: &Reward, agents: &[Agent], level0: &[Pla
 mod tests {
     use super::*;
     use crate::config::{CoreConfig, NeighbourGaps};
-    use crate::geometry::{intersects_obb_obb, Road};
+    use crate::geometry::{Road, intersects_obb_obb};
     use crate::model::ActionKind;
     use proptest::prelude::*;
 
@@ -252,7 +242,8 @@ mod tests {
                     let o = &t[j];
                     let c_hit = crate::geometry::intersects_obb_grown(&c, &o.c, &o.grow);
                     let s_hit = crate::geometry::intersects_obb_grown(&sz, &o.s, &o.grow);
-                    r -= o.weight * (f64::from(u8::from(c_hit)) * reward.cfg.w_collision + f64::from(u8::from(s_hit)) * reward.cfg.w_safe_zone);
+                    r -= o.weight
+                        * (f64::from(u8::from(c_hit)) * reward.cfg.w_collision + f64::from(u8::from(s_hit)) * reward.cfg.w_safe_zone);
                 }
                 value += model.discount.powi(j as i32) * r;
             }
@@ -273,7 +264,11 @@ mod tests {
         let plan = level0(&model, &reward, &[me], 0);
         // At the reference speed in the lane centre: keeping speed costs nothing, but
         // progress pays for speeding up a little (100 per metre vs 100 per m/s).
-        assert!(matches!(plan.sequence.first(), ActionKind::Maintain | ActionKind::Accelerate | ActionKind::MaxAccelerate), "{:?}", plan.sequence.kinds());
+        assert!(
+            matches!(plan.sequence.first(), ActionKind::Maintain | ActionKind::Accelerate | ActionKind::MaxAccelerate),
+            "{:?}",
+            plan.sequence.kinds()
+        );
         assert!(plan.trajectory.iter().all(|s| (s.y - 6.0).abs() < 1e-9));
     }
 

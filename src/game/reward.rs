@@ -7,8 +7,8 @@
 
 use super::safety::{GapObstacle, SafeGaps};
 use crate::config::RewardConfig;
-use crate::geometry::{intersects_obb_grown, Aabb, Obb, Road, Vec2};
-use crate::model::{slip_angle, ActionSet, VehicleDims, VehicleState};
+use crate::geometry::{Aabb, Obb, Road, Vec2, intersects_obb_grown};
+use crate::model::{ActionSet, VehicleDims, VehicleState, slip_angle};
 
 /// The collision zone `c` and safe zone `s` of a vehicle, as half-extents.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -243,7 +243,8 @@ impl<'a> Reward<'a> {
             }
             let braking = checks.terminal.filter(|_| o.c.centre.x > c.centre.x).map(|t| t.closing_m(o.gap.v_x)).filter(|&d| d > 0.0);
             let hits = |grow: &Vec2| {
-                intersects_obb_grown(c, &o.c, grow) || braking.is_some_and(|d| intersects_obb_grown(&Obb { centre: c.centre + Vec2::new(d, 0.0), ..*c }, &o.c, grow))
+                intersects_obb_grown(c, &o.c, grow)
+                    || braking.is_some_and(|d| intersects_obb_grown(&Obb { centre: c.centre + Vec2::new(d, 0.0), ..*c }, &o.c, grow))
             };
             let s_worst = s_box.intersects(&o.reach) && intersects_obb_grown(s, &o.s, &o.grow);
             if !s_worst && braking.is_none() {
@@ -331,7 +332,10 @@ mod tests {
         assert_eq!(r.interaction(&c, &s, &sb, &[clear], &EgoChecks::default()), Interaction::default());
         // Grown by 0.6 m laterally: safe zones overlap in the worst case only.
         let grown = ObstacleZone::new(&z, &beside, Vec2::new(0.0, 0.6), 0.25);
-        assert_eq!(r.interaction(&c, &s, &sb, &[grown], &EgoChecks::default()), Interaction { worst: -0.25 * 1e4, worst_collision: 0.0, nominal: 0.0 });
+        assert_eq!(
+            r.interaction(&c, &s, &sb, &[grown], &EgoChecks::default()),
+            Interaction { worst: -0.25 * 1e4, worst_collision: 0.0, nominal: 0.0 }
+        );
         // Right on top, two pairs: each pair counts once, both zones overlap.
         let on_top = ObstacleZone::new(&z, &ego, Vec2::zeros(), 1.0);
         let i = r.interaction(&c, &s, &sb, &[on_top, on_top], &EgoChecks::default());
@@ -352,7 +356,10 @@ mod tests {
         let leader = ObstacleZone::new(&z, &VehicleState::new(14.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
         let brake = TerminalBraking { v_x: 33.0, brake: 5.0, dt: 0.5 };
         assert!((brake.closing_m(27.0) - 5.25).abs() < 1e-12);
-        assert_eq!(r.interaction(&c, &s, &sb, &[leader], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }), Interaction::default());
+        assert_eq!(
+            r.interaction(&c, &s, &sb, &[leader], &EgoChecks { terminal: Some(brake), ..EgoChecks::default() }),
+            Interaction::default()
+        );
         // ...but 8 m ahead not: 8 - 5.25 < 5.5, a collision (and the safe zones meet).
         let close = ObstacleZone::new(&z, &VehicleState::new(8.0, 6.0, 0.0, 27.0), Vec2::zeros(), 1.0);
         assert_eq!(r.interaction(&c, &s, &sb, &[close], &EgoChecks::default()).worst, -1e4);
@@ -374,7 +381,9 @@ mod tests {
             }
             d
         };
-        for (v, v_o, b, dt) in [(33.0, 27.0, 5.0, 0.5), (30.0, 0.0, 5.0, 0.5), (20.0, 15.0, 2.5, 0.5), (25.0, 24.99, 5.0, 0.1), (10.0, 20.0, 5.0, 0.5)] {
+        for (v, v_o, b, dt) in
+            [(33.0, 27.0, 5.0, 0.5), (30.0, 0.0, 5.0, 0.5), (20.0, 15.0, 2.5, 0.5), (25.0, 24.99, 5.0, 0.1), (10.0, 20.0, 5.0, 0.5)]
+        {
             let t = TerminalBraking { v_x: v, brake: b, dt };
             assert!((t.closing_m(v_o) - stepwise(&t, v_o)).abs() < 1e-9, "{v} {v_o} {b} {dt}");
         }
@@ -390,7 +399,16 @@ mod tests {
         let (cfg, _, z) = setup();
         let road = Road::uniform(3, 3.5);
         let r = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
-        let gaps = SafeGaps { ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }), cut_in: None, min_gap_m: 2.0, lateral_margin_m: 0.5, w_shortfall: 1e4, cut_in_grading_m: 0.0, cut_in_weight: 1.0, cut_in_hard: None };
+        let gaps = SafeGaps {
+            ahead: Some(GapRule { reaction_s: 0.5, rear_brake: 5.0, front_brake: 6.0 }),
+            cut_in: None,
+            min_gap_m: 2.0,
+            lateral_margin_m: 0.5,
+            w_shortfall: 1e4,
+            cut_in_grading_m: 0.0,
+            cut_in_weight: 1.0,
+            cut_in_hard: None,
+        };
         let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);
         let c = z.c_at(&ego);
         let s = z.s_of(&c);

@@ -6,9 +6,9 @@
 //! the natural tie-break.
 
 use super::safety::SafeGaps;
-use crate::config::{CoreConfig, NeighbourGaps, MAX_HORIZON};
+use crate::config::{CoreConfig, MAX_HORIZON, NeighbourGaps};
 use crate::geometry::{Aabb, Vec2};
-use crate::model::{step, ActionKind, ActionSet, SpeedLimits, VehicleDims, VehicleState};
+use crate::model::{ActionKind, ActionSet, SpeedLimits, VehicleDims, VehicleState, step};
 
 /// An action sequence over the horizon, as indices into [`ActionKind::ALL`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -150,7 +150,8 @@ impl Model {
         let mut out = Vec::with_capacity(self.horizon);
         for _ in 0..self.horizon {
             let (cos_lo, cos_hi) = cos_range(psi_lo - beta_max, psi_hi + beta_max);
-            let (sin_lo, sin_hi) = cos_range(psi_lo - beta_max - std::f64::consts::FRAC_PI_2, psi_hi + beta_max - std::f64::consts::FRAC_PI_2);
+            let (sin_lo, sin_hi) =
+                cos_range(psi_lo - beta_max - std::f64::consts::FRAC_PI_2, psi_hi + beta_max - std::f64::consts::FRAC_PI_2);
             let dx = product_range((v_lo, v_hi), (cos_lo, cos_hi));
             let dy = product_range((v_lo, v_hi), (sin_lo, sin_hi));
             x_lo += dx.0 * self.dt;

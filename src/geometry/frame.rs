@@ -121,7 +121,11 @@ impl RoadFrame {
         for i in 0..self.points.len() - 1 {
             let (a, b) = (self.points[i], self.points[i + 1]);
             // Broad phase: the segment's box grown by the reach.
-            if p.x < a.x.min(b.x) - self.reach || p.x > a.x.max(b.x) + self.reach || p.y < a.y.min(b.y) - self.reach || p.y > a.y.max(b.y) + self.reach {
+            if p.x < a.x.min(b.x) - self.reach
+                || p.x > a.x.max(b.x) + self.reach
+                || p.y < a.y.min(b.y) - self.reach
+                || p.y > a.y.max(b.y) + self.reach
+            {
                 continue;
             }
             if let Some((t, d)) = self.solve_segment(i, p) {

@@ -6,8 +6,8 @@ mod frame;
 mod obb;
 mod road;
 
-pub use obb::{distance_obb_obb, intersects_obb_grown, intersects_obb_obb, Aabb, Obb};
 pub use frame::{FramePoint, RoadFrame, WorldPose};
+pub use obb::{Aabb, Obb, distance_obb_obb, intersects_obb_grown, intersects_obb_obb};
 pub use road::{LaneSpan, Road, UNBOUNDED_M};
 
 /// A 2-D vector (m).

@@ -136,7 +136,12 @@ impl Road {
         let off = |(a, b): (i64, i64)| lo < a as f64 * w || hi > (b + 1) as f64 * w;
         off(self.lanes_at(x0))
             || off(self.lanes_at(x1))
-            || self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| x0 < *b && *b < x1).any(|b| off(self.lanes_at(b)) || off(self.lanes_at(b - 1e-9)))
+            || self
+                .spans
+                .iter()
+                .flat_map(|s| [s.from_x, s.to_x])
+                .filter(|b| x0 < *b && *b < x1)
+                .any(|b| off(self.lanes_at(b)) || off(self.lanes_at(b - 1e-9)))
     }
 }
 
@@ -171,7 +176,10 @@ mod tests {
         let r = from_the_ramp();
         assert_eq!([r.lanes_at(0.0), r.lanes_at(500.0), r.lanes_at(799.0), r.lanes_at(800.0)], [(-1, -1), (-1, 2), (-1, 2), (0, 2)]);
         // The lane a position is in, clamped to the lanes there.
-        assert_eq!([r.lane_at(100.0, -1.75), r.lane_at(100.0, 5.0), r.lane_at(600.0, -1.75), r.lane_at(600.0, 5.0), r.lane_at(900.0, -1.75)], [-1, -1, -1, 1, 0]);
+        assert_eq!(
+            [r.lane_at(100.0, -1.75), r.lane_at(100.0, 5.0), r.lane_at(600.0, -1.75), r.lane_at(600.0, 5.0), r.lane_at(900.0, -1.75)],
+            [-1, -1, -1, 1, 0]
+        );
         assert_eq!(r.centre_of(-1), -1.75);
         // A 4 m x 2 m zone in the acceleration lane is on the road on the ramp and beside
         // the through lanes, off it once any part passes the lane's end at 800 m.
@@ -190,7 +198,10 @@ mod tests {
         assert!(!long.is_off_road(&Obb::new(Vec2::new(30.0, 8.75), 0.0, 2.0, 1.0)));
         // Where a lane ends ahead: the acceleration lane at 800 m (also seen from the
         // ramp), the through lanes never; nothing for a lane not drivable where one is.
-        assert_eq!([r.lane_end(100.0, -1), r.lane_end(600.0, -1), r.lane_end(600.0, 2), r.lane_end(100.0, 0)], [Some(800.0), Some(800.0), None, None]);
+        assert_eq!(
+            [r.lane_end(100.0, -1), r.lane_end(600.0, -1), r.lane_end(600.0, 2), r.lane_end(100.0, 0)],
+            [Some(800.0), Some(800.0), None, None]
+        );
         // A road with an unbounded stretch goes into a record and back (JSON has no infinity).
         let json = serde_json::to_string(&r).unwrap();
         assert_eq!(serde_json::from_str::<Road>(&json).unwrap(), r, "{json}");

@@ -6,11 +6,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{CoreConfig, DisturbanceConfig};
-use crate::game::policy::{level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step, Agent, Plan, ReachPad, Track};
 use crate::game::gap::{self, LaneCar};
+use crate::game::policy::{Agent, Plan, ReachPad, Track, level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step};
 use crate::game::reward::{EgoChecks, Objective, TerminalBraking};
 use crate::game::safety::GapObstacle;
-use crate::game::search::{visit, Accumulate, Model, Sequence};
+use crate::game::search::{Accumulate, Model, Sequence, visit};
 use crate::game::{Belief, Reward};
 use crate::geometry::{Road, Vec2};
 use crate::model::{ActionKind, VehicleState};
@@ -112,7 +112,11 @@ impl Accumulate for Values {
         Values::default()
     }
     fn add_scaled(self, s: Self, k: f64) -> Self {
-        Values { worst: self.worst + k * s.worst, nominal: self.nominal + k * s.nominal, hazard_worst: self.hazard_worst + k * s.hazard_worst }
+        Values {
+            worst: self.worst + k * s.worst,
+            nominal: self.nominal + k * s.nominal,
+            hazard_worst: self.hazard_worst + k * s.hazard_worst,
+        }
     }
 }
 
@@ -210,7 +214,10 @@ impl Planner {
             n.agent.state.validate(&format!("state of neighbour {}", n.id))?;
             n.agent.dims.validate(&format!("size of neighbour {}", n.id))?;
             if !(0.0..=1.0).contains(&n.belief.p0) {
-                return Err(crate::Error::invalid(format!("belief of neighbour {}", n.id), format!("P0 = {}, expected a probability", n.belief.p0)));
+                return Err(crate::Error::invalid(
+                    format!("belief of neighbour {}", n.id),
+                    format!("P0 = {}, expected a probability", n.belief.p0),
+                ));
             }
         }
         let predictions = self.predict(road, ego, neighbours);
@@ -290,7 +297,13 @@ impl Planner {
     /// The values of every sequence with the strategy's boxes, or, when no plan is safe in
     /// their worst case, with the boxes halved up to `safety.fallback_halvings` times until
     /// one is (the last try's values if none is); and the share of the boxes used.
-    fn leaves_with_a_safe_plan(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast]) -> (Vec<(Sequence, Values)>, f64) {
+    fn leaves_with_a_safe_plan(
+        &self,
+        road: &Road,
+        ego: &Agent,
+        neighbours: &[Neighbour],
+        forecasts: &[Forecast],
+    ) -> (Vec<(Sequence, Values)>, f64) {
         let boxed = forecasts.iter().any(|f| f.box_per_step != Vec2::zeros());
         let halvings = if boxed { self.config.safety.fallback_halvings } else { 0 };
         let mut scale = 1.0;
@@ -308,7 +321,14 @@ impl Planner {
     /// The values of every ego sequence against the forecasts, in action order, with every
     /// disturbance box scaled by `box_scale` (1: the strategy's).
     #[must_use]
-    pub fn evaluate(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: &[Forecast], box_scale: f64) -> Vec<(Sequence, Values)> {
+    pub fn evaluate(
+        &self,
+        road: &Road,
+        ego: &Agent,
+        neighbours: &[Neighbour],
+        forecasts: &[Forecast],
+        box_scale: f64,
+    ) -> Vec<(Sequence, Values)> {
         let safety = &self.config.safety;
         let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
         let model = &self.model;
@@ -336,7 +356,8 @@ impl Planner {
         if safety.lane_ends {
             // The end of every lane the ego's collision zone is in (also one it is leaving):
             // a standing car of the ego's size just past it.
-            let (lo, hi) = (road.lane_at(ego.state.x, ego.state.y - ego.zones.c_half.y), road.lane_at(ego.state.x, ego.state.y + ego.zones.c_half.y));
+            let (lo, hi) =
+                (road.lane_at(ego.state.x, ego.state.y - ego.zones.c_half.y), road.lane_at(ego.state.x, ego.state.y + ego.zones.c_half.y));
             for lane in lo..=hi {
                 if let Some(end) = road.lane_end(ego.state.x, lane) {
                     let wall = VehicleState::new(end + ego.zones.c_half.x, road.centre_of(lane), 0.0, 0.0);
@@ -352,7 +373,8 @@ impl Planner {
         let v_top = model.top_speed(ego.state.v);
         let v_low = (ego.state.v - model.actions.max_decel() * model.dt * model.horizon as f64).max(0.0);
         let v_other = tracks.iter().flatten().map(|z| z.gap.v_x).fold(0.0, f64::max);
-        let terminal_ahead_m = if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
+        let terminal_ahead_m =
+            if braking { TerminalBraking { v_x: v_top, brake: model.actions.max_decel(), dt: model.dt }.closing_m(0.0) } else { 0.0 };
         let (ahead_m, behind_m) = gaps.map_or((0.0, 0.0), |g| g.reach(v_low, v_top, v_other));
         let near = reachable_tracks(model, ego, &tracks, ReachPad { ahead_m, behind_m, terminal_ahead_m });
         let by_step = zones_by_step(&near, model.horizon);
@@ -364,7 +386,8 @@ impl Planner {
             &ego.state,
             &mut |j, s| {
                 let v_x = s.v * s.psi.cos();
-                let terminal = (braking && j + 1 == model.horizon).then(|| TerminalBraking { v_x, brake: model.actions.max_decel(), dt: model.dt });
+                let terminal =
+                    (braking && j + 1 == model.horizon).then(|| TerminalBraking { v_x, brake: model.actions.max_decel(), dt: model.dt });
                 let settle_dy = reward.settled_y(s, &ego.dims) - s.y;
                 let (own, inter) = ego.stage(&reward, s, &by_step[j], &EgoChecks { terminal, gaps, v_x, settle_dy });
                 Values {

@@ -1,6 +1,6 @@
 //! Tests of the ego's max-min decision.
 
-use proptest::prelude::{prop, prop_assert, prop_assert_eq, proptest, ProptestConfig};
+use proptest::prelude::{ProptestConfig, prop, prop_assert, prop_assert_eq, proptest};
 
 use super::*;
 use crate::config::DriverLateral;
@@ -36,12 +36,19 @@ fn disturbance_boxes_nest_by_strategy() {
     let d = DisturbanceConfig::default();
     for p0 in [0.0, 0.3, 1.0] {
         let b = Belief { p0 };
-        let (n, a, r) = (Strategy::Nominal.box_per_step(&d, &b, None), Strategy::Adaptive.box_per_step(&d, &b, None), Strategy::Robust.box_per_step(&d, &b, None));
+        let (n, a, r) = (
+            Strategy::Nominal.box_per_step(&d, &b, None),
+            Strategy::Adaptive.box_per_step(&d, &b, None),
+            Strategy::Robust.box_per_step(&d, &b, None),
+        );
         assert_eq!(n, Vec2::zeros());
         assert!(a.x >= n.x && a.y >= n.y && r.x >= a.x && r.y >= a.y);
     }
     // Adaptive at P0 = 1 is robust; at P0 = 0 only the model mismatch remains.
-    assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 1.0 }, None), Strategy::Robust.box_per_step(&d, &Belief { p0: 1.0 }, None));
+    assert_eq!(
+        Strategy::Adaptive.box_per_step(&d, &Belief { p0: 1.0 }, None),
+        Strategy::Robust.box_per_step(&d, &Belief { p0: 1.0 }, None)
+    );
     assert_eq!(Strategy::Adaptive.box_per_step(&d, &Belief { p0: 0.0 }, None), d.model());
 }
 
@@ -124,7 +131,8 @@ fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() 
     assert!(d.values.nominal > -1e5 && d.values.hazard_worst < 0.0, "{:?} {:?}", d.sequence.kinds(), d.values);
     // Without the fallback (`safety.nominal_fallback = false`) the worst case ranks there
     // too: the best worst value, whatever its nominal value.
-    let strict = Planner::new(CoreConfig { safety: crate::config::SafetyConfig { nominal_fallback: false, ..cfg.safety.clone() }, ..cfg.clone() });
+    let strict =
+        Planner::new(CoreConfig { safety: crate::config::SafetyConfig { nominal_fallback: false, ..cfg.safety.clone() }, ..cfg.clone() });
     let s = strict.decide(Strategy::Robust, &road, &ego, &others).unwrap();
     assert_eq!(s.ranking, Ranking::MaxMin);
     assert!(s.first_actions.iter().all(|v| v.worst <= s.values.worst));
@@ -132,7 +140,10 @@ fn a_car_in_the_way_makes_every_sequence_unsafe_and_the_nominal_value_decides() 
 
 #[test]
 fn fallback_halvings_rank_by_the_largest_halved_boxes_that_leave_a_safe_plan() {
-    let cfg = CoreConfig { safety: crate::config::SafetyConfig { fallback_halvings: 3, ..CoreConfig::default().safety }, ..CoreConfig::default() };
+    let cfg = CoreConfig {
+        safety: crate::config::SafetyConfig { fallback_halvings: 3, ..CoreConfig::default().safety },
+        ..CoreConfig::default()
+    };
     let road = Road::paper();
     let planner = Planner::new(cfg.clone());
     let ego = agent(&cfg, &road, 0.0, road.lane_centre(1), 20.0, 1);
@@ -219,7 +230,6 @@ proptest! {
         }
     }
 }
-
 
 /// The motorway: three 3.5 m lanes; the ego at 30 m/s in the middle lane, to reach the left.
 fn motorway() -> (CoreConfig, Road) {
@@ -397,10 +407,12 @@ fn the_end_of_the_ego_lane_stops_it_when_the_lane_beside_is_taken() {
     // Straddling the lane line, its centre in lane 0 but its zone still in the lane that
     // ends, the ego sees the end too: its values change with the switch.
     let straddling = agent(&on.config, &road, 0.0, 0.3, 25.0, 0);
-    let (a, b) = (on.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap());
+    let (a, b) =
+        (on.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &straddling, &[]).unwrap());
     assert!(a.values.worst < b.values.worst, "{:?} {:?}", a.values, b.values);
     // Out of the lane that ends, nothing is added: in lane 0 both decide alike.
     let in_lane0 = agent(&on.config, &road, 0.0, road.centre_of(0), 25.0, 0);
-    let (a, b) = (on.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap());
+    let (a, b) =
+        (on.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap());
     assert_eq!((a.sequence, a.values), (b.sequence, b.values));
 }

@@ -16,17 +16,9 @@ use crate::sim::CollisionSource;
 /// The ego collisions of a completed run by its backend's judge, in the order recorded
 /// (none for the other runs).
 pub(crate) fn judged(r: &RunRecord) -> impl Iterator<Item = &EgoCollision> {
-    let judge = if r.backend == "sumo" {
-        CollisionSource::Sumo
-    } else {
-        CollisionSource::Geometry
-    };
+    let judge = if r.backend == "sumo" { CollisionSource::Sumo } else { CollisionSource::Geometry };
     let completed = r.status == RunStatus::Completed;
-    r.outcome
-        .iter()
-        .filter(move |_| completed)
-        .flat_map(|o| &o.ego_collisions)
-        .filter(move |e| e.source == judge)
+    r.outcome.iter().filter(move |_| completed).flat_map(|o| &o.ego_collisions).filter(move |e| e.source == judge)
 }
 
 /// The run's first ego collision by its judge.
@@ -78,16 +70,14 @@ impl CollisionCounts {
     #[must_use]
     pub fn of<'a>(runs: impl IntoIterator<Item = &'a RunRecord>) -> Self {
         let all: Vec<&EgoCollision> = runs.into_iter().flat_map(judged).collect();
-        let in_phase =
-            |of: &[&EgoCollision], p: CollisionPhase| of.iter().filter(|e| e.phase == p).count();
+        let in_phase = |of: &[&EgoCollision], p: CollisionPhase| of.iter().filter(|e| e.phase == p).count();
         let median = |of: &[&EgoCollision], speed: fn(&EgoCollision) -> Option<f64>| {
             Spread::of(of.iter().filter_map(|e| speed(e))).map(|s| s.median)
         };
         let by_kind = CollisionKind::ALL
             .iter()
             .map(|&kind| {
-                let of: Vec<&EgoCollision> =
-                    all.iter().copied().filter(|e| e.kind == kind).collect();
+                let of: Vec<&EgoCollision> = all.iter().copied().filter(|e| e.kind == kind).collect();
                 KindCount {
                     kind,
                     count: of.len(),
@@ -99,36 +89,20 @@ impl CollisionCounts {
                 }
             })
             .collect();
-        let by_phase = CollisionPhase::ALL
-            .iter()
-            .map(|&phase| PhaseCount {
-                phase,
-                count: in_phase(&all, phase),
-            })
-            .collect();
-        Self {
-            collisions: all.len(),
-            by_kind,
-            by_phase,
-        }
+        let by_phase = CollisionPhase::ALL.iter().map(|&phase| PhaseCount { phase, count: in_phase(&all, phase) }).collect();
+        Self { collisions: all.len(), by_kind, by_phase }
     }
 
     /// The count of one kind.
     #[must_use]
     pub fn kind(&self, kind: CollisionKind) -> &KindCount {
-        self.by_kind
-            .iter()
-            .find(|k| k.kind == kind)
-            .expect("every kind is counted")
+        self.by_kind.iter().find(|k| k.kind == kind).expect("every kind is counted")
     }
 
     /// The count of one phase.
     #[must_use]
     pub fn phase(&self, phase: CollisionPhase) -> usize {
-        self.by_phase
-            .iter()
-            .find(|p| p.phase == phase)
-            .map_or(0, |p| p.count)
+        self.by_phase.iter().find(|p| p.phase == phase).map_or(0, |p| p.count)
     }
 
     /// The median closing speed that tells the kind apart: across the road for a side

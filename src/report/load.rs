@@ -42,17 +42,13 @@ impl LoadedRun {
     /// The run's name: the record's file name without `.json`.
     #[must_use]
     pub fn name(&self) -> String {
-        self.path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default()
+        self.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
     }
 
     /// Where its optional trace would be: `<name>.trace.jsonl` beside the record.
     #[must_use]
     pub fn trace_path(&self) -> PathBuf {
-        self.path
-            .with_file_name(format!("{}.trace.jsonl", self.name()))
+        self.path.with_file_name(format!("{}.trace.jsonl", self.name()))
     }
 }
 
@@ -81,35 +77,22 @@ enum Candidate {
 /// Errors: an input that cannot be read, no record at all, or (with
 /// [`VersionPolicy::Refuse`]) one scenario in several versions.
 pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
-    let mut loaded = Loaded {
-        inputs: inputs.to_vec(),
-        ..Loaded::default()
-    };
+    let mut loaded = Loaded { inputs: inputs.to_vec(), ..Loaded::default() };
     let mut files_seen = BTreeSet::new();
     let mut empty = vec![];
     for input in inputs {
-        let is_dir = std::fs::metadata(input)
-            .map_err(|e| Error::io(input, e))?
-            .is_dir();
-        let files = if is_dir {
-            json_files(input)?
-        } else {
-            vec![input.clone()]
-        };
+        let is_dir = std::fs::metadata(input).map_err(|e| Error::io(input, e))?.is_dir();
+        let files = if is_dir { json_files(input)? } else { vec![input.clone()] };
         let before = loaded.runs.len();
         for file in files {
             if !files_seen.insert(std::fs::canonicalize(&file).unwrap_or_else(|_| file.clone())) {
                 continue;
             }
             match read_candidate(&file) {
-                Candidate::Record(record) => loaded.runs.push(LoadedRun {
-                    path: file,
-                    record: *record,
-                }),
-                Candidate::NotRecord if !is_dir => loaded.warnings.push(format!(
-                    "{} is not a run record (no `record_format`); ignored",
-                    file.display()
-                )),
+                Candidate::Record(record) => loaded.runs.push(LoadedRun { path: file, record: *record }),
+                Candidate::NotRecord if !is_dir => {
+                    loaded.warnings.push(format!("{} is not a run record (no `record_format`); ignored", file.display()))
+                }
                 Candidate::NotRecord => {}
                 Candidate::Bad(reason) => loaded.skip(file, reason),
             }
@@ -121,19 +104,13 @@ pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
     if loaded.runs.is_empty() {
         let mut message = format!("no run records under {}", empty.join(", "));
         if !loaded.skipped.is_empty() {
-            let bad: Vec<String> = loaded
-                .skipped
-                .iter()
-                .map(|(p, why)| format!("{}: {why}", p.display()))
-                .collect();
+            let bad: Vec<String> = loaded.skipped.iter().map(|(p, why)| format!("{}: {why}", p.display())).collect();
             message.push_str(&format!("; skipped {}", bad.join("; ")));
         }
         return Err(Error::invalid("report input", message));
     }
     for input in empty {
-        loaded
-            .warnings
-            .push(format!("no run records under {input}"));
+        loaded.warnings.push(format!("no run records under {input}"));
     }
     loaded.drop_repeated_runs();
     if versions == VersionPolicy::Refuse {
@@ -144,8 +121,7 @@ pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
 
 impl Loaded {
     fn skip(&mut self, path: PathBuf, reason: String) {
-        self.warnings
-            .push(format!("skipped {}: {reason}", path.display()));
+        self.warnings.push(format!("skipped {}: {reason}", path.display()));
         self.skipped.push((path, reason));
     }
 
@@ -168,12 +144,7 @@ impl Loaded {
             .expect("record fields serialise");
             match first.get(&identity) {
                 Some(earlier) => {
-                    let reason = format!(
-                        "the same run (strategy {}, seed {}) as {}; counted once",
-                        r.strategy,
-                        r.seed,
-                        earlier.display()
-                    );
+                    let reason = format!("the same run (strategy {}, seed {}) as {}; counted once", r.strategy, r.seed, earlier.display());
                     self.skip(run.path, reason);
                 }
                 None => {
@@ -188,10 +159,8 @@ impl Loaded {
 
 /// Every `*.json` file under `dir`, skipping names that start with `.`, in name order.
 fn json_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| Error::io(dir, e))?
-        .collect::<std::io::Result<_>>()
-        .map_err(|e| Error::io(dir, e))?;
+    let mut entries: Vec<_> =
+        std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?.collect::<std::io::Result<_>>().map_err(|e| Error::io(dir, e))?;
     entries.sort_by_key(std::fs::DirEntry::file_name);
     let mut files = vec![];
     for entry in entries {
@@ -224,20 +193,11 @@ fn read_candidate(path: &Path) -> Candidate {
     };
     if format.as_u64() != Some(u64::from(RECORD_FORMAT)) {
         let older = format.as_u64().is_some_and(|f| f < u64::from(RECORD_FORMAT));
-        let hint = if older {
-            " (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)"
-        } else {
-            ""
-        };
-        return Candidate::Bad(format!(
-            "record format {format}, but this lanegame reads format {RECORD_FORMAT}{hint}"
-        ));
+        let hint = if older { " (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)" } else { "" };
+        return Candidate::Bad(format!("record format {format}, but this lanegame reads format {RECORD_FORMAT}{hint}"));
     }
     match serde_json::from_str::<RunRecord>(&text) {
-        Ok(r)
-            if r.status == RunStatus::Completed
-                && (r.outcome.is_none() || r.measures.is_none()) =>
-        {
+        Ok(r) if r.status == RunStatus::Completed && (r.outcome.is_none() || r.measures.is_none()) => {
             Candidate::Bad("a completed run without outcome or measures".into())
         }
         Ok(r) => Candidate::Record(Box::new(r)),
@@ -250,14 +210,9 @@ fn check_single_version(runs: &[LoadedRun]) -> Result<()> {
     let mut first: BTreeMap<&str, (u32, &str, &Path)> = BTreeMap::new();
     for run in runs {
         let s = &run.record.scenario;
-        let (version, digest, path) = *first
-            .entry(&s.name)
-            .or_insert((s.version, &s.digest, &run.path));
+        let (version, digest, path) = *first.entry(&s.name).or_insert((s.version, &s.digest, &run.path));
         if (version, digest) != (s.version, s.digest.as_str()) {
-            let folder = |p: &Path| {
-                p.parent()
-                    .map_or_else(|| ".".into(), |d| d.display().to_string())
-            };
+            let folder = |p: &Path| p.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
             return Err(Error::invalid(
                 "report input",
                 format!(

@@ -27,10 +27,7 @@ use std::path::{Path, PathBuf};
 
 pub use collisions::{CollisionCounts, KindCount, PhaseCount};
 pub use load::{Loaded, LoadedRun, VersionPolicy, load};
-pub use summary::{
-    Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, neighbour_scores,
-    summarise,
-};
+pub use summary::{Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, neighbour_scores, summarise};
 
 use crate::experiment::RunRecord;
 use crate::experiment::record::write_atomic;
@@ -82,34 +79,21 @@ impl Written {
 }
 
 /// Write the report of `summary` (made from `loaded`) into `out_dir`.
-pub fn write(
-    summary: &Summary,
-    loaded: &Loaded,
-    out_dir: &Path,
-    options: &Options,
-) -> Result<Written> {
+pub fn write(summary: &Summary, loaded: &Loaded, out_dir: &Path, options: &Options) -> Result<Written> {
     let belief_run = match &options.belief_run {
-        Some(path) => Some(LoadedRun {
-            path: path.clone(),
-            record: RunRecord::read(path)?,
-        }),
+        Some(path) => Some(LoadedRun { path: path.clone(), record: RunRecord::read(path)? }),
         None => plots::belief::default_run(&loaded.runs).cloned(),
     };
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
     let mut w = Written::default();
-    let json = serde_json::to_string_pretty(summary)
-        .map_err(|e| Error::invalid("summary.json", e.to_string()))?;
+    let json = serde_json::to_string_pretty(summary).map_err(|e| Error::invalid("summary.json", e.to_string()))?;
     w.file(out_dir.join("summary.json"), json.as_bytes())?;
     w.file(out_dir.join("runs.csv"), &tables::runs_csv(loaded)?)?;
-    w.file(
-        out_dir.join("tables.md"),
-        summary.table_markdown().as_bytes(),
-    )?;
+    w.file(out_dir.join("tables.md"), summary.table_markdown().as_bytes())?;
 
     let swept = plots::rates::swept_parameters(summary);
     if swept.is_empty() {
-        w.notes
-            .push("no parameter takes several numeric values: no rates_vs_<parameter>.png".into());
+        w.notes.push("no parameter takes several numeric values: no rates_vs_<parameter>.png".into());
     }
     for param in &swept {
         let path = out_dir.join(plots::rates::file_name(param));
@@ -136,12 +120,12 @@ pub fn write(
     if plots::distance::draw(summary, loaded, &path)? {
         w.files.push(path);
     } else {
-        w.notes
-            .push("no run changed lanes: no lane_change_distance.png".into());
+        w.notes.push("no run changed lanes: no lane_change_distance.png".into());
     }
     match belief_run {
         Some(run) if run.record.beliefs.is_empty() => {
-            w.warnings.push(format!("{} holds no belief history (no neighbour seen, or SUMO drove the ego): no belief plot", run.path.display()));
+            w.warnings
+                .push(format!("{} holds no belief history (no neighbour seen, or SUMO drove the ego): no belief plot", run.path.display()));
         }
         Some(run) => {
             let path = out_dir.join(plots::belief::file_name(&run));
@@ -159,9 +143,7 @@ pub fn write(
         None => {
             let why = "traces (*.trace.jsonl) of at least two of nominal, adaptive and robust";
             match options.snapshot_seed {
-                Some(seed) => w
-                    .warnings
-                    .push(format!("seed {seed} has no {why}: no snapshots.png")),
+                Some(seed) => w.warnings.push(format!("seed {seed} has no {why}: no snapshots.png")),
                 None => w.notes.push(format!("no seed has {why}: no snapshots.png")),
             }
         }
@@ -170,10 +152,7 @@ pub fn write(
     if plots::roc::draw(summary, &path)? {
         w.files.push(path);
     } else {
-        w.notes.push(
-            "no strategy scored neighbours of both classes (level-0-like, level-1-like): no roc.png"
-                .into(),
-        );
+        w.notes.push("no strategy scored neighbours of both classes (level-0-like, level-1-like): no roc.png".into());
     }
     Ok(w)
 }

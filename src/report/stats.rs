@@ -32,11 +32,7 @@ pub fn wilson(count: usize, trials: usize, z: f64) -> Option<Interval> {
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = z / denom * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    Some(Interval {
-        estimate: p,
-        low: (centre - half).max(0.0),
-        high: (centre + half).min(1.0),
-    })
+    Some(Interval { estimate: p, low: (centre - half).max(0.0), high: (centre + half).min(1.0) })
 }
 
 /// A count out of a number of trials, with its 95 % Wilson interval.
@@ -54,14 +50,8 @@ impl Rate {
     /// The rate of the `true` values.
     #[must_use]
     pub fn of(flags: impl IntoIterator<Item = bool>) -> Self {
-        let (count, trials) = flags
-            .into_iter()
-            .fold((0, 0), |(c, n), f| (c + usize::from(f), n + 1));
-        Self {
-            count,
-            trials,
-            ci95: wilson(count, trials, Z_95),
-        }
+        let (count, trials) = flags.into_iter().fold((0, 0), |(c, n), f| (c + usize::from(f), n + 1));
+        Self { count, trials, ci95: wilson(count, trials, Z_95) }
     }
 }
 
@@ -130,10 +120,7 @@ impl Classifier {
             return None;
         }
         let positives = scored.iter().filter(|s| s.1).count();
-        let correct = scored
-            .iter()
-            .filter(|&&(score, positive)| (score >= 0.5) == positive)
-            .count();
+        let correct = scored.iter().filter(|&&(score, positive)| (score >= 0.5) == positive).count();
         Some(Self {
             positives,
             negatives: scored.len() - positives,
@@ -211,30 +198,19 @@ mod tests {
         // 1.96 / 1.38415 * sqrt(0.016 + 0.0096037) = 0.22658: [0.0567, 0.5098].
         let i = wilson(2, 10, Z_95).unwrap();
         assert_eq!(i.estimate, 0.2);
-        assert!(
-            close(i.low, 0.0567, 1e-4) && close(i.high, 0.5098, 1e-4),
-            "{i:?}"
-        );
+        assert!(close(i.low, 0.0567, 1e-4) && close(i.high, 0.5098, 1e-4), "{i:?}");
         // 0/20: centre = half-width = (z^2 / 40) / (1 + z^2 / 20) = 0.09604 / 1.19207 = 0.08056.
         let i = wilson(0, 20, Z_95).unwrap();
-        assert!(
-            close(i.low, 0.0, 1e-12) && close(i.high, 0.1611, 1e-4),
-            "{i:?}"
-        );
+        assert!(close(i.low, 0.0, 1e-12) && close(i.high, 0.1611, 1e-4), "{i:?}");
         // 20/20 mirrors 0/20.
         let i = wilson(20, 20, Z_95).unwrap();
-        assert!(
-            close(i.low, 0.8389, 1e-4) && close(i.high, 1.0, 1e-12),
-            "{i:?}"
-        );
+        assert!(close(i.low, 0.8389, 1e-4) && close(i.high, 1.0, 1e-12), "{i:?}");
         assert_eq!(wilson(0, 0, Z_95), None);
     }
 
     #[test]
     fn rates_count_true_flags() {
-        let r = Rate::of([
-            true, false, false, true, false, false, false, false, false, false,
-        ]);
+        let r = Rate::of([true, false, false, true, false, false, false, false, false, false]);
         assert_eq!((r.count, r.trials), (2, 10));
         assert_eq!(r.ci95, wilson(2, 10, Z_95));
         assert_eq!(Rate::of([]).ci95, None);
@@ -243,10 +219,7 @@ mod tests {
     #[test]
     fn quartiles_interpolate_between_order_statistics() {
         let s = Spread::of([10.0, 1.0, 4.0, 3.0, 2.0]).unwrap();
-        assert_eq!(
-            (s.n, s.min, s.q1, s.median, s.q3, s.max, s.mean),
-            (5, 1.0, 2.0, 3.0, 4.0, 10.0, 4.0)
-        );
+        assert_eq!((s.n, s.min, s.q1, s.median, s.q3, s.max, s.mean), (5, 1.0, 2.0, 3.0, 4.0, 10.0, 4.0));
         // Four values: positions 0.75, 1.5, 2.25.
         let s = Spread::of([4.0, 3.0, 2.0, 1.0, f64::NAN]).unwrap();
         assert_eq!((s.n, s.q1, s.median, s.q3), (4, 1.75, 2.5, 3.25));
@@ -257,55 +230,23 @@ mod tests {
     fn auc_counts_ties_as_half() {
         // Positives 0.9, 0.6, 0.4; negatives 0.6, 0.2. Pairs (pos, neg): 0.9 beats both,
         // 0.6 ties 0.6 and beats 0.2, 0.4 loses to 0.6 and beats 0.2: 4.5 of 6.
-        let s = [
-            (0.9, true),
-            (0.6, true),
-            (0.4, true),
-            (0.6, false),
-            (0.2, false),
-        ];
+        let s = [(0.9, true), (0.6, true), (0.4, true), (0.6, false), (0.2, false)];
         assert!(close(auc(&s).unwrap(), 0.75, 1e-12));
         let c = Classifier::of(&s).unwrap();
         // At 0.5: 0.9 and 0.6 positive (right), 0.4 negative (wrong), 0.6 negative
         // called positive (wrong), 0.2 right: 3 of 5.
         assert_eq!((c.positives, c.negatives, c.accuracy_at_half), (3, 2, 0.6));
         assert_eq!(auc(&[(0.3, true), (0.8, true)]), None);
-        assert!(close(
-            auc(&[(0.5, true), (0.5, false)]).unwrap(),
-            0.5,
-            1e-12
-        ));
-        assert!(close(
-            auc(&[(0.1, true), (0.9, false)]).unwrap(),
-            0.0,
-            1e-12
-        ));
+        assert!(close(auc(&[(0.5, true), (0.5, false)]).unwrap(), 0.5, 1e-12));
+        assert!(close(auc(&[(0.1, true), (0.9, false)]).unwrap(), 0.0, 1e-12));
     }
 
     #[test]
     fn roc_curve_has_one_point_per_threshold_and_its_area_is_the_auc() {
-        let s = [
-            (0.9, true),
-            (0.6, true),
-            (0.4, true),
-            (0.6, false),
-            (0.2, false),
-        ];
+        let s = [(0.9, true), (0.6, true), (0.4, true), (0.6, false), (0.2, false)];
         let roc = roc_curve(&s);
-        assert_eq!(
-            roc,
-            vec![
-                (0.0, 0.0),
-                (0.0, 1.0 / 3.0),
-                (0.5, 2.0 / 3.0),
-                (0.5, 1.0),
-                (1.0, 1.0)
-            ]
-        );
-        let area: f64 = roc
-            .windows(2)
-            .map(|w| (w[1].0 - w[0].0) * (w[0].1 + w[1].1) / 2.0)
-            .sum();
+        assert_eq!(roc, vec![(0.0, 0.0), (0.0, 1.0 / 3.0), (0.5, 2.0 / 3.0), (0.5, 1.0), (1.0, 1.0)]);
+        let area: f64 = roc.windows(2).map(|w| (w[1].0 - w[0].0) * (w[0].1 + w[1].1) / 2.0).sum();
         assert!(close(area, 0.75, 1e-12));
         assert!(roc_curve(&[(0.5, false)]).is_empty());
     }

@@ -55,8 +55,7 @@ impl GroupKey {
     /// (nominal, adaptive, robust, sumo, any other by name).
     #[must_use]
     pub fn order(&self, other: &Self) -> Ordering {
-        self.block_order(other)
-            .then_with(|| strategy_rank(&self.strategy).cmp(&strategy_rank(&other.strategy)))
+        self.block_order(other).then_with(|| strategy_rank(&self.strategy).cmp(&strategy_rank(&other.strategy)))
     }
 
     /// True when the two keys differ at most in the strategy: one table.
@@ -67,23 +66,14 @@ impl GroupKey {
 
     fn block_order(&self, other: &Self) -> Ordering {
         (&self.scenario, self.version, &self.digest, &self.backend)
-            .cmp(&(
-                &other.scenario,
-                other.version,
-                &other.digest,
-                &other.backend,
-            ))
+            .cmp(&(&other.scenario, other.version, &other.digest, &other.backend))
             .then_with(|| cmp_parameters(&self.parameters, &other.parameters))
     }
 
     /// The parameters as `name = value, ...` (empty without any).
     #[must_use]
     pub fn parameters_label(&self) -> String {
-        self.parameters
-            .iter()
-            .map(|(k, v)| format!("{k} = {}", value_label(v)))
-            .collect::<Vec<_>>()
-            .join(", ")
+        self.parameters.iter().map(|(k, v)| format!("{k} = {}", value_label(v))).collect::<Vec<_>>().join(", ")
     }
 }
 
@@ -100,18 +90,12 @@ pub(crate) fn value_label(v: &serde_json::Value) -> String {
 
 /// Rank of a strategy in report order.
 pub(crate) fn strategy_rank(s: &str) -> (usize, &str) {
-    let rank = ["nominal", "adaptive", "robust", "sumo"]
-        .iter()
-        .position(|k| *k == s)
-        .unwrap_or(4);
+    let rank = ["nominal", "adaptive", "robust", "sumo"].iter().position(|k| *k == s).unwrap_or(4);
     (rank, s)
 }
 
 /// Compare two parameter sets name by name, numbers by value.
-fn cmp_parameters(
-    a: &BTreeMap<String, serde_json::Value>,
-    b: &BTreeMap<String, serde_json::Value>,
-) -> Ordering {
+fn cmp_parameters(a: &BTreeMap<String, serde_json::Value>, b: &BTreeMap<String, serde_json::Value>) -> Ordering {
     for ((ka, va), (kb, vb)) in a.iter().zip(b) {
         let o = ka.cmp(kb).then_with(|| cmp_value(va, vb));
         if o != Ordering::Equal {
@@ -213,16 +197,10 @@ pub struct Group {
 
 impl Group {
     fn of(key: GroupKey, runs: &[&LoadedRun]) -> Self {
-        let facts: Vec<RunFacts> = runs
-            .iter()
-            .filter_map(|r| RunFacts::of(&r.record))
-            .collect();
+        let facts: Vec<RunFacts> = runs.iter().filter_map(|r| RunFacts::of(&r.record)).collect();
         let count = |f: fn(&RunStatus) -> bool| runs.iter().filter(|r| f(&r.record.status)).count();
         let spread = |f: fn(&RunFacts) -> Option<f64>| Spread::of(facts.iter().filter_map(f));
-        let scores: Vec<Scored> = runs
-            .iter()
-            .flat_map(|r| neighbour_scores(&r.record))
-            .collect();
+        let scores: Vec<Scored> = runs.iter().flat_map(|r| neighbour_scores(&r.record)).collect();
         Self {
             runs: runs.len(),
             completed: facts.len(),
@@ -244,10 +222,7 @@ impl Group {
             min_ttc_s: spread(|f| f.min_ttc_s),
             mean_speed_mps: spread(|f| Some(f.mean_speed_mps)),
             latency_median_ms: spread(|f| f.latency_ms.map(|l| l.0)),
-            latency_max_p99_ms: facts
-                .iter()
-                .filter_map(|f| f.latency_ms.map(|l| l.1))
-                .reduce(f64::max),
+            latency_max_p99_ms: facts.iter().filter_map(|f| f.latency_ms.map(|l| l.1)).reduce(f64::max),
             classifier: Classifier::of(&scores),
             key,
         }
@@ -258,11 +233,7 @@ impl Group {
 /// has a known type, with whether it is truly level-0-like.
 #[must_use]
 pub fn neighbour_scores(r: &RunRecord) -> Vec<Scored> {
-    r.beliefs
-        .values()
-        .filter(|b| b.updates >= 1)
-        .filter_map(|b| r.level0_truth(&b.kind).map(|t| (b.final_p0, t)))
-        .collect()
+    r.beliefs.values().filter(|b| b.updates >= 1).filter_map(|b| r.level0_truth(&b.kind).map(|t| (b.final_p0, t))).collect()
 }
 
 /// The classifier quality of one strategy pooled over all parameters of a scenario and backend.
@@ -302,61 +273,34 @@ pub struct Summary {
 /// Group and aggregate the records.
 #[must_use]
 pub fn summarise(loaded: &Loaded) -> Summary {
-    let groups: Vec<Group> = group_runs(&loaded.runs, GroupKey::of)
-        .into_iter()
-        .map(|(key, runs)| Group::of(key, &runs))
-        .collect();
-    let pooled_key = |r: &RunRecord| GroupKey {
-        parameters: BTreeMap::new(),
-        ..GroupKey::of(r)
-    };
+    let groups: Vec<Group> = group_runs(&loaded.runs, GroupKey::of).into_iter().map(|(key, runs)| Group::of(key, &runs)).collect();
+    let pooled_key = |r: &RunRecord| GroupKey { parameters: BTreeMap::new(), ..GroupKey::of(r) };
     let classifiers = group_runs(&loaded.runs, pooled_key)
         .into_iter()
         .filter_map(|(key, runs)| {
-            let scores: Vec<Scored> = runs
-                .iter()
-                .flat_map(|r| neighbour_scores(&r.record))
-                .collect();
-            Classifier::of(&scores).map(|classifier| PooledClassifier {
-                key,
-                classifier,
-                roc: roc_curve(&scores),
-            })
+            let scores: Vec<Scored> = runs.iter().flat_map(|r| neighbour_scores(&r.record)).collect();
+            Classifier::of(&scores).map(|classifier| PooledClassifier { key, classifier, roc: roc_curve(&scores) })
         })
         .collect();
     let mut versions: BTreeMap<&str, BTreeSet<(u32, &str)>> = BTreeMap::new();
     for r in &loaded.runs {
-        versions
-            .entry(&r.record.scenario.name)
-            .or_default()
-            .insert((r.record.scenario.version, &r.record.scenario.digest));
+        versions.entry(&r.record.scenario.name).or_default().insert((r.record.scenario.version, &r.record.scenario.digest));
     }
     let driver_levels = loaded.runs.iter().flat_map(|r| r.record.driver_levels.iter().map(|(t, l)| (t.clone(), *l))).collect();
     Summary {
         summary_format: SUMMARY_FORMAT,
         records: loaded.runs.len(),
         driver_levels,
-        skipped: loaded
-            .skipped
-            .iter()
-            .map(|(p, why)| (p.display().to_string(), why.clone()))
-            .collect(),
+        skipped: loaded.skipped.iter().map(|(p, why)| (p.display().to_string(), why.clone())).collect(),
         warnings: loaded.warnings.clone(),
-        mixed_versions: versions
-            .into_iter()
-            .filter(|(_, v)| v.len() > 1)
-            .map(|(name, _)| name.to_string())
-            .collect(),
+        mixed_versions: versions.into_iter().filter(|(_, v)| v.len() > 1).map(|(name, _)| name.to_string()).collect(),
         groups,
         classifiers,
     }
 }
 
 /// The runs grouped by a key, in report order.
-pub(crate) fn group_runs(
-    runs: &[LoadedRun],
-    key: impl Fn(&RunRecord) -> GroupKey,
-) -> Vec<(GroupKey, Vec<&LoadedRun>)> {
+pub(crate) fn group_runs(runs: &[LoadedRun], key: impl Fn(&RunRecord) -> GroupKey) -> Vec<(GroupKey, Vec<&LoadedRun>)> {
     let mut keyed: Vec<(GroupKey, &LoadedRun)> = runs.iter().map(|r| (key(&r.record), r)).collect();
     keyed.sort_by(|a, b| a.0.order(&b.0));
     let mut groups: Vec<(GroupKey, Vec<&LoadedRun>)> = vec![];

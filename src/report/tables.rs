@@ -9,8 +9,8 @@ use super::load::Loaded;
 use super::stats::{Rate, Spread};
 use super::summary::{Group, RunFacts, Summary, swept, value_label};
 use crate::cosim::{CollisionKind, CollisionPhase};
-use crate::experiment::scenario::DriverLevel;
 use crate::experiment::RunStatus;
+use crate::experiment::scenario::DriverLevel;
 use crate::{Error, Result};
 
 /// One table: a title, a header, rows of cells, notes below.
@@ -23,27 +23,17 @@ struct Table {
 
 /// A rate as `21.0 % [13.9, 30.2]`, or `-` without trials.
 fn rate_ci(r: &Rate) -> String {
-    r.ci95.map_or("-".into(), |i| {
-        format!(
-            "{:.1} % [{:.1}, {:.1}]",
-            100.0 * i.estimate,
-            100.0 * i.low,
-            100.0 * i.high
-        )
-    })
+    r.ci95.map_or("-".into(), |i| format!("{:.1} % [{:.1}, {:.1}]", 100.0 * i.estimate, 100.0 * i.low, 100.0 * i.high))
 }
 
 /// A rate as `21.0 %`.
 fn rate(r: &Rate) -> String {
-    r.ci95
-        .map_or("-".into(), |i| format!("{:.1} %", 100.0 * i.estimate))
+    r.ci95.map_or("-".into(), |i| format!("{:.1} %", 100.0 * i.estimate))
 }
 
 /// `median [q1, q3]`.
 fn quartiles(s: Option<&Spread>, digits: usize) -> String {
-    s.map_or("-".into(), |s| {
-        format!("{:.d$} [{:.d$}, {:.d$}]", s.median, s.q1, s.q3, d = digits)
-    })
+    s.map_or("-".into(), |s| format!("{:.d$} [{:.d$}, {:.d$}]", s.median, s.q1, s.q3, d = digits))
 }
 
 /// `median (min)`.
@@ -60,10 +50,7 @@ fn tables(summary: &Summary) -> Vec<Table> {
     let mut tables: Vec<(Table, bool)> = vec![];
     for (i, g) in summary.groups.iter().enumerate() {
         if i == 0 || !summary.groups[i - 1].key.same_block(&g.key) {
-            let classified = summary
-                .groups
-                .iter()
-                .any(|o| o.key.same_block(&g.key) && o.classifier.is_some());
+            let classified = summary.groups.iter().any(|o| o.key.same_block(&g.key) && o.classifier.is_some());
             let mut header: Vec<String> = [
                 "strategy",
                 "runs",
@@ -84,23 +71,12 @@ fn tables(summary: &Summary) -> Vec<Table> {
             if classified {
                 header.extend(["AUC of P0".to_string(), "accuracy at P0 = 0.5".to_string()]);
             }
-            tables.push((
-                Table {
-                    title: summary.block_label(&g.key),
-                    header,
-                    rows: vec![],
-                    notes: vec![],
-                },
-                classified,
-            ));
+            tables.push((Table { title: summary.block_label(&g.key), header, rows: vec![], notes: vec![] }, classified));
         }
         let (table, classified) = tables.last_mut().expect("a table was just started");
         table.rows.push(row(g, *classified));
         if g.completed < g.runs {
-            let mut note = format!(
-                "{}: {} of {} runs completed",
-                g.key.strategy, g.completed, g.runs
-            );
+            let mut note = format!("{}: {} of {} runs completed", g.key.strategy, g.completed, g.runs);
             if g.ego_not_inserted > 0 {
                 note.push_str(&format!("; ego not inserted in {}", g.ego_not_inserted));
             }
@@ -115,11 +91,7 @@ fn tables(summary: &Summary) -> Vec<Table> {
 
 /// The cells of a group's row.
 fn row(g: &Group, classified: bool) -> Vec<String> {
-    let runs = if g.completed == g.runs {
-        g.runs.to_string()
-    } else {
-        format!("{} ({} completed)", g.runs, g.completed)
-    };
+    let runs = if g.completed == g.runs { g.runs.to_string() } else { format!("{} ({} completed)", g.runs, g.completed) };
     let latency = match (&g.latency_median_ms, g.latency_max_p99_ms) {
         (Some(m), Some(p99)) => format!("{:.3} / {:.3}", m.median, p99),
         _ => "-".into(),
@@ -151,15 +123,9 @@ fn classifier_table(summary: &Summary) -> Option<Table> {
     if summary.classifiers.is_empty() {
         return None;
     }
-    let header = [
-        "scenario",
-        "strategy",
-        "neighbours (level-0-like / level-1-like)",
-        "AUC of P0",
-        "accuracy at P0 = 0.5",
-    ]
-    .map(String::from)
-    .to_vec();
+    let header = ["scenario", "strategy", "neighbours (level-0-like / level-1-like)", "AUC of P0", "accuracy at P0 = 0.5"]
+        .map(String::from)
+        .to_vec();
     let rows = summary
         .classifiers
         .iter()
@@ -186,12 +152,7 @@ fn classifier_table(summary: &Summary) -> Option<Table> {
         let mapped: Vec<String> = summary.driver_levels.iter().map(|(t, l)| format!("`{t}` {}", name(l))).collect();
         notes.push(format!("The scenarios' `sumo.driver_levels` come first: {}.", mapped.join(", ")));
     }
-    Some(Table {
-        title: "Classifier: final P0 against the true driver type".into(),
-        header,
-        rows,
-        notes,
-    })
+    Some(Table { title: "Classifier: final P0 against the true driver type".into(), header, rows, notes })
 }
 
 /// The collision taxonomy table: the ego's collisions by the judge per kind and phase,
@@ -222,43 +183,20 @@ fn collision_table(summary: &Summary) -> Option<Table> {
             cells
         })
         .collect();
-    let notes = vec![
-        format!(
-            "Every ego collision of a completed run by the simulator's judge (first per pair of vehicles; SUMO's list, or rectangle overlap in the kinematic backend), classified from the states at the last step before contact. Kinds: at insertion, less than {} s after the start of the run; otherwise, with the two bodies overlapping across the road by at least {} m, ego into leader or follower into ego by whose centre is ahead; otherwise side contact. In brackets: the median closing speed then, m/s (along the road; across it for side contact). Phase of the lane change (LC): before, the ego's centre not yet {} m off its start lane's centre line; during, from then until the lane change settled; after, from then on.",
-            crate::cosim::taxonomy::AT_INSERTION_S,
-            crate::cosim::taxonomy::LATERAL_OVERLAP_MIN_M,
-            crate::cosim::taxonomy::LANE_DEPARTURE_M
-        ),
-    ];
-    Some(Table {
-        title: "Ego collisions by kind and by lane-change phase".into(),
-        header,
-        rows,
-        notes,
-    })
+    let notes = vec![format!(
+        "Every ego collision of a completed run by the simulator's judge (first per pair of vehicles; SUMO's list, or rectangle overlap in the kinematic backend), classified from the states at the last step before contact. Kinds: at insertion, less than {} s after the start of the run; otherwise, with the two bodies overlapping across the road by at least {} m, ego into leader or follower into ego by whose centre is ahead; otherwise side contact. In brackets: the median closing speed then, m/s (along the road; across it for side contact). Phase of the lane change (LC): before, the ego's centre not yet {} m off its start lane's centre line; during, from then until the lane change settled; after, from then on.",
+        crate::cosim::taxonomy::AT_INSERTION_S,
+        crate::cosim::taxonomy::LATERAL_OVERLAP_MIN_M,
+        crate::cosim::taxonomy::LANE_DEPARTURE_M
+    )];
+    Some(Table { title: "Ego collisions by kind and by lane-change phase".into(), header, rows, notes })
 }
 
 fn markdown_table(t: &Table) -> String {
-    let line = |cells: &[String]| {
-        format!(
-            "| {} |\n",
-            cells
-                .iter()
-                .map(|c| c.replace('|', "\\|"))
-                .collect::<Vec<_>>()
-                .join(" | ")
-        )
-    };
+    let line = |cells: &[String]| format!("| {} |\n", cells.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | "));
     let mut s = format!("## {}\n\n", t.title);
     s.push_str(&line(&t.header));
-    s.push_str(&format!(
-        "|{}\n",
-        t.header
-            .iter()
-            .enumerate()
-            .map(|(i, _)| if i == 0 { ":---|" } else { "---:|" })
-            .collect::<String>()
-    ));
+    s.push_str(&format!("|{}\n", t.header.iter().enumerate().map(|(i, _)| if i == 0 { ":---|" } else { "---:|" }).collect::<String>()));
     for r in &t.rows {
         s.push_str(&line(r));
     }
@@ -270,29 +208,11 @@ fn markdown_table(t: &Table) -> String {
 }
 
 fn text_table(t: &Table) -> String {
-    let widths: Vec<usize> = (0..t.header.len())
-        .map(|i| {
-            t.rows
-                .iter()
-                .chain([&t.header])
-                .map(|r| r[i].chars().count())
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
+    let widths: Vec<usize> =
+        (0..t.header.len()).map(|i| t.rows.iter().chain([&t.header]).map(|r| r[i].chars().count()).max().unwrap_or(0)).collect();
     let line = |cells: &[String]| {
-        let padded: Vec<String> = cells
-            .iter()
-            .zip(&widths)
-            .enumerate()
-            .map(|(i, (c, w))| {
-                if i == 0 {
-                    format!("{c:<w$}")
-                } else {
-                    format!("{c:>w$}")
-                }
-            })
-            .collect();
+        let padded: Vec<String> =
+            cells.iter().zip(&widths).enumerate().map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") }).collect();
         format!("  {}\n", padded.join("  ").trim_end())
     };
     let mut s = format!("{}\n", t.title);
@@ -339,21 +259,13 @@ impl Summary {
     /// The tables as aligned plain text for a terminal.
     #[must_use]
     pub fn table_text(&self) -> String {
-        self.all_tables()
-            .iter()
-            .map(text_table)
-            .collect::<Vec<_>>()
-            .join("\n")
+        self.all_tables().iter().map(text_table).collect::<Vec<_>>().join("\n")
     }
 }
 
 /// `runs.csv`: one row per run, every parameter a column.
 pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
-    let params: BTreeSet<&String> = loaded
-        .runs
-        .iter()
-        .flat_map(|r| swept(&r.record).map(|(k, _)| k))
-        .collect();
+    let params: BTreeSet<&String> = loaded.runs.iter().flat_map(|r| swept(&r.record).map(|(k, _)| k)).collect();
     let mut w = csv::Writer::from_writer(vec![]);
     let mut header: Vec<&str> = vec!["file", "scenario", "version", "backend", "strategy", "seed"];
     header.extend(params.iter().map(|p| p.as_str()));
@@ -395,11 +307,7 @@ pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
             r.strategy.clone(),
             r.seed.to_string(),
         ];
-        cells.extend(
-            params
-                .iter()
-                .map(|p| r.parameters.get(*p).map(value_label).unwrap_or_default()),
-        );
+        cells.extend(params.iter().map(|p| r.parameters.get(*p).map(value_label).unwrap_or_default()));
         cells.extend([
             status.to_string(),
             flag(f.map(|f| f.collided)),
@@ -423,6 +331,5 @@ pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
         ]);
         w.write_record(&cells).map_err(csv_err)?;
     }
-    w.into_inner()
-        .map_err(|e| Error::invalid("runs.csv", e.to_string()))
+    w.into_inner().map_err(|e| Error::invalid("runs.csv", e.to_string()))
 }

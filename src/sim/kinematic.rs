@@ -5,7 +5,7 @@
 use super::levelk::{EgoAsSeen, LevelKDrivers};
 use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator, StepReport};
 use crate::game::Level;
-use crate::geometry::{intersects_obb_obb, Road};
+use crate::geometry::{Road, intersects_obb_obb};
 use crate::model::{VehicleDims, VehicleState};
 use crate::{Error, Result};
 
@@ -75,7 +75,13 @@ impl Simulator for KinematicWorld {
         for (i, (a, body_a, x)) in all.iter().enumerate() {
             for (b, body_b, _) in &all[i + 1..] {
                 if intersects_obb_obb(body_a, body_b) {
-                    collisions.push(Collision { time_s, a: a.to_string(), b: b.to_string(), x_m: Some(*x), source: CollisionSource::Geometry });
+                    collisions.push(Collision {
+                        time_s,
+                        a: a.to_string(),
+                        b: b.to_string(),
+                        x_m: Some(*x),
+                        source: CollisionSource::Geometry,
+                    });
                 }
             }
         }

@@ -7,10 +7,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::CoreConfig;
-use crate::game::policy::{level0_all, level1_of, Agent};
+use crate::game::policy::{Agent, level0_all, level1_of};
 use crate::game::{Level, Model, Objective, Reward, ZoneShape};
 use crate::geometry::{Road, Vec2};
-use crate::model::{step, Action, VehicleDims, VehicleState};
+use crate::model::{Action, VehicleDims, VehicleState, step};
 use crate::{Error, Result};
 
 /// One remote-controlled human.
@@ -50,7 +50,14 @@ impl LevelKSpec {
         let drivers = self
             .humans
             .iter()
-            .map(|(id, level, start)| LevelKDriver { id: id.clone(), level: *level, state: start.state(&road), dims, target_lane: start.lane, held: Action::new(0.0, 0.0) })
+            .map(|(id, level, start)| LevelKDriver {
+                id: id.clone(),
+                level: *level,
+                state: start.state(&road),
+                dims,
+                target_lane: start.lane,
+                held: Action::new(0.0, 0.0),
+            })
             .collect();
         LevelKDrivers::new(drivers, &self.config, road, step_length, self.mismatch_scale, self.seed)
     }
@@ -93,7 +100,14 @@ pub struct LevelKDrivers {
 impl LevelKDrivers {
     /// The drivers of a scenario. `step_length` must divide the decision period;
     /// `mismatch_scale` (0 for none) scales `W_m`; `seed` seeds the mismatch draws.
-    pub fn new(drivers: Vec<LevelKDriver>, config: &CoreConfig, road: Road, step_length: f64, mismatch_scale: f64, seed: u64) -> Result<Self> {
+    pub fn new(
+        drivers: Vec<LevelKDriver>,
+        config: &CoreConfig,
+        road: Road,
+        step_length: f64,
+        mismatch_scale: f64,
+        seed: u64,
+    ) -> Result<Self> {
         let steps_per_decision = steps_per_decision(config.timing.decision_period_s, step_length)?;
         for d in &drivers {
             d.state.validate(&format!("state of vehicle {}", d.id))?;

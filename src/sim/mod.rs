@@ -14,9 +14,9 @@ pub mod view;
 
 use serde::{Deserialize, Serialize};
 
+use crate::Result;
 use crate::geometry::Road;
 use crate::model::{VehicleDims, VehicleState};
-use crate::Result;
 
 /// Where a vehicle starts: distance along the road, lane, speed.
 #[derive(Debug, Clone, Copy, PartialEq)]

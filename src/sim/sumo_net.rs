@@ -92,11 +92,7 @@ impl RouteProfile {
     /// none does.
     #[must_use]
     pub fn max_speed_between_mps(&self, from_m: f64, to_m: f64) -> Option<f64> {
-        self.sections
-            .iter()
-            .filter(|s| s.from_m <= to_m && s.from_m + s.length_m >= from_m)
-            .map(|s| s.max_speed_mps.1)
-            .reduce(f64::max)
+        self.sections.iter().filter(|s| s.from_m <= to_m && s.from_m + s.length_m >= from_m).map(|s| s.max_speed_mps.1).reduce(f64::max)
     }
 }
 
@@ -126,7 +122,12 @@ pub fn read_edges(sumo: &Sumo, ids: &[String]) -> Result<Vec<EdgeInfo>> {
             let lane = format!("{id}_{k}");
             let shape = sumo.lane_shape(&lane)?;
             let shape_length_m = shape.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
-            lanes.push(LaneInfo { width_m: sumo.lane_width_m(&lane)?, length_m: sumo.lane_length_m(&lane)?, max_speed_mps: sumo.lane_max_speed_mps(&lane)?, shape_length_m });
+            lanes.push(LaneInfo {
+                width_m: sumo.lane_width_m(&lane)?,
+                length_m: sumo.lane_length_m(&lane)?,
+                max_speed_mps: sumo.lane_max_speed_mps(&lane)?,
+                shape_length_m,
+            });
             for e in sumo.lane_successor_edges(&lane)? {
                 if !e.starts_with(':') && !successors.contains(&e) {
                     successors.push(e);
@@ -148,7 +149,9 @@ pub fn profile(id: &str, net: &NetSummary, edges: &[String], gaps_m: &[f64]) -> 
         let info = net.edges.iter().find(|x| &x.id == e)?;
         from += gaps_m.get(k).copied().unwrap_or(0.0);
         let lane0 = info.lanes.first()?;
-        let min_max = |f: fn(&LaneInfo) -> f64| info.lanes.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let min_max = |f: fn(&LaneInfo) -> f64| {
+            info.lanes.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+        };
         sections.push(Section {
             edge: e.clone(),
             from_m: from,
@@ -186,7 +189,12 @@ fn walk(net: &NetSummary, path: &mut Vec<String>, out: &mut Vec<Vec<String>>, ma
         return;
     }
     let last = path.last().expect("paths start with a source");
-    let next: Vec<String> = net.edges.iter().find(|e| &e.id == last).map(|e| e.successors.iter().filter(|n| !path.contains(n)).cloned().collect()).unwrap_or_default();
+    let next: Vec<String> = net
+        .edges
+        .iter()
+        .find(|e| &e.id == last)
+        .map(|e| e.successors.iter().filter(|n| !path.contains(n)).cloned().collect())
+        .unwrap_or_default();
     if next.is_empty() {
         out.push(path.clone());
         return;
@@ -227,7 +235,10 @@ mod tests {
     #[test]
     fn through_routes_follow_links_from_sources_to_sinks() {
         // A main road a -> b -> c with a ramp r joining at b, and an exit x leaving b.
-        let net = NetSummary { edges: vec![edge("a", 3, &["b"]), edge("r", 1, &["b"]), edge("b", 4, &["c", "x"]), edge("c", 3, &[]), edge("x", 1, &[])], routes: vec![] };
+        let net = NetSummary {
+            edges: vec![edge("a", 3, &["b"]), edge("r", 1, &["b"]), edge("b", 4, &["c", "x"]), edge("c", 3, &[]), edge("x", 1, &[])],
+            routes: vec![],
+        };
         let routes = through_routes(&net, 10);
         let s = |r: &[&str]| r.iter().map(|e| e.to_string()).collect::<Vec<_>>();
         assert_eq!(routes, vec![s(&["a", "b", "c"]), s(&["a", "b", "x"]), s(&["r", "b", "c"]), s(&["r", "b", "x"])]);

@@ -16,9 +16,7 @@ use lanegame::experiment::{LoadedScenario, RunRecord, RunStatus};
 pub fn paper_run(strategy: &str, seed: u64, mismatch: f64, trace: bool) -> RunOutput {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
     let base = LoadedScenario::load(&path).unwrap();
-    let scenario =
-        LoadedScenario::load_with(&path, &[("mismatch_scale".into(), mismatch.to_string())])
-            .unwrap();
+    let scenario = LoadedScenario::load_with(&path, &[("mismatch_scale".into(), mismatch.to_string())]).unwrap();
     let req = RunRequest {
         base_digest: scenario_digest(&base),
         scenario,
@@ -35,13 +33,7 @@ pub fn paper_run(strategy: &str, seed: u64, mismatch: f64, trace: bool) -> RunOu
 
 /// `base` as a completed run of `seed` with the given outcome: a collision by the
 /// judge and by geometry, and a lane change `(distance m, time s)`.
-pub fn completed(
-    base: &RunRecord,
-    seed: u64,
-    collided: bool,
-    collided_geometry: bool,
-    lane_change: Option<(f64, f64)>,
-) -> RunRecord {
+pub fn completed(base: &RunRecord, seed: u64, collided: bool, collided_geometry: bool, lane_change: Option<(f64, f64)>) -> RunRecord {
     let mut r = base.clone();
     r.seed = seed;
     r.status = RunStatus::Completed;
@@ -49,11 +41,7 @@ pub fn completed(
     o.collided = collided;
     o.collided_geometry = collided_geometry;
     o.off_road_at_s = None;
-    o.lane_change = lane_change.map(|(distance_m, time_s)| LaneChange {
-        time_s,
-        x_m: 5.0 + distance_m,
-        distance_m,
-    });
+    o.lane_change = lane_change.map(|(distance_m, time_s)| LaneChange { time_s, x_m: 5.0 + distance_m, distance_m });
     r
 }
 
@@ -83,11 +71,7 @@ pub fn write_trace(dir: &Path, name: &str, trace: &[TraceRow]) {
 
 /// Run `lanegame report` with `args`.
 pub fn report(args: &[&str]) -> Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_lanegame"))
-        .arg("report")
-        .args(args)
-        .output()
-        .unwrap()
+    std::process::Command::new(env!("CARGO_BIN_EXE_lanegame")).arg("report").args(args).output().unwrap()
 }
 
 /// Standard error of a run, as text.
@@ -98,18 +82,8 @@ pub fn stderr(o: &Output) -> String {
 /// Width and height of a PNG file, after checking its signature and first chunk.
 pub fn png_size(path: &Path) -> (u32, u32) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(
-        &bytes[..8],
-        b"\x89PNG\r\n\x1a\n",
-        "{}: not a PNG signature",
-        path.display()
-    );
-    assert_eq!(
-        &bytes[12..16],
-        b"IHDR",
-        "{}: first chunk is not IHDR",
-        path.display()
-    );
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}: not a PNG signature", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR", "{}: first chunk is not IHDR", path.display());
     let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
     (be(16), be(20))
 }

@@ -17,9 +17,7 @@ const MAX_NEIGHBOURS: usize = 10;
 /// The default run: the first adaptive record with a neighbour that got belief updates.
 #[must_use]
 pub(in crate::report) fn default_run(runs: &[LoadedRun]) -> Option<&LoadedRun> {
-    runs.iter().find(|r| {
-        r.record.strategy == "adaptive" && r.record.beliefs.values().any(|b| b.updates >= 1)
-    })
+    runs.iter().find(|r| r.record.strategy == "adaptive" && r.record.beliefs.values().any(|b| b.updates >= 1))
 }
 
 /// The file name of a run's belief plot.
@@ -55,56 +53,27 @@ pub(in crate::report) fn draw(run: &LoadedRun, dest: &Path) -> Result<()> {
         shown.truncate(MAX_NEIGHBOURS);
         shown.sort_by(|a, b| a.0.cmp(b.0));
     }
-    let t0 = shown
-        .iter()
-        .map(|b| b.1.first_seen_s)
-        .fold(f64::INFINITY, f64::min);
-    let t1 = shown
-        .iter()
-        .map(|b| b.1.last_seen_s)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let (t0, t1) = if t0.is_finite() && t1 > t0 {
-        (t0, t1)
-    } else {
-        (0.0, 1.0)
-    };
-    let mut subtitle = format!(
-        "{}: strategy {}, seed {}, {} v{}, {}",
-        run.name(),
-        r.strategy,
-        r.seed,
-        r.scenario.name,
-        r.scenario.version,
-        r.backend
-    );
+    let t0 = shown.iter().map(|b| b.1.first_seen_s).fold(f64::INFINITY, f64::min);
+    let t1 = shown.iter().map(|b| b.1.last_seen_s).fold(f64::NEG_INFINITY, f64::max);
+    let (t0, t1) = if t0.is_finite() && t1 > t0 { (t0, t1) } else { (0.0, 1.0) };
+    let mut subtitle =
+        format!("{}: strategy {}, seed {}, {} v{}, {}", run.name(), r.strategy, r.seed, r.scenario.name, r.scenario.version, r.backend);
     if total > MAX_NEIGHBOURS {
-        subtitle.push_str(&format!(
-            "; the {MAX_NEIGHBOURS} of {total} neighbours with the most updates"
-        ));
+        subtitle.push_str(&format!("; the {MAX_NEIGHBOURS} of {total} neighbours with the most updates"));
     }
     let entries: Vec<Entry> = shown
         .iter()
         .enumerate()
         .map(|(i, (id, b))| {
-            let label = format!(
-                "vehicle {id} ({}): {} updates, final P0 {:.2}",
-                b.kind, b.updates, b.final_p0
-            );
+            let label = format!("vehicle {id} ({}): {} updates, final P0 {:.2}", b.kind, b.updates, b.final_p0);
             (label, PALETTE[i % PALETTE.len()])
         })
         .collect();
     render(dest, (1400, 640), |root| {
-        let body = titled(
-            root,
-            "The ego's belief P0 (probability of level-0) of each neighbour",
-            &subtitle,
-        )?;
+        let body = titled(root, "The ego's belief P0 (probability of level-0) of each neighbour", &subtitle)?;
         let (plot, strip) = body.split_horizontally(1400 - legend_width(&entries));
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(16)
-            .x_label_area_size(50)
-            .y_label_area_size(64)
-            .build_cartesian_2d(t0..t1, 0.0..1.05)?;
+        let mut chart =
+            ChartBuilder::on(&plot).margin(16).x_label_area_size(50).y_label_area_size(64).build_cartesian_2d(t0..t1, 0.0..1.05)?;
         chart
             .configure_mesh()
             .light_line_style(TRANSPARENT)
@@ -115,10 +84,7 @@ pub(in crate::report) fn draw(run: &LoadedRun, dest: &Path) -> Result<()> {
             .draw()?;
         for (i, ((_, b), (_, colour))) in shown.iter().zip(&entries).enumerate() {
             let width = layered_width(i, shown.len());
-            chart.draw_series(LineSeries::new(
-                steps(b),
-                ShapeStyle::from(colour).stroke_width(width),
-            ))?;
+            chart.draw_series(LineSeries::new(steps(b), ShapeStyle::from(colour).stroke_width(width)))?;
         }
         draw_legend(&strip, &entries)
     })
@@ -139,16 +105,6 @@ mod tests {
             final_p0: 0.25,
             log: vec![],
         };
-        assert_eq!(
-            steps(&b),
-            vec![
-                (0.0, 1.0),
-                (1.0, 1.0),
-                (1.0, 0.5),
-                (2.0, 0.5),
-                (2.0, 0.25),
-                (3.0, 0.25)
-            ]
-        );
+        assert_eq!(steps(&b), vec![(0.0, 1.0), (1.0, 1.0), (1.0, 0.5), (2.0, 0.5), (2.0, 0.25), (3.0, 0.25)]);
     }
 }

@@ -7,9 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{
-    Entry, PALETTE, draw_legend, legend_width, panel_grid, render, strategy_chart, titled,
-};
+use super::{Entry, PALETTE, draw_legend, legend_width, panel_grid, render, strategy_chart, titled};
 use crate::Result;
 use crate::cosim::{CollisionKind, CollisionPhase};
 use crate::report::collisions::CollisionCounts;
@@ -39,10 +37,7 @@ pub(in crate::report) fn draw_kinds(summary: &Summary, dest: &Path) -> Result<bo
     let parts = CollisionKind::ALL
         .into_iter()
         .enumerate()
-        .map(|(i, kind)| Part {
-            entry: (kind.label(), PALETTE[i + 1]),
-            count: Box::new(move |c: &CollisionCounts| c.kind(kind).count),
-        })
+        .map(|(i, kind)| Part { entry: (kind.label(), PALETTE[i + 1]), count: Box::new(move |c: &CollisionCounts| c.kind(kind).count) })
         .collect();
     draw(summary, dest, "Ego collisions by kind", "kind", parts)
 }
@@ -57,50 +52,27 @@ pub(in crate::report) fn draw_phases(summary: &Summary, dest: &Path) -> Result<b
             count: Box::new(move |c: &CollisionCounts| c.phase(phase)),
         })
         .collect();
-    draw(
-        summary,
-        dest,
-        "Ego collisions by lane-change phase",
-        "phase",
-        parts,
-    )
+    draw(summary, dest, "Ego collisions by lane-change phase", "phase", parts)
 }
 
 /// Draw the bars stacked by `parts` (those that occur) to `dest`.
 fn draw(summary: &Summary, dest: &Path, title: &str, by: &str, parts: Vec<Part>) -> Result<bool> {
-    let parts: Vec<Part> = parts
-        .into_iter()
-        .filter(|p| {
-            summary
-                .groups
-                .iter()
-                .any(|g| (p.count)(&g.ego_collisions) > 0)
-        })
-        .collect();
+    let parts: Vec<Part> = parts.into_iter().filter(|p| summary.groups.iter().any(|g| (p.count)(&g.ego_collisions) > 0)).collect();
     if parts.is_empty() {
         return Ok(false);
     }
     let per_100 = |g: &Group, p: &Part| {
-        if g.completed == 0 {
-            0.0
-        } else {
-            100.0 * (p.count)(&g.ego_collisions) as f64 / g.completed as f64
-        }
+        if g.completed == 0 { 0.0 } else { 100.0 * (p.count)(&g.ego_collisions) as f64 / g.completed as f64 }
     };
     let panels = panels(summary);
-    let tallest = summary
-        .groups
-        .iter()
-        .map(|g| parts.iter().map(|p| per_100(g, p)).sum::<f64>())
-        .fold(0.0, f64::max);
+    let tallest = summary.groups.iter().map(|g| parts.iter().map(|p| per_100(g, p)).sum::<f64>()).fold(0.0, f64::max);
     let y_range = 0.0..(tallest * 1.1).max(1.0);
     let entries: Vec<Entry> = parts.iter().map(|p| p.entry.clone()).collect();
     let (rows, cols) = panel_grid(panels.len());
     let plot_width = 640 * cols as u32;
     let size = (plot_width + legend_width(&entries), 500 * rows as u32 + 66);
     render(dest, size, |root| {
-        let subtitle =
-            format!("per 100 completed runs, by the simulator's judge; bars stacked by {by}");
+        let subtitle = format!("per 100 completed runs, by the simulator's judge; bars stacked by {by}");
         let body = titled(root, title, &subtitle)?;
         let (plot, strip) = body.split_horizontally(plot_width);
         draw_legend(&strip, &entries)?;
@@ -117,10 +89,7 @@ fn draw(summary: &Summary, dest: &Path, title: &str, by: &str, parts: Vec<Part>)
                 &summary.block_label(&groups[0].key),
                 &labels,
                 y_range.clone(),
-                (
-                    "strategy (collisions / completed runs)",
-                    "ego collisions per 100 runs",
-                ),
+                ("strategy (collisions / completed runs)", "ego collisions per 100 runs"),
             )?;
             for (i, g) in groups.iter().enumerate() {
                 let x = i as f64;

@@ -13,8 +13,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -33,18 +33,11 @@ pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 /// Register the bundled font once; false if it cannot be read.
 fn font_registered() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, include_bytes!("../DejaVuSans.ttf"))
-            .is_ok()
-    })
+    *REGISTERED.get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, include_bytes!("../DejaVuSans.ttf")).is_ok())
 }
 
 /// Draw a plot of `size` pixels with `draw` and write it to `dest` as PNG, atomically.
-pub(super) fn render(
-    dest: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&Area) -> Drawn,
-) -> Result<()> {
+pub(super) fn render(dest: &Path, size: (u32, u32), draw: impl FnOnce(&Area) -> Drawn) -> Result<()> {
     let what = || format!("plot {}", dest.display());
     if !font_registered() {
         return Err(Error::invalid(what(), "the bundled font does not parse"));
@@ -53,11 +46,7 @@ pub(super) fn render(
     let file = tmp.path().join("plot.png");
     {
         let root = BitMapBackend::new(&file, size).into_drawing_area();
-        let drawn = root
-            .fill(&WHITE)
-            .map_err(Into::into)
-            .and_then(|()| draw(&root))
-            .and_then(|()| root.present().map_err(Into::into));
+        let drawn = root.fill(&WHITE).map_err(Into::into).and_then(|()| draw(&root)).and_then(|()| root.present().map_err(Into::into));
         drawn.map_err(|e| Error::invalid(what(), e.to_string()))?;
     }
     let bytes = std::fs::read(&file).map_err(|e| Error::io(&file, e))?;
@@ -90,23 +79,14 @@ pub(super) const PALETTE: [RGBColor; 10] = [
 ];
 
 /// A title line over `area`, returning the area below it.
-pub(super) fn titled<'a>(
-    area: &Area<'a>,
-    title: &str,
-    subtitle: &str,
-) -> std::result::Result<Area<'a>, Box<dyn std::error::Error>> {
+pub(super) fn titled<'a>(area: &Area<'a>, title: &str, subtitle: &str) -> std::result::Result<Area<'a>, Box<dyn std::error::Error>> {
     let height = if subtitle.is_empty() { 40 } else { 66 };
     let (head, body) = area.split_vertically(height);
     let centre = |y| (head.dim_in_pixel().0 as i32 / 2, y);
-    let style =
-        |size| TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+    let style = |size| TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
     head.draw(&Text::new(title.to_string(), centre(8), style(24)))?;
     if !subtitle.is_empty() {
-        head.draw(&Text::new(
-            subtitle.to_string(),
-            centre(40),
-            style(17).color(&RGBColor(70, 70, 70)),
-        ))?;
+        head.draw(&Text::new(subtitle.to_string(), centre(40), style(17).color(&RGBColor(70, 70, 70))))?;
     }
     Ok(body)
 }
@@ -116,11 +96,7 @@ pub(super) type Entry = (String, RGBColor);
 
 /// The width a legend of `entries` needs (px).
 pub(super) fn legend_width(entries: &[Entry]) -> u32 {
-    let longest = entries
-        .iter()
-        .map(|e| e.0.chars().count())
-        .max()
-        .unwrap_or(0);
+    let longest = entries.iter().map(|e| e.0.chars().count()).max().unwrap_or(0);
     (56 + 9 * longest as u32).clamp(160, 640)
 }
 
@@ -134,10 +110,7 @@ pub(super) fn draw_legend(strip: &Area, entries: &[Entry]) -> Drawn {
     let text = TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     for (k, (label, colour)) in entries.iter().enumerate() {
         let y = 24 + 26 * k as i32;
-        strip.draw(&PathElement::new(
-            vec![(8, y), (40, y)],
-            ShapeStyle::from(colour).stroke_width(4),
-        ))?;
+        strip.draw(&PathElement::new(vec![(8, y), (40, y)], ShapeStyle::from(colour).stroke_width(4)))?;
         strip.draw(&Text::new(label.clone(), (48, y), text.clone()))?;
     }
     Ok(())
@@ -226,13 +199,7 @@ pub(super) fn jitter(k: usize) -> f64 {
 }
 
 /// A vertical error bar from `low` to `high` at `x`, with caps `cap` wide.
-pub(super) fn error_bar(
-    x: f64,
-    low: f64,
-    high: f64,
-    cap: f64,
-    style: ShapeStyle,
-) -> [PathElement<(f64, f64)>; 3] {
+pub(super) fn error_bar(x: f64, low: f64, high: f64, cap: f64, style: ShapeStyle) -> [PathElement<(f64, f64)>; 3] {
     [
         PathElement::new(vec![(x, low), (x, high)], style),
         PathElement::new(vec![(x - cap, low), (x + cap, low)], style),
@@ -251,44 +218,19 @@ mod tests {
 
     #[test]
     fn ticks_drop_trailing_zeros() {
-        assert_eq!(
-            [
-                tick(800.0),
-                tick(0.5),
-                tick(0.30000000000000004),
-                tick(-2.0)
-            ],
-            ["800", "0.5", "0.3", "-2"]
-        );
+        assert_eq!([tick(800.0), tick(0.5), tick(0.30000000000000004), tick(-2.0)], ["800", "0.5", "0.3", "-2"]);
     }
 
     #[test]
     fn layered_widths_fall_from_seven_to_two() {
-        assert_eq!(
-            (0..3).map(|i| layered_width(i, 3)).collect::<Vec<_>>(),
-            [7, 5, 2]
-        );
-        assert_eq!(
-            [
-                layered_width(0, 10),
-                layered_width(9, 10),
-                layered_width(0, 1)
-            ],
-            [7, 2, 3]
-        );
+        assert_eq!((0..3).map(|i| layered_width(i, 3)).collect::<Vec<_>>(), [7, 5, 2]);
+        assert_eq!([layered_width(0, 10), layered_width(9, 10), layered_width(0, 1)], [7, 2, 3]);
     }
 
     #[test]
     fn slots_map_centres_evenly() {
         let s = Slots(3);
-        assert_eq!(
-            [
-                s.map(&0.0, (0, 300)),
-                s.map(&1.0, (0, 300)),
-                s.map(&2.0, (0, 300))
-            ],
-            [50, 150, 250]
-        );
+        assert_eq!([s.map(&0.0, (0, 300)), s.map(&1.0, (0, 300)), s.map(&2.0, (0, 300))], [50, 150, 250]);
         assert_eq!(s.key_points(5usize), vec![0.0, 1.0, 2.0]);
     }
 }

@@ -7,10 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{
-    Area, Drawn, Entry, FONT, PALETTE, draw_legend, error_bar, legend_width, render,
-    strategy_colour, tick, titled,
-};
+use super::{Area, Drawn, Entry, FONT, PALETTE, draw_legend, error_bar, legend_width, render, strategy_colour, tick, titled};
 use crate::Result;
 use crate::report::stats::Rate;
 use crate::report::summary::{Group, GroupKey, Summary};
@@ -18,20 +15,12 @@ use crate::report::summary::{Group, GroupKey, Summary};
 /// The parameters that take several numeric values across the groups, by name.
 #[must_use]
 pub(in crate::report) fn swept_parameters(summary: &Summary) -> Vec<String> {
-    let names: BTreeSet<&String> = summary
-        .groups
-        .iter()
-        .flat_map(|g| g.key.parameters.keys())
-        .collect();
+    let names: BTreeSet<&String> = summary.groups.iter().flat_map(|g| g.key.parameters.keys()).collect();
     names
         .into_iter()
         .filter(|name| {
-            let values: BTreeSet<u64> = summary
-                .groups
-                .iter()
-                .filter_map(|g| g.key.parameters.get(*name)?.as_f64())
-                .map(f64::to_bits)
-                .collect();
+            let values: BTreeSet<u64> =
+                summary.groups.iter().filter_map(|g| g.key.parameters.get(*name)?.as_f64()).map(f64::to_bits).collect();
             values.len() >= 2
         })
         .cloned()
@@ -53,22 +42,14 @@ struct Series<'a> {
 fn series<'a>(summary: &'a Summary, param: &str) -> Vec<Series<'a>> {
     let mut out: Vec<Series<'a>> = vec![];
     for g in &summary.groups {
-        let Some(x) = g
-            .key
-            .parameters
-            .get(param)
-            .and_then(serde_json::Value::as_f64)
-        else {
+        let Some(x) = g.key.parameters.get(param).and_then(serde_json::Value::as_f64) else {
             continue;
         };
         let mut context = g.key.clone();
         context.parameters.remove(param);
         match out.iter_mut().find(|s| s.context.order(&context).is_eq()) {
             Some(s) => s.points.push((x, g)),
-            None => out.push(Series {
-                context,
-                points: vec![(x, g)],
-            }),
+            None => out.push(Series { context, points: vec![(x, g)] }),
         }
     }
     for s in &mut out {
@@ -88,12 +69,7 @@ pub(in crate::report) fn draw(summary: &Summary, param: &str, dest: &Path) -> Re
         acc
     });
     let one_context = contexts.len() == 1;
-    let strategies_unique = lines.len()
-        == lines
-            .iter()
-            .map(|s| &s.context.strategy)
-            .collect::<BTreeSet<_>>()
-            .len();
+    let strategies_unique = lines.len() == lines.iter().map(|s| &s.context.strategy).collect::<BTreeSet<_>>().len();
     let styled: Vec<(String, RGBColor, &Series)> = lines
         .iter()
         .enumerate()
@@ -101,54 +77,25 @@ pub(in crate::report) fn draw(summary: &Summary, param: &str, dest: &Path) -> Re
             let label = if one_context {
                 s.context.strategy.clone()
             } else {
-                format!(
-                    "{}: {}",
-                    s.context.strategy,
-                    summary.block_label(&s.context)
-                )
+                format!("{}: {}", s.context.strategy, summary.block_label(&s.context))
             };
-            let colour = if strategies_unique {
-                strategy_colour(&s.context.strategy)
-            } else {
-                PALETTE[i % PALETTE.len()]
-            };
+            let colour = if strategies_unique { strategy_colour(&s.context.strategy) } else { PALETTE[i % PALETTE.len()] };
             (label, colour, s)
         })
         .collect();
-    let xs: Vec<f64> = lines
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0))
-        .collect();
-    let (lo, hi) = xs
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+    let xs: Vec<f64> = lines.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
+    let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
     let pad = 0.06 * (hi - lo);
     let x_range = (lo - pad)..(hi + pad);
-    let subtitle = if one_context {
-        summary.block_label(contexts[0])
-    } else {
-        String::new()
-    };
-    let entries: Vec<Entry> = styled
-        .iter()
-        .map(|(label, colour, _)| (label.clone(), *colour))
-        .collect();
+    let subtitle = if one_context { summary.block_label(contexts[0]) } else { String::new() };
+    let entries: Vec<Entry> = styled.iter().map(|(label, colour, _)| (label.clone(), *colour)).collect();
     render(dest, (1400, 960), |root| {
-        let body = titled(
-            root,
-            &format!("Rates against {param}, with 95 % Wilson intervals"),
-            &subtitle,
-        )?;
+        let body = titled(root, &format!("Rates against {param}, with 95 % Wilson intervals"), &subtitle)?;
         let (plot, strip) = body.split_horizontally(1400 - legend_width(&entries));
         draw_legend(&strip, &entries)?;
         let (top, bottom) = plot.split_vertically(plot.dim_in_pixel().1 / 2);
-        let collision = Panel {
-            caption: "Collision rate of the ego (simulator's judge)",
-            y_desc: "collision rate (%)",
-            rate: |g| g.collision,
-        };
+        let collision =
+            Panel { caption: "Collision rate of the ego (simulator's judge)", y_desc: "collision rate (%)", rate: |g| g.collision };
         let lane_change = Panel {
             caption: "Lane-change rate (target lane reached and held 1 s)",
             y_desc: "lane-change rate (%)",
@@ -167,13 +114,7 @@ struct Panel {
 }
 
 impl Panel {
-    fn draw(
-        &self,
-        area: &Area,
-        param: &str,
-        x_range: &std::ops::Range<f64>,
-        lines: &[(String, RGBColor, &Series)],
-    ) -> Drawn {
+    fn draw(&self, area: &Area, param: &str, x_range: &std::ops::Range<f64>, lines: &[(String, RGBColor, &Series)]) -> Drawn {
         let (caption, y_desc, rate) = (self.caption, self.y_desc, self.rate);
         let mut chart = ChartBuilder::on(area)
             .caption(caption, (FONT, 20))
@@ -196,31 +137,14 @@ impl Panel {
         for (i, (_, colour, s)) in lines.iter().enumerate() {
             // Dodge the lines sideways a little so that their error bars do not hide each other.
             let dx = (i as f64 - (n - 1.0) / 2.0) * 0.008 * span;
-            let pts: Vec<(f64, Rate)> = s
-                .points
-                .iter()
-                .map(|(x, g)| (x + dx, rate(g)))
-                .filter(|(_, r)| r.ci95.is_some())
-                .collect();
+            let pts: Vec<(f64, Rate)> = s.points.iter().map(|(x, g)| (x + dx, rate(g))).filter(|(_, r)| r.ci95.is_some()).collect();
             let style = ShapeStyle::from(colour).stroke_width(2);
             let centre = |r: &Rate| 100.0 * r.ci95.expect("filtered").estimate;
-            chart.draw_series(LineSeries::new(
-                pts.iter().map(|(x, r)| (*x, centre(r))),
-                style,
-            ))?;
-            chart.draw_series(
-                pts.iter()
-                    .map(|(x, r)| Circle::new((*x, centre(r)), 4, colour.filled())),
-            )?;
+            chart.draw_series(LineSeries::new(pts.iter().map(|(x, r)| (*x, centre(r))), style))?;
+            chart.draw_series(pts.iter().map(|(x, r)| Circle::new((*x, centre(r)), 4, colour.filled())))?;
             for (x, r) in &pts {
                 let i = r.ci95.expect("filtered");
-                chart.draw_series(error_bar(
-                    *x,
-                    100.0 * i.low,
-                    100.0 * i.high,
-                    0.006 * span,
-                    style,
-                ))?;
+                chart.draw_series(error_bar(*x, 100.0 * i.low, 100.0 * i.high, 0.006 * span, style))?;
             }
         }
         Ok(())

@@ -16,28 +16,15 @@ pub(super) struct Func {
 }
 
 impl Func {
-    fn load(
-        libsumo: &Bound<'_, PyModule>,
-        domain: &str,
-        function: &str,
-        name: &'static str,
-    ) -> Result<Self> {
+    fn load(libsumo: &Bound<'_, PyModule>, domain: &str, function: &str, name: &'static str) -> Result<Self> {
         // A function its domain lacks is looked up at the top level: TraCI has `start`,
         // `close` and `isLoaded` only there.
         let function = libsumo
             .getattr(domain)
             .and_then(|d| d.getattr(function))
             .or_else(|_| libsumo.getattr(function))
-            .map_err(|err| {
-                Error::Python(format!(
-                    "libsumo has no {name}: {}",
-                    exception_message(libsumo.py(), &err)
-                ))
-            })?;
-        Ok(Func {
-            name,
-            function: function.unbind(),
-        })
+            .map_err(|err| Error::Python(format!("libsumo has no {name}: {}", exception_message(libsumo.py(), &err))))?;
+        Ok(Func { name, function: function.unbind() })
     }
 
     /// The call as named in errors: `name(what)`, e.g. `vehicle.moveToXY("ego")`.
@@ -46,22 +33,11 @@ impl Func {
     }
 
     /// Call it; `what` describes the arguments for the error message.
-    pub(super) fn call<'py, A>(
-        &self,
-        py: Python<'py>,
-        args: A,
-        what: impl Display,
-    ) -> Result<Bound<'py, PyAny>>
+    pub(super) fn call<'py, A>(&self, py: Python<'py>, args: A, what: impl Display) -> Result<Bound<'py, PyAny>>
     where
         A: PyCallArgs<'py>,
     {
-        self.function
-            .bind(py)
-            .call1(args)
-            .map_err(|err| Error::Sumo {
-                call: self.label(what),
-                message: exception_message(py, &err),
-            })
+        self.function.bind(py).call1(args).map_err(|err| Error::Sumo { call: self.label(what), message: exception_message(py, &err) })
     }
 
     /// Call it and convert the result.
@@ -71,21 +47,13 @@ impl Func {
         T: for<'a> FromPyObject<'a, 'py>,
     {
         let value = self.call(py, args, &what)?;
-        value
-            .extract::<T>()
-            .map_err(|_| self.unexpected(&value, what))
+        value.extract::<T>().map_err(|_| self.unexpected(&value, what))
     }
 
     /// The error for a result of an unexpected shape.
     pub(super) fn unexpected(&self, value: &Bound<'_, PyAny>, what: impl Display) -> Error {
-        let repr = value
-            .repr()
-            .map(|r| r.to_string())
-            .unwrap_or_else(|_| "?".to_string());
-        Error::Sumo {
-            call: self.label(what),
-            message: format!("unexpected result {repr}"),
-        }
+        let repr = value.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".to_string());
+        Error::Sumo { call: self.label(what), message: format!("unexpected result {repr}") }
     }
 }
 

@@ -73,16 +73,9 @@ impl Sumo {
     /// Add route `id` through `edges` (consecutive, connected edge ids).
     pub fn add_route(&mut self, id: &str, edges: &[&str]) -> Result<()> {
         if edges.is_empty() {
-            return Err(Error::invalid(
-                format!("route {id:?}"),
-                "no edges; expected at least one edge id",
-            ));
+            return Err(Error::invalid(format!("route {id:?}"), "no edges; expected at least one edge id"));
         }
-        self.run(
-            &self.api.route_add,
-            (id, edges.to_vec()),
-            format_args!("{id:?}, {edges:?}"),
-        )
+        self.run(&self.api.route_add, (id, edges.to_vec()), format_args!("{id:?}, {edges:?}"))
     }
 
     /// The edges of route `id`.
@@ -98,20 +91,12 @@ impl Sumo {
 
     /// The length of vehicle type `type_id`.
     pub fn vehicle_type_length_m(&self, type_id: &str) -> Result<f64> {
-        self.get(
-            &self.api.type_length,
-            (type_id,),
-            format_args!("{type_id:?}"),
-        )
+        self.get(&self.api.type_length, (type_id,), format_args!("{type_id:?}"))
     }
 
     /// The width of vehicle type `type_id`.
     pub fn vehicle_type_width_m(&self, type_id: &str) -> Result<f64> {
-        self.get(
-            &self.api.type_width,
-            (type_id,),
-            format_args!("{type_id:?}"),
-        )
+        self.get(&self.api.type_width, (type_id,), format_args!("{type_id:?}"))
     }
 }
 

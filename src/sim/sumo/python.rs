@@ -81,17 +81,10 @@ impl fmt::Display for VenvProbe {
             VenvStatus::Unset => write!(f, "unset"),
             VenvStatus::Missing => write!(f, "no such directory"),
             VenvStatus::VersionMismatch { running, found } if found.is_empty() => {
-                write!(
-                    f,
-                    "no lib/{running} (not a virtual environment for {running})"
-                )
+                write!(f, "no lib/{running} (not a virtual environment for {running})")
             }
             VenvStatus::VersionMismatch { running, found } => {
-                write!(
-                    f,
-                    "made for {}, but the interpreter is {running}",
-                    found.join(", ")
-                )
+                write!(f, "made for {}, but the interpreter is {running}", found.join(", "))
             }
             VenvStatus::NoLibsumo => write!(f, "site-packages has no libsumo"),
         }
@@ -154,10 +147,7 @@ pub fn environment() -> Result<PythonEnvironment> {
 pub fn libsumo_info() -> Result<LibsumoInfo> {
     Python::attach(|py| {
         let libsumo = import_libsumo(py)?;
-        let file = libsumo
-            .getattr("__file__")
-            .and_then(|f| f.extract::<String>())
-            .map_err(|e| python_error(py, "libsumo.__file__", e))?;
+        let file = libsumo.getattr("__file__").and_then(|f| f.extract::<String>()).map_err(|e| python_error(py, "libsumo.__file__", e))?;
         let version = libsumo
             .getattr("getVersion")
             .and_then(|f| f.call0())
@@ -170,11 +160,7 @@ pub fn libsumo_info() -> Result<LibsumoInfo> {
             .and_then(|env| env.call_method1("get", ("SUMO_HOME",)))
             .and_then(|home| home.extract::<Option<String>>())
             .map_err(|e| python_error(py, "os.environ", e))?;
-        Ok(LibsumoInfo {
-            file,
-            version,
-            sumo_home,
-        })
+        Ok(LibsumoInfo { file, version, sumo_home })
     })
 }
 
@@ -216,20 +202,14 @@ fn import_sumo_module<'py>(py: Python<'py>, name: &str) -> Result<Bound<'py, PyM
 }
 
 fn environment_in(py: Python<'_>) -> Result<&PythonEnvironment> {
-    ENVIRONMENT
-        .get_or_init(py, || set_up(py))
-        .as_ref()
-        .map_err(|reason| Error::Python(reason.clone()))
+    ENVIRONMENT.get_or_init(py, || set_up(py)).as_ref().map_err(|reason| Error::Python(reason.clone()))
 }
 
 fn set_up(py: Python<'_>) -> std::result::Result<PythonEnvironment, String> {
     let err = |what: &str, e: PyErr| format!("python {what}: {}", exception_message(py, &e));
     let sys = py.import("sys").map_err(|e| err("import sys", e))?;
     let get = |name: &str| -> std::result::Result<String, String> {
-        sys.getattr(name)
-            .and_then(|v| v.str())
-            .map(|v| v.to_string())
-            .map_err(|e| err(name, e))
+        sys.getattr(name).and_then(|v| v.str()).map(|v| v.to_string()).map_err(|e| err(name, e))
     };
     let (major, minor): (u32, u32) = sys
         .getattr("version_info")
@@ -259,15 +239,9 @@ fn set_up(py: Python<'_>) -> std::result::Result<PythonEnvironment, String> {
                 Err(status) => status,
             },
         };
-        let probe = VenvProbe {
-            source,
-            path,
-            status,
-        };
+        let probe = VenvProbe { source, path, status };
         if source == LANEGAME_VENV && probe.path.is_some() && probe.status != VenvStatus::Used {
-            return Err(format!(
-                "{probe}; unset LANEGAME_VENV or point it at the environment made by scripts/setup.sh"
-            ));
+            return Err(format!("{probe}; unset LANEGAME_VENV or point it at the environment made by scripts/setup.sh"));
         }
         environment.probes.push(probe);
     }
@@ -279,15 +253,8 @@ const LANEGAME_VENV: &str = "$LANEGAME_VENV";
 /// The candidate environments, in the order they are tried; a variable's path is `None` when
 /// it is unset.
 fn candidates() -> Vec<(&'static str, Option<PathBuf>)> {
-    let var = |name: &str| {
-        std::env::var_os(name)
-            .filter(|v| !v.is_empty())
-            .map(PathBuf::from)
-    };
-    let mut candidates = vec![
-        (LANEGAME_VENV, var("LANEGAME_VENV")),
-        ("$VIRTUAL_ENV", var("VIRTUAL_ENV")),
-    ];
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let mut candidates = vec![(LANEGAME_VENV, var("LANEGAME_VENV")), ("$VIRTUAL_ENV", var("VIRTUAL_ENV"))];
     // `<repo>/.venv/bin/python` -> `<repo>/.venv`
     let build = Path::new(env!("LANEGAME_BUILD_PYTHON"))
         .parent()
@@ -298,12 +265,7 @@ fn candidates() -> Vec<(&'static str, Option<PathBuf>)> {
     }
     // `<repo>/target/<profile>/lanegame` -> `<repo>/.venv`
     let exe = std::env::current_exe().ok();
-    if let Some(repo) = exe
-        .as_deref()
-        .and_then(Path::parent)
-        .and_then(Path::parent)
-        .and_then(Path::parent)
-    {
+    if let Some(repo) = exe.as_deref().and_then(Path::parent).and_then(Path::parent).and_then(Path::parent) {
         candidates.push(("next to the executable", Some(repo.join(".venv"))));
     }
     candidates
@@ -324,10 +286,7 @@ fn probe(venv: &Path, python_dir: &str) -> std::result::Result<PathBuf, VenvStat
             .filter(|name| name.starts_with("python"))
             .collect();
         found.sort();
-        return Err(VenvStatus::VersionMismatch {
-            running: python_dir.to_string(),
-            found,
-        });
+        return Err(VenvStatus::VersionMismatch { running: python_dir.to_string(), found });
     }
     if !site_packages.join("libsumo").join("__init__.py").is_file() {
         return Err(VenvStatus::NoLibsumo);
@@ -359,18 +318,11 @@ fn add_site_dir(py: Python<'_>, dir: &Path) -> PyResult<()> {
 
 /// The message of a Python exception: `str(exception)`, or its type name when that is empty.
 pub(super) fn exception_message(py: Python<'_>, err: &PyErr) -> String {
-    let message = err
-        .value(py)
-        .str()
-        .map(|s| s.to_string())
-        .unwrap_or_default();
+    let message = err.value(py).str().map(|s| s.to_string()).unwrap_or_default();
     if !message.trim().is_empty() {
         return message.trim().to_string();
     }
-    err.get_type(py)
-        .name()
-        .map(|name| name.to_string())
-        .unwrap_or_else(|_| "unknown Python exception".to_string())
+    err.get_type(py).name().map(|name| name.to_string()).unwrap_or_else(|_| "unknown Python exception".to_string())
 }
 
 /// A Python error in the interpreter set-up, naming what was being done.

@@ -99,9 +99,7 @@ where
         T: for<'a> FromPyObject<'a, 'py>,
     {
         let value = (self.fetch)(var)?;
-        value
-            .extract::<T>()
-            .map_err(|_| (self.unexpected)(var, &value))
+        value.extract::<T>().map_err(|_| (self.unexpected)(var, &value))
     }
 
     /// Read vehicle `id`. Off the network SUMO reports an empty lane id (and sentinel values
@@ -113,12 +111,8 @@ where
             None
         } else {
             let index: i64 = self.get(Var::LaneIndex)?;
-            let index = usize::try_from(index).map_err(|_| {
-                Error::invalid(
-                    format!("lane index of vehicle {id:?}"),
-                    format!("SUMO reported {index} on lane {lane_id}"),
-                )
-            })?;
+            let index = usize::try_from(index)
+                .map_err(|_| Error::invalid(format!("lane index of vehicle {id:?}"), format!("SUMO reported {index} on lane {lane_id}")))?;
             Some(LanePlace {
                 road_id: self.get(Var::RoadId)?,
                 lane_id,

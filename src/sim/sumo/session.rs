@@ -22,9 +22,7 @@ struct OpenSlot;
 
 impl OpenSlot {
     fn acquire() -> Option<OpenSlot> {
-        OPEN.compare_exchange(false, true, Ordering::AcqRel, Ordering::Acquire)
-            .ok()
-            .map(|_| OpenSlot)
+        OPEN.compare_exchange(false, true, Ordering::AcqRel, Ordering::Acquire).ok().map(|_| OpenSlot)
     }
 }
 
@@ -47,10 +45,7 @@ pub struct Sumo {
 
 impl std::fmt::Debug for Sumo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Sumo")
-            .field("open", &self.is_open())
-            .field("step_length_s", &self.step_length_s)
-            .finish_non_exhaustive()
+        f.debug_struct("Sumo").field("open", &self.is_open()).field("step_length_s", &self.step_length_s).finish_non_exhaustive()
     }
 }
 
@@ -61,13 +56,13 @@ impl Sumo {
         let file = options.main_file().display().to_string();
         let slot = OpenSlot::acquire().ok_or_else(|| Error::Sumo {
             call: format!("simulation.start({file})"),
-            message: "another SUMO simulation is open in this process (libsumo runs one at a time); close it first"
-                .to_string(),
+            message: "another SUMO simulation is open in this process (libsumo runs one at a time); close it first".to_string(),
         })?;
         let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
         if options.gui && display.is_none() {
             return Err(Error::Python(
-                "sumo-gui needs a display and DISPLAY is not set (for a virtual one, run under `xvfb-run -a` from Debian's xvfb)".to_string(),
+                "sumo-gui needs a display and DISPLAY is not set (for a virtual one, run under `xvfb-run -a` from Debian's xvfb)"
+                    .to_string(),
             ));
         }
         Python::attach(|py| {
@@ -86,19 +81,12 @@ impl Sumo {
                     let _ = api.close.call(py, (), "");
                 }
                 return Err(match err {
-                    Error::Sumo { call, message } => Error::Sumo {
-                        call,
-                        message: with_sumo_errors(message, &stderr),
-                    },
+                    Error::Sumo { call, message } => Error::Sumo { call, message: with_sumo_errors(message, &stderr) },
                     other => other,
                 });
             }
             eprint!("{stderr}");
-            let mut sumo = Sumo {
-                api,
-                slot: Some(slot),
-                step_length_s: 0.0,
-            };
+            let mut sumo = Sumo { api, slot: Some(slot), step_length_s: 0.0 };
             sumo.step_length_s = sumo.api.delta_t.get(py, (), "")?;
             Ok(sumo)
         })
@@ -138,10 +126,7 @@ impl Sumo {
     pub(super) fn ensure_open(&self, func: &Func, what: impl Display) -> Result<()> {
         match self.slot {
             Some(_) => Ok(()),
-            None => Err(Error::Sumo {
-                call: func.label(what),
-                message: "the simulation is closed".to_string(),
-            }),
+            None => Err(Error::Sumo { call: func.label(what), message: "the simulation is closed".to_string() }),
         }
     }
 
@@ -195,10 +180,7 @@ fn capture_stderr<R>(py: Python<'_>, f: impl FnOnce() -> R) -> (R, String) {
 fn redirect_stderr(py: Python<'_>) -> Option<(std::fs::File, i32)> {
     let file = tempfile::tempfile().ok()?;
     let os = py.import("os").ok()?;
-    let saved: i32 = os
-        .call_method1("dup", (2,))
-        .and_then(|fd| fd.extract())
-        .ok()?;
+    let saved: i32 = os.call_method1("dup", (2,)).and_then(|fd| fd.extract()).ok()?;
     if os.call_method1("dup2", (file.as_raw_fd(), 2)).is_err() {
         let _ = os.call_method1("close", (saved,));
         return None;
@@ -224,11 +206,7 @@ fn with_sumo_errors(message: String, stderr: &str) -> String {
         in_error = true;
         match entries.last_mut().filter(|_| joins) {
             Some(entry) => {
-                entry.push_str(if entry.ends_with(':') || text.starts_with('(') {
-                    " "
-                } else {
-                    ", "
-                });
+                entry.push_str(if entry.ends_with(':') || text.starts_with('(') { " " } else { ", " });
                 entry.push_str(text);
             }
             None => entries.push(text.to_string()),
@@ -239,11 +217,7 @@ fn with_sumo_errors(message: String, stderr: &str) -> String {
         return message;
     }
     let last = entries.len() - 1;
-    let details: Vec<&str> = entries
-        .iter()
-        .enumerate()
-        .map(|(i, e)| if i < last { e.trim_end_matches('.') } else { e })
-        .collect();
+    let details: Vec<&str> = entries.iter().enumerate().map(|(i, e)| if i < last { e.trim_end_matches('.') } else { e }).collect();
     match message.trim_end_matches('.') {
         "Process Error" => details.join("; "),
         message => format!("{message}: {}", details.join("; ")),
@@ -256,20 +230,12 @@ mod tests {
 
     #[test]
     fn sumo_errors_are_joined_on_one_line() {
-        let stderr = "Warning: something\nError: equal sign expected\n In file 'x.net.xml'\n At line/column 59/27.\n\nQuitting (on error).\n";
+        let stderr =
+            "Warning: something\nError: equal sign expected\n In file 'x.net.xml'\n At line/column 59/27.\n\nQuitting (on error).\n";
+        assert_eq!(with_sumo_errors("Process Error".into(), stderr), "equal sign expected, In file 'x.net.xml', At line/column 59/27.");
+        assert_eq!(with_sumo_errors("Vehicle 'x' is not known.".into(), ""), "Vehicle 'x' is not known.");
         assert_eq!(
-            with_sumo_errors("Process Error".into(), stderr),
-            "equal sign expected, In file 'x.net.xml', At line/column 59/27."
-        );
-        assert_eq!(
-            with_sumo_errors("Vehicle 'x' is not known.".into(), ""),
-            "Vehicle 'x' is not known."
-        );
-        assert_eq!(
-            with_sumo_errors(
-                "Could not load 'c'.".into(),
-                "Error: bad input\nError:  (At line/column 3/8).\n"
-            ),
+            with_sumo_errors("Could not load 'c'.".into(), "Error: bad input\nError:  (At line/column 3/8).\n"),
             "Could not load 'c': bad input (At line/column 3/8)."
         );
         assert_eq!(

@@ -30,23 +30,13 @@ impl StartOptions {
     /// Start from a `.sumocfg`.
     #[must_use]
     pub fn config(path: impl Into<PathBuf>) -> Self {
-        StartOptions {
-            input: SumoInput::Config(path.into()),
-            routes: Vec::new(),
-            args: Vec::new(),
-            gui: false,
-        }
+        StartOptions { input: SumoInput::Config(path.into()), routes: Vec::new(), args: Vec::new(), gui: false }
     }
 
     /// Start from a `.net.xml` with no routes.
     #[must_use]
     pub fn net(path: impl Into<PathBuf>) -> Self {
-        StartOptions {
-            input: SumoInput::Net(path.into()),
-            routes: Vec::new(),
-            args: Vec::new(),
-            gui: false,
-        }
+        StartOptions { input: SumoInput::Net(path.into()), routes: Vec::new(), args: Vec::new(), gui: false }
     }
 
     /// Add a route file.
@@ -92,17 +82,9 @@ impl StartOptions {
             SumoInput::Config(_) => "-c",
             SumoInput::Net(_) => "-n",
         };
-        let mut line = vec![
-            "sumo".to_string(),
-            flag.to_string(),
-            self.main_file().display().to_string(),
-        ];
+        let mut line = vec!["sumo".to_string(), flag.to_string(), self.main_file().display().to_string()];
         if !self.routes.is_empty() {
-            let routes: Vec<String> = self
-                .routes
-                .iter()
-                .map(|r| r.display().to_string())
-                .collect();
+            let routes: Vec<String> = self.routes.iter().map(|r| r.display().to_string()).collect();
             line.extend(["-r".to_string(), routes.join(",")]);
         }
         line.extend(self.args.iter().cloned());

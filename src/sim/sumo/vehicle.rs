@@ -18,33 +18,11 @@ impl Sumo {
     /// following model; otherwise it waits (and so do vehicles added after it on the same
     /// edge). A vehicle still waiting for insertion is placed by [`Sumo::move_to_xy`] without
     /// those checks.
-    pub fn add_vehicle(
-        &mut self,
-        id: &str,
-        route: &str,
-        type_id: &str,
-        departure: Departure,
-    ) -> Result<()> {
+    pub fn add_vehicle(&mut self, id: &str, route: &str, type_id: &str, departure: Departure) -> Result<()> {
         let what = format!("{id:?}, route {route:?}, type {type_id:?}");
-        non_negative(
-            &format!("departure position of {id:?}"),
-            departure.pos_m,
-            "m",
-        )?;
-        non_negative(
-            &format!("departure speed of {id:?}"),
-            departure.speed_mps,
-            "m/s",
-        )?;
-        let args = (
-            id,
-            route,
-            type_id,
-            "now",
-            departure.lane.to_string(),
-            departure.pos_m.to_string(),
-            departure.speed_mps.to_string(),
-        );
+        non_negative(&format!("departure position of {id:?}"), departure.pos_m, "m")?;
+        non_negative(&format!("departure speed of {id:?}"), departure.speed_mps, "m/s")?;
+        let args = (id, route, type_id, "now", departure.lane.to_string(), departure.pos_m.to_string(), departure.speed_mps.to_string());
         self.run(&self.api.vehicle_add, args, what)
     }
 
@@ -66,9 +44,7 @@ impl Sumo {
         Python::attach(|py| {
             let source = Source {
                 fetch: |var: Var| var.getter(api).call(py, (id,), format_args!("{id:?}")),
-                unexpected: |var: Var, value: &Bound<'_, PyAny>| {
-                    var.getter(api).unexpected(value, format_args!("{id:?}"))
-                },
+                unexpected: |var: Var, value: &Bound<'_, PyAny>| var.getter(api).unexpected(value, format_args!("{id:?}")),
             };
             source.reading(id.to_string())
         })
@@ -86,15 +62,7 @@ impl Sumo {
         for (name, value) in [("x", pose.x_m), ("y", pose.y_m), ("angle", pose.angle_deg)] {
             finite(&format!("pose {name} of {id:?}"), value)?;
         }
-        let args = (
-            id,
-            "",
-            -1,
-            pose.x_m,
-            pose.y_m,
-            pose.angle_deg,
-            KEEP_ROUTE_ANYWHERE,
-        );
+        let args = (id, "", -1, pose.x_m, pose.y_m, pose.angle_deg, KEEP_ROUTE_ANYWHERE);
         self.run(&self.api.move_to_xy, args, what)
     }
 
@@ -102,11 +70,7 @@ impl Sumo {
     /// [`Sumo::release_speed`].
     pub fn set_speed(&mut self, id: &str, speed_mps: f64) -> Result<()> {
         non_negative(&format!("speed of {id:?}"), speed_mps, "m/s")?;
-        self.run(
-            &self.api.set_speed,
-            (id, speed_mps),
-            format_args!("{id:?}, {speed_mps}"),
-        )
+        self.run(&self.api.set_speed, (id, speed_mps), format_args!("{id:?}, {speed_mps}"))
     }
 
     /// Hand vehicle `id`'s speed back to its car-following model (`setSpeed(id, -1)`).
@@ -116,50 +80,27 @@ impl Sumo {
 
     /// Set the speed-mode bit field of vehicle `id` (0: no safety checks at all).
     pub fn set_speed_mode(&mut self, id: &str, mode: u32) -> Result<()> {
-        self.run(
-            &self.api.set_speed_mode,
-            (id, mode),
-            format_args!("{id:?}, {mode}"),
-        )
+        self.run(&self.api.set_speed_mode, (id, mode), format_args!("{id:?}, {mode}"))
     }
 
     /// Set the lane-change-mode bit field of vehicle `id` (0: no lane changes of its own).
     pub fn set_lane_change_mode(&mut self, id: &str, mode: u32) -> Result<()> {
-        self.run(
-            &self.api.set_lane_change_mode,
-            (id, mode),
-            format_args!("{id:?}, {mode}"),
-        )
+        self.run(&self.api.set_lane_change_mode, (id, mode), format_args!("{id:?}, {mode}"))
     }
 
     /// Ask SUMO's lane-change model to take vehicle `id` to lane `lane` and stay there for
     /// `duration_s`.
     pub fn change_lane(&mut self, id: &str, lane: usize, duration_s: f64) -> Result<()> {
         non_negative(&format!("lane-change duration of {id:?}"), duration_s, "s")?;
-        let lane_index = i32::try_from(lane).map_err(|_| {
-            Error::invalid(
-                format!("target lane of {id:?}"),
-                format!("{lane} is not a lane index"),
-            )
-        })?;
-        self.run(
-            &self.api.change_lane,
-            (id, lane_index, duration_s),
-            format_args!("{id:?}, {lane}, {duration_s}"),
-        )
+        let lane_index =
+            i32::try_from(lane).map_err(|_| Error::invalid(format!("target lane of {id:?}"), format!("{lane} is not a lane index")))?;
+        self.run(&self.api.change_lane, (id, lane_index, duration_s), format_args!("{id:?}, {lane}, {duration_s}"))
     }
 }
 
 /// `value` must be a finite number.
 pub(super) fn finite(what: &str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            what,
-            format!("{value}; expected a finite number"),
-        ))
-    }
+    if value.is_finite() { Ok(()) } else { Err(Error::invalid(what, format!("{value}; expected a finite number"))) }
 }
 
 /// `value` must be a finite number >= 0.
@@ -167,9 +108,6 @@ fn non_negative(what: &str, value: f64, unit: &str) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(
-            what,
-            format!("{value} {unit}; expected a finite number >= 0"),
-        ))
+        Err(Error::invalid(what, format!("{value} {unit}; expected a finite number >= 0")))
     }
 }
