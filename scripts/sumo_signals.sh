@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Do SUMO's drivers signal before they move across the road? The evidence for
-# core.disturbance.driver_lateral = "signalled" (README "Choices"): a SUMO experiment on the
+# core.disturbance.driver_lateral = "signalled" (docs/choices.md): a SUMO experiment on the
 # bundled motorway3 flows with no controller (scripts/lib/sumo_signals.py), written to
 # results/sumo-signals/signals.md. SEEDS seeds of 300 s per density (default 3); a few minutes.
 set -euo pipefail

@@ -1,5 +1,5 @@
 """Do SUMO's drivers signal before they move across the road? The evidence for
-`core.disturbance.driver_lateral = "signalled"` (README "Choices"): a SUMO experiment on the
+`core.disturbance.driver_lateral = "signalled"` (docs/choices.md): a SUMO experiment on the
 bundled motorway3 flows, no controller.
 
 Every vehicle, every SUMO step (0.1 s), for `DURATION_S` per seed: its lane, its lateral
