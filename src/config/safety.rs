@@ -72,6 +72,12 @@ pub struct SafetyConfig {
     /// the nominal fallback (docs/choices.md, "Ranking"). 0: straight to the fallback.
     #[serde(skip_serializing_if = "is_zero")]
     pub fallback_halvings: u32,
+    /// RSS's proper response (beyond the paper): while the ego, as it is now, falls short of
+    /// the rule ahead to a vehicle in its path at that vehicle's current speed, its first
+    /// action brakes (`decelerate` or `max_decelerate`, the better by the ranking), whatever
+    /// the tree's other terms say (docs/motorway-mode.md). Needs `safe_distance_ahead`.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub proper_response: bool,
 }
 
 impl Default for SafetyConfig {
@@ -95,6 +101,7 @@ impl Default for SafetyConfig {
             lane_ends: true,
             nominal_fallback: true,
             fallback_halvings: 0,
+            proper_response: false,
         }
     }
 }

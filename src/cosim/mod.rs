@@ -337,12 +337,12 @@ impl<'a> Loop<'a> {
 
     /// One decision at time `t`; returns what the trace shows of it.
     fn decide(&mut self, t: f64, sensing: &Sensing, index: u64) -> Result<Option<TraceDecision>> {
-        let actions = self.planner.model.actions;
+        let actions = self.planner.model.on_road(&self.road).actions;
         match &self.setup.strategy {
             EgoStrategy::Sumo => Ok(None),
             EgoStrategy::Fixed(seq) => {
                 let kind = seq.get(index as usize).or(seq.last()).copied().unwrap_or(ActionKind::Maintain);
-                self.held = actions.get(kind);
+                self.held = actions.at(kind, &self.ego, &self.dims, self.planner.model.dt);
                 self.held_kind = Some(kind);
                 self.episode.actions.push((t, kind));
                 Ok(None)
@@ -355,11 +355,12 @@ impl<'a> Loop<'a> {
                 let d = self.planner.decide(*strategy, &self.road, &ego, &neighbours)?;
                 let latency_ms = started.elapsed().as_secs_f64() * 1e3;
                 self.episode.latency_ms.push(latency_ms);
-                for f in &d.forecasts {
-                    let first = |p: &crate::game::Plan| actions.get(p.sequence.first());
+                let period = self.planner.model.dt;
+                for (f, n) in d.forecasts.iter().zip(&neighbours) {
+                    let first = |p: &crate::game::Plan| actions.at(p.sequence.first(), &n.agent.state, &n.agent.dims, period);
                     self.tracker.predict(&f.id, PredictedFirst { level0: first(&f.level0), level1: first(&f.level1) });
                 }
-                self.held = actions.get(d.action);
+                self.held = actions.at(d.action, &self.ego, &self.dims, period);
                 self.held_kind = Some(d.action);
                 self.episode.actions.push((t, d.action));
                 let p0: Vec<(String, f64)> = neighbours.iter().map(|n| (n.id.clone(), n.belief.p0)).collect();

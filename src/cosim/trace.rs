@@ -61,6 +61,9 @@ pub struct TraceDecision {
     pub box_scale: f64,
     /// The best values of every first action, in action order.
     pub candidates: Vec<(ActionKind, Values)>,
+    /// The ego was short of the rule ahead as it was, so it braked (`safety.proper_response`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub must_brake: bool,
     /// Per neighbour: the disturbance box half-extents at the first prediction step
     /// (`W_i`; `(j + 1) W_i` at step `j`), and the predicted first actions.
     pub forecasts: Vec<TraceForecast>,
@@ -90,6 +93,7 @@ impl TraceDecision {
             values: d.values,
             ranking: d.ranking,
             box_scale: d.box_scale,
+            must_brake: d.must_brake,
             candidates: ActionKind::ALL.iter().map(|&k| (k, d.first_actions[k.index()])).collect(),
             forecasts: d
                 .forecasts

@@ -113,6 +113,13 @@ impl Model {
         }
     }
 
+    /// The model on `road`: straightening braking aims for its lanes' centres
+    /// ([`ActionSet::on_lanes`]).
+    #[must_use]
+    pub fn on_road(&self, road: &crate::geometry::Road) -> Self {
+        Self { actions: self.actions.on_lanes(road.lane_width), ..*self }
+    }
+
     /// The fastest the vehicle can be over the horizon, starting at `v` (m/s).
     #[must_use]
     pub fn top_speed(&self, v: f64) -> f64 {
@@ -131,7 +138,7 @@ impl Model {
         let mut s = *start;
         (0..seq.len())
             .map(|j| {
-                s = step(&s, self.actions.get(seq.kind(j)), dims, &self.limits, self.dt);
+                s = step(&s, self.actions.at(seq.kind(j), &s, dims, self.dt), dims, &self.limits, self.dt);
                 s
             })
             .collect()
@@ -245,8 +252,8 @@ fn descend<V: Accumulate>(
     stage: &mut impl FnMut(usize, &VehicleState) -> V,
     leaf: &mut impl FnMut(&Sequence, V),
 ) {
-    for (index, (_, action)) in model.actions.iter().enumerate() {
-        let next = step(state, action, dims, &model.limits, model.dt);
+    for (index, kind) in ActionKind::ALL.into_iter().enumerate() {
+        let next = step(state, model.actions.at(kind, state, dims, model.dt), dims, &model.limits, model.dt);
         let total = acc.add_scaled(stage(depth, &next), weight);
         seq.actions[depth] = index as u8;
         if depth + 1 == model.horizon {

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::{VehicleDims, VehicleState};
+
 /// An input pair: longitudinal acceleration (m/s^2) and front steering angle (rad, left positive).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Action {
@@ -57,6 +59,12 @@ impl ActionKind {
         ActionKind::RightAccelerate,
     ];
 
+    /// Whether it brakes (`decelerate`, `max_decelerate`).
+    #[must_use]
+    pub fn brakes(self) -> bool {
+        matches!(self, ActionKind::Decelerate | ActionKind::MaxDecelerate)
+    }
+
     /// Position in [`ActionKind::ALL`].
     #[must_use]
     pub fn index(self) -> usize {
@@ -80,6 +88,12 @@ pub struct ActionSetConfig {
     pub steer_nom: f64,
     /// Full steering angle (rad).
     pub steer_max: f64,
+    /// The two braking actions also steer, by at most `steer_max`, so as to bring the
+    /// heading back along the road within one step (beyond the paper, whose braking
+    /// actions keep the steering at 0, so that a vehicle braking on a heading drifts on
+    /// across the road; docs/motorway-mode.md). Off by default; flow scenarios turn it on.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub braking_straightens: bool,
 }
 
 impl Default for ActionSetConfig {
@@ -91,6 +105,7 @@ impl Default for ActionSetConfig {
             decel_max: 5.0,
             steer_nom: std::f64::consts::PI / 250.0,
             steer_max: std::f64::consts::PI / 180.0,
+            braking_straightens: false,
         }
     }
 }
@@ -99,7 +114,12 @@ impl Default for ActionSetConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActionSet {
     actions: [Action; 9],
+    braking_straightens: bool,
+    lane_width: Option<f64>,
 }
+
+/// The time in which straightening braking aims to close the offset from the lane's centre (s).
+pub const STRAIGHTEN_S: f64 = 2.0;
 
 impl ActionSet {
     /// The action set for the given magnitudes.
@@ -117,6 +137,8 @@ impl ActionSet {
                 Action::new(c.accel_nom, c.steer_max),
                 Action::new(c.accel_nom, -c.steer_max),
             ],
+            braking_straightens: c.braking_straightens,
+            lane_width: None,
         }
     }
 
@@ -124,6 +146,37 @@ impl ActionSet {
     #[must_use]
     pub fn get(&self, kind: ActionKind) -> Action {
         self.actions[kind.index()]
+    }
+
+    /// The same actions on a road of lanes `lane_width` wide, where straightening braking
+    /// aims for the centre of the lane the vehicle's centre is in (see [`ActionSet::at`]).
+    #[must_use]
+    pub fn on_lanes(self, lane_width: f64) -> Self {
+        Self { lane_width: Some(lane_width).filter(|w| *w > 0.0), ..self }
+    }
+
+    /// The action of a kind applied at `state` for `dt` seconds: [`ActionSet::get`]'s, except
+    /// that with `braking_straightens` a braking action steers, within the set's largest
+    /// steering angle, for the heading that one step of the bicycle model
+    /// ([`crate::model::step`]) should reach: along the road, or, on lanes of a known width
+    /// ([`ActionSet::on_lanes`]), towards the centre of the lane the vehicle's centre is in,
+    /// closing the offset in [`STRAIGHTEN_S`].
+    #[must_use]
+    #[inline]
+    pub fn at(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
+        let a = self.get(kind);
+        if !self.braking_straightens || !kind.brakes() || state.v <= 1e-6 {
+            return a;
+        }
+        let target = self.lane_width.map_or(0.0, |w| {
+            let centre = ((state.y / w).floor() + 0.5) * w;
+            ((centre - state.y) / (STRAIGHTEN_S * state.v)).clamp(-0.1, 0.1).asin()
+        });
+        // Invert the yaw update psi' = psi + v / l_r sin(beta) dt for psi' = target.
+        let sin_beta = ((target - state.psi) * dims.l_r / (state.v * dt)).clamp(-1.0, 1.0);
+        let steer = (sin_beta.asin().tan() * (dims.l_r + dims.l_f) / dims.l_r).atan();
+        let limit = self.max_steer();
+        Action::new(a.accel, steer.clamp(-limit, limit))
     }
 
     /// Every action with its kind, in order.
@@ -147,5 +200,53 @@ impl ActionSet {
     #[must_use]
     pub fn max_steer(&self) -> f64 {
         self.actions.iter().map(|a| a.steer.abs()).fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{SpeedLimits, step};
+
+    fn sets() -> (ActionSet, ActionSet) {
+        let paper = ActionSetConfig::default();
+        (ActionSet::new(&paper), ActionSet::new(&ActionSetConfig { braking_straightens: true, ..paper }))
+    }
+
+    /// Braking on a heading of 0.01 rad at 20 m/s: the paper's braking keeps the steering at
+    /// 0 (the heading stays); straightening steers right by the angle whose one step of
+    /// 0.5 s turns the heading back to 0, here within the 1-degree limit.
+    #[test]
+    fn straightening_brakes_bring_the_heading_back_along_the_road_in_one_step() {
+        let (paper, straight) = sets();
+        let (dims, limits, dt) = (VehicleDims::paper(), SpeedLimits { v_min: 0.0, v_max: 40.0 }, 0.5);
+        let s = VehicleState::new(0.0, 5.0, 0.01, 20.0);
+        for kind in [ActionKind::Decelerate, ActionKind::MaxDecelerate] {
+            assert_eq!(paper.at(kind, &s, &dims, dt), paper.get(kind));
+            assert_eq!(step(&s, paper.at(kind, &s, &dims, dt), &dims, &limits, dt).psi, 0.01);
+            let a = straight.at(kind, &s, &dims, dt);
+            assert_eq!(a.accel, paper.get(kind).accel);
+            assert!(a.steer < 0.0 && a.steer.abs() < straight.max_steer(), "{a:?}");
+            assert!(step(&s, a, &dims, &limits, dt).psi.abs() < 1e-12);
+        }
+        // A heading too large to undo in one step: the full steering angle, towards 0.
+        let steep = VehicleState { psi: -0.2, ..s };
+        let a = straight.at(ActionKind::MaxDecelerate, &steep, &dims, dt);
+        assert_eq!(a.steer, straight.max_steer());
+        let after = step(&steep, a, &dims, &limits, dt).psi;
+        assert!(after > -0.2 && after < 0.0, "{after}");
+        // The other actions, and a standing vehicle, are untouched.
+        for kind in ActionKind::ALL.into_iter().filter(|k| !k.brakes()) {
+            assert_eq!(straight.at(kind, &s, &dims, dt), straight.get(kind));
+        }
+        // On 3.5 m lanes, 0.5 m left of lane 1's centre with no heading: it turns right.
+        let lanes = straight.on_lanes(3.5);
+        let off_centre = VehicleState { y: 5.75, psi: 0.0, ..s };
+        let a = lanes.at(ActionKind::Decelerate, &off_centre, &dims, dt);
+        let psi = step(&off_centre, a, &dims, &limits, dt).psi;
+        assert!((psi - (-0.5f64 / (STRAIGHTEN_S * 20.0)).asin()).abs() < 1e-12, "{psi}");
+        assert_eq!(lanes.at(ActionKind::Decelerate, &VehicleState { y: 5.25, ..off_centre }, &dims, dt).steer, 0.0);
+        let standing = VehicleState { v: 0.0, ..s };
+        assert_eq!(straight.at(ActionKind::Decelerate, &standing, &dims, dt), straight.get(ActionKind::Decelerate));
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{CoreConfig, DisturbanceConfig};
 use crate::game::gap::{self, LaneCar};
 use crate::game::policy::{Agent, Plan, ReachPad, Track, level0_all, level1_of, predicted_track, reachable_tracks, zones_by_step};
-use crate::game::reward::{EgoChecks, Objective, TerminalBraking};
+use crate::game::reward::{EgoChecks, Objective, ObstacleZone, TerminalBraking};
 use crate::game::safety::GapObstacle;
 use crate::game::search::{Accumulate, Model, Sequence, visit};
 use crate::game::{Belief, Reward};
@@ -165,6 +165,9 @@ pub struct Decision {
     pub box_scale: f64,
     /// The best sequence's values for each first action, in [`ActionKind::ALL`] order.
     pub first_actions: [Values; 9],
+    /// The ego was short of the rule ahead as it is now, so its first action brakes
+    /// (`safety.proper_response`, [`Planner::short_ahead_now`]).
+    pub must_brake: bool,
     /// The ego's own predicted trajectory under the chosen sequence.
     pub trajectory: Vec<crate::model::VehicleState>,
     /// What was predicted for every neighbour.
@@ -200,9 +203,10 @@ impl Planner {
     pub fn predict(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Vec<(Plan, Plan)> {
         let reward = self.reward(road);
         let agents: Vec<Agent> = std::iter::once(*ego).chain(neighbours.iter().map(|n| n.agent)).collect();
-        let level0 = level0_all(&self.model, &reward, &agents);
+        let model = self.model.on_road(road);
+        let level0 = level0_all(&model, &reward, &agents);
         let indices: Vec<usize> = (1..agents.len()).collect();
-        let level1 = level1_of(&self.model, &reward, &agents, &level0, &indices);
+        let level1 = level1_of(&model, &reward, &agents, &level0, &indices);
         level0.into_iter().skip(1).zip(level1).collect()
     }
 
@@ -264,10 +268,11 @@ impl Planner {
     /// The ego's max-min decision against given forecasts.
     #[must_use]
     pub fn decide_against(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour], forecasts: Vec<Forecast>) -> Decision {
-        let model = &self.model;
+        let model = &self.model.on_road(road);
         let (leaves, box_scale) = self.leaves_with_a_safe_plan(road, ego, neighbours, &forecasts);
         let fallback = self.config.safety.nominal_fallback && !has_safe_plan(&leaves);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
+        let must_brake = self.short_ahead_now(ego, neighbours);
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];
@@ -276,7 +281,7 @@ impl Planner {
             }
         }
         let mut best: Option<(Sequence, Values)> = None;
-        for (seq, v) in best_per_first.iter().flatten() {
+        for (seq, v) in best_per_first.iter().flatten().filter(|(seq, _)| !must_brake || seq.first().brakes()) {
             if best.as_ref().is_none_or(|(_, b)| ranking.better(v, b)) {
                 best = Some((*seq, *v));
             }
@@ -289,9 +294,28 @@ impl Planner {
             ranking,
             box_scale,
             first_actions: best_per_first.map(|b| b.map(|(_, v)| v).unwrap_or_default()),
+            must_brake,
             trajectory: model.rollout(&ego.state, &ego.dims, &sequence),
             forecasts,
         }
+    }
+
+    /// Whether the ego, as it is now, falls short of the rule ahead to a neighbour in its path
+    /// at the neighbour's current speed (no prediction, no disturbance): with
+    /// `safety.proper_response` and the rule ahead on, RSS's dangerous situation, to which
+    /// the proper response is to brake; always false otherwise.
+    #[must_use]
+    pub fn short_ahead_now(&self, ego: &Agent, neighbours: &[Neighbour]) -> bool {
+        let safety = &self.config.safety;
+        let Some(gaps) = safety.gaps(self.model.actions.max_decel()).filter(|g| safety.proper_response && g.ahead.is_some()) else {
+            return false;
+        };
+        let e = ego.zones.c_at(&ego.state).aabb();
+        let v_x = ego.state.v * ego.state.psi.cos();
+        neighbours.iter().any(|n| {
+            let o = ObstacleZone::new(&n.agent.zones, &n.agent.state, Vec2::zeros(), 1.0).gap;
+            o.c_box.centre.x > e.centre.x && gaps.shortfall(&e, v_x, &o, 0.0, 0.0) > 0.0
+        })
     }
 
     /// The values of every sequence with the strategy's boxes, or, when no plan is safe in
@@ -331,7 +355,7 @@ impl Planner {
     ) -> Vec<(Sequence, Values)> {
         let safety = &self.config.safety;
         let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
-        let model = &self.model;
+        let model = &self.model.on_road(road);
         let ego_lane = road.lane_at(ego.state.x, ego.state.y);
         // The cut-in rule guards every vehicle but one already behind the ego in its lane
         // while the ego is settled there (within 0.5 m of the lane centre).

@@ -3,7 +3,7 @@
 use proptest::prelude::{ProptestConfig, prop, prop_assert, prop_assert_eq, proptest};
 
 use super::*;
-use crate::config::DriverLateral;
+use crate::config::{DriverLateral, SafetyConfig};
 use crate::game::{Objective, ZoneShape};
 use crate::model::VehicleState;
 
@@ -415,4 +415,47 @@ fn the_end_of_the_ego_lane_stops_it_when_the_lane_beside_is_taken() {
     let (a, b) =
         (on.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap(), off.decide(Strategy::Nominal, &road, &in_lane0, &[]).unwrap());
     assert_eq!((a.sequence, a.values), (b.sequence, b.values));
+}
+
+/// RSS's dangerous situation as the ego is now: the ego at 30 m/s, a leader in its lane at
+/// 28 m/s. The rule ahead asks for 30 x 0.5 + 30^2 / 10 - 28^2 / 11 + 2 = 35.7 m bumper to
+/// bumper: 34.5 m (centres 40 m apart, 5.5 m of collision zones) falls short, 39.5 m (45 m)
+/// does not; nor does a car in the lane beside, nor anything with the switch or the rule off.
+#[test]
+fn the_ego_is_short_ahead_now_only_of_a_close_vehicle_in_its_path() {
+    let (cfg, road) = motorway();
+    let mut on = with_rules(cfg, true, true);
+    on.safety.proper_response = true;
+    let ego = agent(&on, &road, 0.0, road.lane_centre(1), 30.0, 2);
+    assert_eq!(2.0 * ego.zones.c_half.x, 5.5);
+    let leader = |x: f64, lane: u32| vec![neighbour(&on, &road, "l", x, lane, 28.0, 0.5)];
+    let planner = Planner::new(on.clone());
+    assert!(planner.short_ahead_now(&ego, &leader(40.0, 1)));
+    assert!(!planner.short_ahead_now(&ego, &leader(45.0, 1)));
+    assert!(!planner.short_ahead_now(&ego, &leader(40.0, 2)));
+    assert!(!planner.short_ahead_now(&ego, &leader(-40.0, 1)), "a follower is not ahead");
+    let off = CoreConfig { safety: SafetyConfig { proper_response: false, ..on.safety.clone() }, ..on.clone() };
+    assert!(!Planner::new(off).short_ahead_now(&ego, &leader(40.0, 1)));
+    let no_rule = CoreConfig { safety: SafetyConfig { safe_distance_ahead: false, ..on.safety.clone() }, ..on.clone() };
+    assert!(!Planner::new(no_rule).short_ahead_now(&ego, &leader(40.0, 1)));
+}
+
+/// The proper response: short of the rule ahead, every strategy's first action brakes, and
+/// the decision says why; with the gap kept, the same scene leaves the choice to the tree.
+#[test]
+fn short_ahead_the_first_action_brakes_whatever_the_strategy() {
+    let (cfg, road) = motorway();
+    let mut on = with_rules(cfg, true, true);
+    on.safety.proper_response = true;
+    let planner = Planner::new(on.clone());
+    // Off its lane's centre towards the target lane, a fast car of the target lane behind.
+    let ego = agent(&on, &road, 0.0, road.lane_centre(1) + 1.0, 30.0, 2);
+    for strategy in Strategy::ALL {
+        let mut scene = vec![neighbour(&on, &road, "l", 40.0, 1, 28.0, 1.0), neighbour(&on, &road, "f", -12.0, 2, 34.0, 1.0)];
+        let d = planner.decide(strategy, &road, &ego, &scene).unwrap();
+        assert!(d.must_brake && d.action.brakes(), "{strategy:?}: {:?}", d.sequence.kinds());
+        scene[0].agent.state.x = 80.0;
+        let d = planner.decide(strategy, &road, &ego, &scene).unwrap();
+        assert!(!d.must_brake, "{strategy:?}");
+    }
 }

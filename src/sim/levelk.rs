@@ -117,7 +117,15 @@ impl LevelKDrivers {
             rng: ChaCha8Rng::seed_from_u64(seed),
             current: vec![Vec2::zeros(); drivers.len()],
         });
-        Ok(Self { drivers, model: Model::new(config), config: config.clone(), road, mismatch, steps_per_decision, step_in_period: 0 })
+        Ok(Self {
+            drivers,
+            model: Model::new(config).on_road(&road),
+            config: config.clone(),
+            road,
+            mismatch,
+            steps_per_decision,
+            step_in_period: 0,
+        })
     }
 
     /// True when the next [`advance`](Self::advance) starts a decision period.
@@ -148,7 +156,7 @@ impl LevelKDrivers {
             plans[i - 1] = plan;
         }
         for (d, plan) in self.drivers.iter_mut().zip(plans) {
-            d.held = self.model.actions.get(plan.sequence.first());
+            d.held = self.model.actions.at(plan.sequence.first(), &d.state, &d.dims, self.model.dt);
         }
         if let Some(m) = &mut self.mismatch {
             for w in &mut m.current {
