@@ -364,3 +364,49 @@ fn ramp_drivers_are_seen_right_of_the_road_and_the_ego_crosses_the_merge() {
     let lc = out.record.outcome.as_ref().unwrap().lane_change.expect("SUMO changes lane");
     assert!((1437.7..1797.5).contains(&lc.x_m), "lane change at {}", lc.x_m);
 }
+
+/// Straightening brakes in SUMO (`core.actions.braking_straightens`, on in the merge): over
+/// every decision period that brakes, the ego's heading moves towards the heading that takes
+/// it to the centre of the lane its centre is in within 2 s; with the paper's braking the
+/// heading stays as it was. The merge, seed 0, the ego placed where its model says (the test
+/// above checks that placement).
+#[test]
+fn braking_straightens_the_merging_ego_and_the_paper_braking_holds_its_heading() {
+    let _g = lock();
+    for straighten in [true, false] {
+        let flag = if straighten { "true" } else { "false" };
+        let out = go(
+            load("flow-onramp.toml", &[("core.actions.braking_straightens", flag)]),
+            EgoStrategy::Planner(Strategy::Adaptive),
+            0,
+            Backend::Sumo,
+            true,
+        );
+        let width = out.record.outcome.as_ref().unwrap().road.lane_width;
+        let rows = &out.trace;
+        let mut checked = 0;
+        for (i, row) in rows.iter().enumerate() {
+            let (Some(d), Some(after)) = (&row.decision, rows.get(i + 5)) else { continue };
+            if !d.sequence[0].brakes() || row.ego.v < 1.0 {
+                continue;
+            }
+            let (before, after) = (row.ego, after.ego);
+            let centre = ((before.y / width).floor() + 0.5) * width;
+            let target = ((centre - before.y) / (2.0 * before.v)).clamp(-0.1, 0.1).asin();
+            if straighten {
+                if (before.psi - target).abs() > 1e-4 {
+                    checked += 1;
+                    assert!(
+                        (after.psi - target).abs() < (before.psi - target).abs(),
+                        "t={}: {before:?} -> {after:?}, target {target}",
+                        row.time_s
+                    );
+                }
+            } else {
+                checked += 1;
+                assert!((after.psi - before.psi).abs() < 1e-9, "t={}: {before:?} -> {after:?}", row.time_s);
+            }
+        }
+        assert!(checked >= 3, "straighten = {straighten}: only {checked} braking periods to check");
+    }
+}
