@@ -450,3 +450,29 @@ fn a_run_over_its_wall_time_limit_is_stopped_and_recorded_as_failed() {
         refused(&lanegame(&["compare", "--run-timeout", bad]), &["--run-timeout"], &[]);
     }
 }
+
+/// A closed stdout (`lanegame run --json | head -c 100`, `report ... | head -n 1`) ends the
+/// program quietly, as it ends any Unix tool (by SIGPIPE): no panic, no message, and not
+/// the panic's exit 101. Here the reading end is closed before the first line is written.
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    use std::io::Read as _;
+    use std::os::unix::process::ExitStatusExt as _;
+    use std::process::Stdio;
+    let out = tempfile::tempdir().unwrap();
+    for args in [vec!["run", "--backend", "kinematic", "--json"], vec!["doctor"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_lanegame"))
+            .args(&args)
+            .args(if args[0] == "run" { vec!["--out", out.path().to_str().unwrap()] } else { vec![] })
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let mut stderr = String::new();
+        child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
+        let status = child.wait().unwrap();
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        assert!(status.success() || status.signal() == Some(libc::SIGPIPE), "{args:?}: {status:?}");
+    }
+}

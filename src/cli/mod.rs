@@ -44,11 +44,16 @@ pub enum Command {
 
 /// Parse the command line, run it, and return the process exit code.
 ///
-/// Errors are printed on one line (`error: ...`), never as a panic or backtrace. `PYTHONHOME`
+/// Errors are printed on one line (`error: ...`), never as a panic or backtrace; a closed
+/// stdout ends the program quietly (by SIGPIPE, as for any Unix tool). `PYTHONHOME`
 /// and `PYTHONPATH` are ignored (see [`crate::sim::sumo::IGNORED_VARIABLES`]).
 pub fn main() -> i32 {
     // SAFETY: first thing in the process: no other thread exists, Python has not started.
     unsafe { crate::sim::sumo::ignore_variables() };
+    // A closed stdout (`lanegame report ... | head -n 1`) ends the program quietly, as it ends
+    // any Unix tool: Rust starts with SIGPIPE ignored, which turns such a write into a panic.
+    // SAFETY: as above; the embedded Python is started without signal handlers of its own.
+    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Doctor(args) => doctor::run(&args),
