@@ -476,3 +476,21 @@ fn a_closed_stdout_ends_the_program_quietly() {
         assert!(status.success() || status.signal() == Some(libc::SIGPIPE), "{args:?}: {status:?}");
     }
 }
+
+/// Writers write only regular files: a FIFO (or a device node, a socket, a folder) given as
+/// the record is refused in one line naming it, and left as it was, not replaced by a file.
+#[test]
+fn a_record_path_that_is_not_a_regular_file_is_refused_and_left_alone() {
+    use std::os::unix::fs::FileTypeExt as _;
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("record.json");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let out = lanegame(&["run", "--backend", "kinematic", "--record", fifo.to_str().unwrap()]);
+    refused(&out, &[fifo.to_str().unwrap(), "is not a regular file"], &[]);
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO was replaced");
+    let folder = dir.path().join("a-folder");
+    std::fs::create_dir(&folder).unwrap();
+    refused(&lanegame(&["run", "--backend", "kinematic", "--record", folder.to_str().unwrap()]), &["is not a regular file"], &[]);
+}

@@ -127,8 +127,19 @@ impl RunRecord {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file and a rename.
+/// Write `bytes` to `path` through a temporary file and a rename; an error, writing nothing,
+/// when something other than a regular file is at `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    // Only a regular file is replaced: a FIFO, a device node, a socket or a folder at the
+    // path is refused, not replaced by a file (as root, a device node would be).
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+    {
+        return Err(Error::invalid(
+            format!("output {}", path.display()),
+            "exists and is not a regular file (a folder, FIFO, device or socket): give the path of a file to write",
+        ));
+    }
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
