@@ -323,11 +323,20 @@ fn a_hostile_python_environment_is_ignored_and_reported() {
         assert!(stdout.contains(&format!("{var}:")) && stdout.contains("\"/nonexistent\" ignored"), "{stdout}");
         assert!(!String::from_utf8_lossy(&o.stderr).contains("Fatal Python error"));
     }
+    // Values the interpreter refuses at start (each alone kills an interpreter that reads them).
+    for (var, value) in [("PYTHONMALLOC", "nonsense"), ("PYTHONIOENCODING", "no-such-codec"), ("PYTHONHASHSEED", "-1")] {
+        let o = lanegame_in(None, &[(var, value)], &["doctor"]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{var}={value}: {stdout}{stderr}");
+        assert!(stdout.contains(&format!("{var}: {value:?} ignored")), "{stdout}");
+        assert!(!stderr.contains("Fatal Python error"), "{stderr}");
+    }
     let dir = tempfile::tempdir().unwrap();
     let record = dir.path().join("r.json");
     let o = lanegame_in(
         None,
-        &[("PYTHONHOME", "/nonexistent"), ("PYTHONPATH", "/nonexistent")],
+        &[("PYTHONHOME", "/nonexistent"), ("PYTHONPATH", "/nonexistent"), ("PYTHONMALLOC", "nonsense"), ("PYTHONIOENCODING", "x")],
         &["run", "--set", "duration_s=1", "--record", record.to_str().unwrap(), "--quiet"],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -77,6 +77,9 @@ fn report_python(env: &PythonEnvironment, problems: &mut Vec<String>) {
             None => println!("  {name}:{:pad$}unset", "", pad = 14 - name.len()),
         }
     }
+    for (name, value) in sumo::ignored_variables().iter().filter(|(n, _)| !sumo::IGNORED_VARIABLES.contains(&n.as_str())) {
+        println!("  {name}: {value:?} ignored (lanegame ignores every {}* variable, as `python -E` does)", sumo::IGNORED_PREFIX);
+    }
     println!("Project environment");
     match &env.site_packages {
         Some(dir) => println!("  site-packages: {} (added to sys.path)", dir.display()),

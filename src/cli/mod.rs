@@ -45,8 +45,8 @@ pub enum Command {
 /// Parse the command line, run it, and return the process exit code.
 ///
 /// Errors are printed on one line (`error: ...`), never as a panic or backtrace; a closed
-/// stdout ends the program quietly (by SIGPIPE, as for any Unix tool). `PYTHONHOME`
-/// and `PYTHONPATH` are ignored (see [`crate::sim::sumo::IGNORED_VARIABLES`]).
+/// stdout ends the program quietly (by SIGPIPE, as for any Unix tool). Every `PYTHON...`
+/// variable is ignored (see [`crate::sim::sumo::IGNORED_PREFIX`]).
 pub fn main() -> i32 {
     // SAFETY: first thing in the process: no other thread exists, Python has not started.
     unsafe { crate::sim::sumo::ignore_variables() };

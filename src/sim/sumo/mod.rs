@@ -62,8 +62,8 @@ mod types;
 mod vehicle;
 
 pub use python::{
-    IGNORED_VARIABLES, LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment, ignore_variables, ignored_variables,
-    libsumo_info,
+    IGNORED_PREFIX, IGNORED_VARIABLES, LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment, ignore_variables,
+    ignored_variables, libsumo_info,
 };
 pub use session::Sumo;
 pub use types::{Collision, Context, Departure, LanePlace, Pose, StartOptions, SumoInput, VehicleReading};

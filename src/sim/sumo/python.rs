@@ -102,30 +102,38 @@ pub struct LibsumoInfo {
     pub sumo_home: Option<String>,
 }
 
-/// Variables that redirect where Python looks for its standard library and modules: one
-/// that points at another Python (or nowhere) kills the embedded interpreter at start with
-/// a 29-line fatal error. lanegame runs the interpreter it was built against, from that
-/// interpreter's own home, so it ignores them.
+/// The prefix of the variables Python reads at start (`PYTHONHOME`, `PYTHONPATH`,
+/// `PYTHONMALLOC`, `PYTHONIOENCODING`, ...): one that points at another Python, or holds a
+/// value this one refuses, kills the embedded interpreter at start with a fatal error dump.
+/// lanegame runs the interpreter it was built against, from that interpreter's own home, so
+/// it ignores every one of them, as `python -E` does.
+pub const IGNORED_PREFIX: &str = "PYTHON";
+
+/// The two of them that redirect where Python finds its modules, which `doctor` always
+/// shows (set or not).
 pub const IGNORED_VARIABLES: [&str; 2] = ["PYTHONHOME", "PYTHONPATH"];
 
 static IGNORED: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
 
-/// Remove [`IGNORED_VARIABLES`] from the process environment (so that neither the embedded
-/// interpreter nor a child process sees them) and remember what they were, for
-/// [`ignored_variables`].
+/// Remove every variable named `PYTHON...` ([`IGNORED_PREFIX`]) from the process
+/// environment (so that neither the embedded interpreter nor a child process sees them)
+/// and remember what they were, for [`ignored_variables`].
 ///
 /// # Safety
 ///
 /// Changes the process environment: call it before any other thread exists and before the
 /// interpreter starts, i.e. first thing in `main`.
 pub unsafe fn ignore_variables() {
-    let mut seen = Vec::new();
-    for name in IGNORED_VARIABLES {
-        if let Some(value) = std::env::var_os(name) {
-            seen.push((name.to_string(), value.to_string_lossy().into_owned()));
-            // SAFETY: the caller guarantees that no other thread reads the environment.
-            unsafe { std::env::remove_var(name) };
-        }
+    let mut seen: Vec<(String, String)> = std::env::vars_os()
+        .filter_map(|(name, value)| {
+            let name = name.into_string().ok()?;
+            name.starts_with(IGNORED_PREFIX).then(|| (name, value.to_string_lossy().into_owned()))
+        })
+        .collect();
+    seen.sort();
+    for (name, _) in &seen {
+        // SAFETY: the caller guarantees that no other thread reads the environment.
+        unsafe { std::env::remove_var(name) };
     }
     let _ = IGNORED.set(seen);
 }
