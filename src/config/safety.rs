@@ -78,6 +78,13 @@ pub struct SafetyConfig {
     /// the tree's other terms say (docs/motorway-mode.md). Needs `safe_distance_ahead`.
     #[serde(skip_serializing_if = "is_zero")]
     pub proper_response: bool,
+    /// The leader guard (beyond the paper): the ego's first action must leave it able to
+    /// stop behind every vehicle now ahead in its path, were that vehicle to brake from now
+    /// as hard as the ego can (Krauss's assumption), with no prediction; the best-ranked
+    /// first action that does is taken, else the hardest braking
+    /// ([`crate::planner::Planner::guard_allows`], docs/motorway-mode.md).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub leader_guard: bool,
 }
 
 impl Default for SafetyConfig {
@@ -102,6 +109,7 @@ impl Default for SafetyConfig {
             nominal_fallback: true,
             fallback_halvings: 0,
             proper_response: false,
+            leader_guard: false,
         }
     }
 }

@@ -64,6 +64,9 @@ pub struct TraceDecision {
     /// The ego was short of the rule ahead as it was, so it braked (`safety.proper_response`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub must_brake: bool,
+    /// The leader guard ruled out the first action the tree ranked best (`safety.leader_guard`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub guarded: bool,
     /// Per neighbour: the disturbance box half-extents at the first prediction step
     /// (`W_i`; `(j + 1) W_i` at step `j`), and the predicted first actions.
     pub forecasts: Vec<TraceForecast>,
@@ -94,6 +97,7 @@ impl TraceDecision {
             ranking: d.ranking,
             box_scale: d.box_scale,
             must_brake: d.must_brake,
+            guarded: d.guarded,
             candidates: ActionKind::ALL.iter().map(|&k| (k, d.first_actions[k.index()])).collect(),
             forecasts: d
                 .forecasts

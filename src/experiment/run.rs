@@ -238,7 +238,7 @@ fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld>
     let ego = EgoAsSeen { state: ego_start.state(&road), dims: s.core.dims(), target_lane: s.target_lane };
     let step = s.kinematic_step_s.unwrap_or(s.core.timing.decision_period_s);
     let drivers = level_k(loaded, seed).build(road.clone(), step)?;
-    KinematicWorld::new(road, step, EGO_ID, ego, drivers, s.sensor_radius_m)
+    KinematicWorld::new(road, step, EGO_ID, ego, drivers, s.sensors())
 }
 
 /// The flow route file a `flow` scenario runs with (for a bare SUMO run of the same traffic).
@@ -309,7 +309,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         level_k,
         sumo_drivers,
         flow,
-        sensor_radius_m: s.sensor_radius_m,
+        sensors: s.sensors(),
         scenario_file: loaded.path.display().to_string(),
         decision_period_s: s.core.timing.decision_period_s,
         ego_v_max_mps: s.core.vehicle.v_max_kmh / 3.6,

@@ -34,6 +34,13 @@ pub enum Seeds {
     Count(u64),
     /// These seeds.
     List(Vec<u64>),
+    /// `count` seeds from `from` on: `{ from = 3000, count = 200 }`.
+    Range {
+        /// The first seed.
+        from: u64,
+        /// How many.
+        count: u64,
+    },
 }
 
 impl<'de> Deserialize<'de> for Seeds {
@@ -42,7 +49,7 @@ impl<'de> Deserialize<'de> for Seeds {
         impl<'de> serde::de::Visitor<'de> for SeedsVisitor {
             type Value = Seeds;
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                write!(f, "a number of seeds (1 to {MAX_GRID_POINTS}) or a list of seeds (whole numbers >= 0)")
+                write!(f, "a number of seeds (1 to {MAX_GRID_POINTS}), a list of seeds (whole numbers >= 0) or {{ from = N, count = M }}")
             }
             fn visit_u64<E: serde::de::Error>(self, n: u64) -> std::result::Result<Seeds, E> {
                 Ok(Seeds::Count(n))
@@ -60,6 +67,24 @@ impl<'de> Deserialize<'de> for Seeds {
                 }
                 Ok(Seeds::List(seeds))
             }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> std::result::Result<Seeds, A::Error> {
+                let (mut from, mut count) = (None, None);
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "from" => from = Some(map.next_value::<u64>()?),
+                        "count" => count = Some(map.next_value::<u64>()?),
+                        other => {
+                            return Err(serde::de::Error::custom(format!(
+                                "unknown key `{other}` in a seed range, expected `from` and `count`"
+                            )));
+                        }
+                    }
+                }
+                match (from, count) {
+                    (Some(from), Some(count)) => Ok(Seeds::Range { from, count }),
+                    _ => Err(serde::de::Error::custom("a seed range needs both `from` and `count`: { from = 3000, count = 200 }")),
+                }
+            }
         }
         deserializer.deserialize_any(SeedsVisitor)
     }
@@ -70,7 +95,7 @@ impl Seeds {
     #[must_use]
     pub fn len(&self) -> u64 {
         match self {
-            Seeds::Count(n) => *n,
+            Seeds::Count(n) | Seeds::Range { count: n, .. } => *n,
             Seeds::List(v) => v.len() as u64,
         }
     }
@@ -87,6 +112,12 @@ impl Seeds {
             _ if self.is_empty() => Err("no seeds: give a count > 0 or a list".into()),
             Seeds::Count(n) if *n > MAX_GRID_POINTS as u64 => Err(format!("{n} seeds is out of range, expected 1 to {MAX_GRID_POINTS}")),
             Seeds::Count(n) => Ok((0..*n).collect()),
+            Seeds::Range { count, .. } if *count > MAX_GRID_POINTS as u64 => {
+                Err(format!("{count} seeds is out of range, expected 1 to {MAX_GRID_POINTS}"))
+            }
+            Seeds::Range { from, count } => {
+                from.checked_add(*count).map(|end| (*from..end).collect()).ok_or_else(|| format!("seeds from {from} on overflow"))
+            }
             Seeds::List(v) => {
                 let mut seen = std::collections::BTreeSet::new();
                 match v.iter().find(|s| !seen.insert(**s)) {
@@ -368,6 +399,25 @@ mod tests {
         assert_eq!(p[11].file_name, "paper-robust-mismatch_scale=2.0-seed2.json");
         let names: std::collections::BTreeSet<_> = p.iter().map(|x| x.file_name.clone()).collect();
         assert_eq!(names.len(), p.len(), "names are unique");
+    }
+
+    #[test]
+    fn seeds_are_a_count_a_list_or_a_range() {
+        #[derive(Deserialize)]
+        struct F {
+            seeds: Seeds,
+        }
+        let seeds = |text: &str| toml::from_str::<F>(text).map(|f| f.seeds.checked());
+        assert_eq!(seeds("seeds = 3").unwrap(), Ok(vec![0, 1, 2]));
+        assert_eq!(seeds("seeds = [7, 3]").unwrap(), Ok(vec![7, 3]));
+        assert_eq!(seeds("seeds = { from = 3000, count = 3 }").unwrap(), Ok(vec![3000, 3001, 3002]));
+        assert!(seeds("seeds = { from = 3000, count = 0 }").unwrap().unwrap_err().contains("no seeds"));
+        assert!(seeds("seeds = { from = 3000, count = 100001 }").unwrap().unwrap_err().contains("out of range"));
+        assert!(seeds("seeds = { from = 18446744073709551615, count = 2 }").unwrap().unwrap_err().contains("overflow"));
+        let e = seeds("seeds = { from = 3000 }").err().unwrap().to_string();
+        assert!(e.contains("needs both `from` and `count`"), "{e}");
+        let e = seeds("seeds = { from = 3000, to = 3100 }").err().unwrap().to_string();
+        assert!(e.contains("unknown key `to`"), "{e}");
     }
 
     #[test]

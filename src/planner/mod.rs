@@ -168,6 +168,9 @@ pub struct Decision {
     /// The ego was short of the rule ahead as it is now, so its first action brakes
     /// (`safety.proper_response`, [`Planner::short_ahead_now`]).
     pub must_brake: bool,
+    /// The leader guard (`safety.leader_guard`) ruled out the first action the tree ranked
+    /// best ([`Planner::guard_allows`]).
+    pub guarded: bool,
     /// The ego's own predicted trajectory under the chosen sequence.
     pub trajectory: Vec<crate::model::VehicleState>,
     /// What was predicted for every neighbour.
@@ -273,6 +276,7 @@ impl Planner {
         let fallback = self.config.safety.nominal_fallback && !has_safe_plan(&leaves);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let must_brake = self.short_ahead_now(ego, neighbours);
+        let allowed = self.allowed_first_actions(ego, neighbours, must_brake);
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];
@@ -281,12 +285,17 @@ impl Planner {
             }
         }
         let mut best: Option<(Sequence, Values)> = None;
-        for (seq, v) in best_per_first.iter().flatten().filter(|(seq, _)| !must_brake || seq.first().brakes()) {
+        for (seq, v) in best_per_first.iter().flatten().filter(|(seq, _)| allowed[seq.first().index()]) {
             if best.as_ref().is_none_or(|(_, b)| ranking.better(v, b)) {
                 best = Some((*seq, *v));
             }
         }
-        let (sequence, values) = best.expect("the action set is never empty");
+        let (sequence, values) = best.expect("some first action is always allowed");
+        let tree_choice = best_per_first.iter().flatten().fold(None::<&(Sequence, Values)>, |b, c| match b {
+            Some(b) if !ranking.better(&c.1, &b.1) => Some(b),
+            _ => Some(c),
+        });
+        let guarded = tree_choice.is_some_and(|(seq, _)| seq.first() != sequence.first()) && !must_brake;
         Decision {
             action: sequence.first(),
             sequence,
@@ -295,6 +304,7 @@ impl Planner {
             box_scale,
             first_actions: best_per_first.map(|b| b.map(|(_, v)| v).unwrap_or_default()),
             must_brake,
+            guarded,
             trajectory: model.rollout(&ego.state, &ego.dims, &sequence),
             forecasts,
         }
@@ -315,6 +325,54 @@ impl Planner {
         neighbours.iter().any(|n| {
             let o = ObstacleZone::new(&n.agent.zones, &n.agent.state, Vec2::zeros(), 1.0).gap;
             o.c_box.centre.x > e.centre.x && gaps.shortfall(&e, v_x, &o, 0.0, 0.0) > 0.0
+        })
+    }
+
+    /// Which first actions the ranking may choose from, in [`ActionKind::ALL`] order: with
+    /// `must_brake` only the braking ones, with `safety.leader_guard` only those that
+    /// [`Planner::guard_allows`]; when that leaves none, the hardest braking alone.
+    fn allowed_first_actions(&self, ego: &Agent, neighbours: &[Neighbour], must_brake: bool) -> [bool; 9] {
+        let guard = self.config.safety.leader_guard;
+        let allowed = ActionKind::ALL.map(|k| (!must_brake || k.brakes()) && (!guard || self.guard_allows(ego, neighbours, k)));
+        if allowed.contains(&true) {
+            return allowed;
+        }
+        ActionKind::ALL.map(|k| k == ActionKind::MaxDecelerate)
+    }
+
+    /// The leader guard (beyond the paper, `safety.leader_guard`): whether the ego, after
+    /// holding `kind` for one decision period, could still stop behind every vehicle now
+    /// ahead of it in its path (collision zones overlapping across the road within
+    /// `safety.lateral_margin_m`) if that vehicle braked from now as hard as the ego can,
+    /// the ego braking at its hardest from the end of the period: RSS's longitudinal rule
+    /// with the period as the response time and the action's own acceleration in it, and
+    /// the leader's braking that of Krauss's model (no harder than the follower's). It
+    /// looks at the vehicles as they are, with no prediction, so that the tree's
+    /// predictions (a level-0 leader taken to accelerate away) cannot talk the ego into
+    /// one; `min_gap_m` is kept on top.
+    #[must_use]
+    pub fn guard_allows(&self, ego: &Agent, neighbours: &[Neighbour], kind: ActionKind) -> bool {
+        let model = &self.model;
+        let brake = model.actions.max_decel();
+        if brake <= 0.0 {
+            return true;
+        }
+        let period = self.config.timing.decision_period_s;
+        let accel = model.actions.at(kind, &ego.state, &ego.dims, period).accel;
+        let (travelled, v_end) = travel(ego.state.v, accel, period, model.limits.v_max);
+        let cos = ego.state.psi.cos();
+        let ego_stops_m = cos * (travelled + v_end * v_end / (2.0 * brake));
+        let e = ego.zones.c_at(&ego.state).aabb();
+        let margin = self.config.safety.lateral_margin_m;
+        neighbours.iter().all(|n| {
+            let o = n.agent.zones.c_at(&n.agent.state).aabb();
+            let in_path = o.half.y + e.half.y + margin > (o.centre.y - e.centre.y).abs();
+            let gap = (o.centre.x - o.half.x) - (e.centre.x + e.half.x);
+            if !in_path || o.centre.x <= e.centre.x {
+                return true;
+            }
+            let v_x = (n.agent.state.v * n.agent.state.psi.cos()).max(0.0);
+            gap + v_x * v_x / (2.0 * brake) - ego_stops_m >= self.config.safety.min_gap_m
         })
     }
 
@@ -423,6 +481,22 @@ impl Planner {
             &mut |seq, v| leaves.push((*seq, v)),
         );
         leaves
+    }
+}
+
+/// Distance covered and speed reached in `period` seconds from speed `v` at constant
+/// acceleration `accel`, the speed held within `[0, v_max]` (a speed already above `v_max`
+/// is not raised).
+fn travel(v: f64, accel: f64, period: f64, v_max: f64) -> (f64, f64) {
+    let v_end = v + accel * period;
+    if accel < 0.0 && v_end < 0.0 {
+        (v * v / (-2.0 * accel), 0.0)
+    } else if accel > 0.0 && v_end > v_max {
+        let t = ((v_max - v) / accel).max(0.0);
+        let top = v_max.max(v);
+        (v * t + 0.5 * accel * t * t + top * (period - t), top)
+    } else {
+        (v * period + 0.5 * accel * period * period, v_end)
     }
 }
 

@@ -459,3 +459,55 @@ fn short_ahead_the_first_action_brakes_whatever_the_strategy() {
         assert!(!d.must_brake, "{strategy:?}");
     }
 }
+
+/// The leader guard by hand: the ego at 30 m/s, a leader of its lane at 28 m/s, both zones
+/// 5.5 m long, braking 5 m/s^2 for both, a 0.5 s period and 2 m on top. The leader stops
+/// within 28^2 / 10 = 78.4 m; keeping the speed for the period the ego needs 15 + 90 =
+/// 105 m, so 28.6 m of gap (centres 34.1 m apart); at 4 m/s^2 15.5 + 102.4 = 117.9 m, 41.5
+/// m of gap; braking at 2.5 m/s^2 14.6875 + 82.65625 = 97.34 m, 20.94 m; at 5 m/s^2 14.375 +
+/// 75.625 = 90 m, 13.6 m.
+#[test]
+fn the_leader_guard_allows_what_leaves_room_to_stop_by_hand() {
+    let (cfg, road) = motorway();
+    let mut on = with_rules(cfg, true, true);
+    on.safety.leader_guard = true;
+    let planner = Planner::new(on.clone());
+    let ego = agent(&on, &road, 0.0, road.lane_centre(1), 30.0, 2);
+    let leader = |x: f64, lane: u32| vec![neighbour(&on, &road, "l", x, lane, 28.0, 0.5)];
+    let allows = |x: f64, lane: u32, k: ActionKind| planner.guard_allows(&ego, &leader(x, lane), k);
+    use ActionKind::*;
+    // Centres 45 m apart (39.5 m of gap): every action but full acceleration.
+    assert!(!allows(45.0, 1, MaxAccelerate) && allows(47.1, 1, MaxAccelerate));
+    assert!(allows(45.0, 1, Accelerate) && allows(45.0, 1, Maintain) && allows(45.0, 1, SlightLeft));
+    // 30 m (24.5 m of gap): braking only; 34.2 m: keeping the speed too, not 34.0 m.
+    assert!(!allows(30.0, 1, Maintain) && !allows(30.0, 1, SlightRight) && allows(30.0, 1, Decelerate));
+    assert!(allows(34.2, 1, Maintain) && !allows(34.0, 1, Maintain));
+    assert!(!allows(26.3, 1, Decelerate) && allows(26.5, 1, Decelerate));
+    assert!(!allows(19.0, 1, MaxDecelerate) && allows(19.2, 1, MaxDecelerate));
+    // A car in the lane beside, and one behind, do not count.
+    assert!(allows(20.0, 2, MaxAccelerate) && allows(-20.0, 1, MaxAccelerate));
+    // A standing leader 3 m ahead: nothing is allowed, so the hardest braking is taken.
+    let d = planner.decide(Strategy::Nominal, &road, &ego, &leader(8.5, 1)).unwrap();
+    assert_eq!(d.action, MaxDecelerate);
+    // The paper's planner does not brake 24.5 m behind the leader (no collision within its
+    // 1 s horizon); with the guard it brakes and the decision says the guard chose.
+    let paper = Planner::new(motorway().0).decide(Strategy::Nominal, &road, &ego, &leader(30.0, 1)).unwrap();
+    assert!(!paper.action.brakes() && !paper.guarded, "{:?}", paper.sequence.kinds());
+    let mut guarded = motorway().0;
+    guarded.safety.leader_guard = true;
+    let d = Planner::new(guarded).decide(Strategy::Nominal, &road, &ego, &leader(30.0, 1)).unwrap();
+    assert!(d.action.brakes() && d.guarded, "{:?}", d.sequence.kinds());
+}
+
+/// Speed and distance over a period at constant acceleration, the speed held in [0, v_max].
+#[test]
+fn travel_holds_the_speed_within_its_limits() {
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+    assert!(close(travel(30.0, 2.0, 0.5, 40.0), (15.25, 31.0)));
+    // Stops within the period: v^2 / (2 b).
+    assert!(close(travel(1.0, -5.0, 0.5, 40.0), (0.1, 0.0)));
+    // Reaches v_max after 0.25 s: 30 * 0.25 + 0.5 * 4 * 0.0625 + 31 * 0.25.
+    assert!(close(travel(30.0, 4.0, 0.5, 31.0), (7.5 + 0.125 + 7.75, 31.0)));
+    // Already above v_max: not raised, not snapped down.
+    assert!(close(travel(35.0, 4.0, 0.5, 31.0), (17.5, 35.0)));
+}

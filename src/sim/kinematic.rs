@@ -3,7 +3,7 @@
 //! drivers; a collision is an overlap of the true vehicle rectangles.
 
 use super::levelk::{EgoAsSeen, LevelKDrivers};
-use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator, StepReport};
+use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Sensors, Simulator, StepReport};
 use crate::game::Level;
 use crate::geometry::{Road, intersects_obb_obb};
 use crate::model::{VehicleDims, VehicleState};
@@ -19,17 +19,17 @@ pub struct KinematicWorld {
     ego: EgoAsSeen,
     ego_next: Option<VehicleState>,
     drivers: LevelKDrivers,
-    sensor_radius: f64,
+    sensors: Sensors,
 }
 
 impl KinematicWorld {
     /// A world with the ego at `ego` and the given humans.
-    pub fn new(road: Road, step_length: f64, ego_id: &str, ego: EgoAsSeen, drivers: LevelKDrivers, sensor_radius: f64) -> Result<Self> {
+    pub fn new(road: Road, step_length: f64, ego_id: &str, ego: EgoAsSeen, drivers: LevelKDrivers, sensors: Sensors) -> Result<Self> {
         ego.state.validate("ego start state")?;
-        if !(sensor_radius.is_finite() && sensor_radius > 0.0) {
-            return Err(Error::invalid("sensor radius", format!("{sensor_radius} m, expected a finite number > 0")));
+        if !(sensors.radius_m.is_finite() && sensors.radius_m > 0.0 && sensors.ahead_m.is_finite()) {
+            return Err(Error::invalid("sensor range", format!("{sensors:?}, expected finite numbers, the radius > 0")));
         }
-        Ok(Self { road, step_length, steps: 0, ego_id: ego_id.to_string(), ego, ego_next: None, drivers, sensor_radius })
+        Ok(Self { road, step_length, steps: 0, ego_id: ego_id.to_string(), ego, ego_next: None, drivers, sensors })
     }
 
     /// Every vehicle's id, state and size, the ego first.
@@ -94,7 +94,7 @@ impl Simulator for KinematicWorld {
             .drivers
             .drivers
             .iter()
-            .filter(|d| (d.state.x - ego.state.x).hypot(d.state.y - ego.state.y) <= self.sensor_radius)
+            .filter(|d| (d.state.x - ego.state.x).hypot(d.state.y - ego.state.y) <= self.sensors.reach_m())
             .map(|d| Observed {
                 id: d.id.clone(),
                 state: d.state,
@@ -107,6 +107,7 @@ impl Simulator for KinematicWorld {
             })
             .collect();
         neighbours.sort_by(|a, b| a.id.cmp(&b.id));
+        let neighbours = self.sensors.select(&ego.state, &self.road, neighbours);
         Ok(Sensing { ego: Some(ego), neighbours })
     }
 }

@@ -54,6 +54,49 @@ pub struct Observed {
     pub signalling: Option<bool>,
 }
 
+/// The ego's sensors: all round to `radius_m`, and (beyond the paper) a forward long-range
+/// sensor that sees, in each lane, the first vehicle ahead of the ego up to `ahead_m` along
+/// the road, as a long-range radar does (`ahead_m` no more than `radius_m`: the circle
+/// alone, the paper's sensor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensors {
+    /// Range all round the ego (m).
+    pub radius_m: f64,
+    /// Range of the forward sensor (m; 0: none).
+    pub ahead_m: f64,
+}
+
+impl Sensors {
+    /// How far from the ego any sensor reaches (m): what a simulator must report.
+    #[must_use]
+    pub fn reach_m(&self) -> f64 {
+        self.radius_m.max(self.ahead_m)
+    }
+
+    /// Of the vehicles within [`Sensors::reach_m`] of the ego, those the sensors see: every
+    /// one within `radius_m`, and per lane of `road` the first one ahead of the ego's centre
+    /// within `ahead_m` along the road, if it is farther; in the order given.
+    #[must_use]
+    pub fn select(&self, ego: &VehicleState, road: &Road, all: Vec<Observed>) -> Vec<Observed> {
+        let near = |o: &Observed| (o.state.x - ego.x).hypot(o.state.y - ego.y) <= self.radius_m;
+        if self.ahead_m <= self.radius_m {
+            return all.into_iter().filter(near).collect();
+        }
+        let mut first: std::collections::BTreeMap<i64, (f64, usize)> = std::collections::BTreeMap::new();
+        for (i, o) in all.iter().enumerate() {
+            let dx = o.state.x - ego.x;
+            if dx > 0.0 && dx <= self.ahead_m {
+                let lane = road.lane_at(o.state.x, o.state.y);
+                if first.get(&lane).is_none_or(|(d, _)| dx < *d) {
+                    first.insert(lane, (dx, i));
+                }
+            }
+        }
+        let firsts: Vec<usize> = first.values().map(|(_, i)| *i).collect();
+        all.into_iter().enumerate().filter(|(i, o)| near(o) || firsts.contains(i)).map(|(_, o)| o).collect()
+    }
+}
+
 /// What the ego's sensors return at one instant.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Sensing {
@@ -142,5 +185,43 @@ pub trait Simulator {
     /// display (`sumo-gui`); visual only. Others ignore it.
     fn show(&mut self, _view: &view::SceneView) -> Result<()> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn car(id: &str, x: f64, y: f64) -> Observed {
+        Observed {
+            id: id.into(),
+            state: VehicleState::new(x, y, 0.0, 30.0),
+            dims: VehicleDims { length: 5.0, width: 2.0, l_r: 2.5, l_f: 2.5 },
+            kind: "x".into(),
+            signalling: None,
+        }
+    }
+
+    #[test]
+    fn the_forward_sensor_adds_the_first_car_ahead_of_each_lane() {
+        let road = Road::uniform(3, 3.5);
+        let ego = VehicleState::new(0.0, 5.25, 0.0, 30.0);
+        let all = vec![
+            car("near", 60.0, 5.25),
+            car("behind-it", 150.0, 5.25),
+            car("lane0-far", 180.0, 1.75),
+            car("lane0-farther", 190.0, 1.75),
+            car("lane2-beyond", 250.0, 8.75),
+            car("far-behind", -150.0, 8.75),
+        ];
+        let ids = |s: Sensors| s.select(&ego, &road, all.clone()).into_iter().map(|o| o.id).collect::<Vec<_>>();
+        // The circle alone (the paper's sensor), also with a forward range no longer than it.
+        assert_eq!(ids(Sensors { radius_m: 100.0, ahead_m: 0.0 }), ["near"]);
+        assert_eq!(ids(Sensors { radius_m: 100.0, ahead_m: 100.0 }), ["near"]);
+        // The first car ahead of each lane within 200 m: lane 1's is already in the circle
+        // (the one behind it is hidden), lane 0's at 180 m, lane 2's beyond reach.
+        assert_eq!(ids(Sensors { radius_m: 100.0, ahead_m: 200.0 }), ["near", "lane0-far"]);
+        assert_eq!(ids(Sensors { radius_m: 100.0, ahead_m: 260.0 }), ["near", "lane0-far", "lane2-beyond"]);
+        assert_eq!(Sensors { radius_m: 100.0, ahead_m: 260.0 }.reach_m(), 260.0);
     }
 }

@@ -51,8 +51,22 @@ fn with_base(mut table: toml::Table, path: &Path, depth: usize) -> Result<toml::
     let base_path = path.parent().unwrap_or(Path::new(".")).join(base);
     let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
     let mut merged = with_base(parse_toml(&text, &base_path.display().to_string())?, &base_path, depth + 1)?;
+    rebase_paths(&mut merged, Path::new(base).parent().unwrap_or(Path::new("")));
     merge(&mut merged, table);
     Ok(merged)
+}
+
+/// A base file's relative paths (`sumo.config`) made relative to the file that names it,
+/// which names the base by `base_dir`/...: a path is relative to the file it is written in.
+fn rebase_paths(table: &mut toml::Table, base_dir: &Path) {
+    if base_dir.as_os_str().is_empty() {
+        return;
+    }
+    if let Some(toml::Value::String(config)) = table.get_mut("sumo").and_then(toml::Value::as_table_mut).and_then(|t| t.get_mut("config")) {
+        if Path::new(config.as_str()).is_relative() {
+            *config = base_dir.join(config.as_str()).display().to_string();
+        }
+    }
 }
 
 /// Merge `over` into `under`, tables recursively, other values replaced.
@@ -209,6 +223,12 @@ impl LoadedScenario {
         let period = s.core.timing.decision_period_s;
         self.within("duration_s", s.duration_s, period, MAX_DURATION_S, "s (at least core.timing.decision_period_s)")?;
         self.within("sensor_radius_m", s.sensor_radius_m, 1.0, 1000.0, "m")?;
+        if s.sensor_ahead_m != 0.0 {
+            let expected = format!("0 (off) or a number in [{}, 1000] m (sensor_radius_m up)", show(s.sensor_radius_m));
+            if !(s.sensor_ahead_m.is_finite() && (s.sensor_radius_m..=1000.0).contains(&s.sensor_ahead_m)) {
+                return Err(self.err("sensor_ahead_m", format!("{} is out of range, expected {expected}", show(s.sensor_ahead_m))));
+            }
+        }
         self.within("mismatch_scale", s.mismatch_scale, 0.0, 100.0, "")?;
         if !(1..=MAX_LANES).contains(&s.road.lanes) {
             return Err(self.err("road.lanes", format!("{} is out of range, expected 1 to {MAX_LANES} lanes", s.road.lanes)));
@@ -320,6 +340,33 @@ impl LoadedScenario {
 #[cfg(test)]
 mod tests {
     use super::related;
+    use crate::experiment::scenario::LoadedScenario;
+
+    #[test]
+    fn a_base_file_in_another_folder_keeps_its_paths_relative_to_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        let nested = dir.path().join("a/b");
+        std::fs::create_dir_all(&nested).unwrap();
+        let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow-onramp.toml");
+        let file = nested.join("mine.toml");
+        std::fs::write(&file, format!("base = {:?}\nsensor_ahead_m = 0.0\n", bundled.display().to_string())).unwrap();
+        let loaded = LoadedScenario::load(&file).unwrap();
+        let config = loaded.sumo_config().unwrap().canonicalize().unwrap();
+        let expected = bundled.parent().unwrap().join("../ramp3/merge.sumocfg").canonicalize().unwrap();
+        assert_eq!(config, expected);
+        // A relative base is rebased by its folder; the including file's own paths stay its own.
+        let relative = pathdiff(&bundled, &nested);
+        std::fs::write(&file, format!("base = {relative:?}\n")).unwrap();
+        assert_eq!(LoadedScenario::load(&file).unwrap().sumo_config().unwrap().canonicalize().unwrap(), expected);
+        std::fs::write(&file, format!("base = {relative:?}\n[sumo]\nconfig = \"mine.sumocfg\"\n")).unwrap();
+        assert_eq!(LoadedScenario::load(&file).unwrap().sumo_config().unwrap(), nested.join("mine.sumocfg"));
+    }
+
+    /// `target` relative to `from` (both absolute), through `..` up to the root.
+    fn pathdiff(target: &std::path::Path, from: &std::path::Path) -> String {
+        let up = from.components().count() - 1;
+        format!("{}{}", "../".repeat(up), target.strip_prefix("/").unwrap().display())
+    }
 
     #[test]
     fn an_error_is_blamed_on_the_override_it_concerns_only() {

@@ -54,6 +54,11 @@ pub struct Scenario {
     /// Sensor range around the ego (m).
     #[serde(default = "defaults::sensor_radius")]
     pub sensor_radius_m: f64,
+    /// Range of the forward long-range sensor, which sees the first vehicle ahead in each
+    /// lane (m; 0: none, the paper's sensor; beyond the paper, see
+    /// [`crate::sim::Sensors`]). At least `sensor_radius_m` when on.
+    #[serde(default, skip_serializing_if = "crate::config::is_zero")]
+    pub sensor_ahead_m: f64,
     /// Reference speed the ego assumes for neighbours.
     #[serde(default)]
     pub neighbour_speed_ref: NeighbourSpeedRef,
@@ -110,6 +115,14 @@ pub struct Human {
     /// Its level when remote-controlled (`paper`).
     #[serde(default = "defaults::level")]
     pub level: Level,
+}
+
+impl Scenario {
+    /// The ego's sensors as the scenario sets them.
+    #[must_use]
+    pub fn sensors(&self) -> crate::sim::Sensors {
+        crate::sim::Sensors { radius_m: self.sensor_radius_m, ahead_m: self.sensor_ahead_m }
+    }
 }
 
 impl Human {

@@ -29,7 +29,7 @@ pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup
 use super::levelk::{EgoAsSeen, LevelKDrivers};
 use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOptions, Sumo, VehicleReading};
 use super::view::{PLAN_COLOUR, SceneView, action_colour, p0_colour};
-use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator, StepReport};
+use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Sensors, Simulator, StepReport};
 use crate::game::Level;
 use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
 use crate::model::{VehicleDims, VehicleState};
@@ -97,6 +97,7 @@ pub struct SumoWorld {
     ego_next: Option<VehicleState>,
     level_k: Option<LevelKDrivers>,
     context: Context,
+    sensors: Sensors,
     arrived: bool,
     time_s: f64,
     collisions: Vec<SumoCollision>,
@@ -156,6 +157,7 @@ impl SumoWorld {
             ego_next: None,
             level_k,
             context: Context::default(),
+            sensors: setup.sensors,
             arrived: false,
             time_s: sumo.time_s()?,
             collisions: vec![],
@@ -208,7 +210,7 @@ impl SumoWorld {
         if self.announce_target.is_some() {
             self.sumo.set_lane_change_mode(&self.ego_id.clone(), ANNOUNCE_LANE_CHANGE_MODE)?;
         }
-        self.sumo.subscribe_context(&self.ego_id, setup.sensor_radius_m)?;
+        self.sumo.subscribe_context(&self.ego_id, setup.sensors.reach_m())?;
         self.sumo.step()?;
         self.after_step()?;
         for d in &setup.sumo_drivers {
@@ -493,6 +495,10 @@ impl Simulator for SumoWorld {
     fn sense(&mut self) -> Result<Sensing> {
         let ego = self.context.ego.as_ref().and_then(|r| self.observe(r, "ego".into()));
         let neighbours = self.context.neighbours.iter().filter_map(|r| self.observe_neighbour(r)).collect();
+        let neighbours = match &ego {
+            Some(e) => self.sensors.select(&e.state, &self.road, neighbours),
+            None => neighbours,
+        };
         Ok(Sensing { ego, neighbours })
     }
 }

@@ -100,8 +100,8 @@ pub struct SumoSetup {
     pub sumo_drivers: Vec<SumoDriverStart>,
     /// Random flow traffic (`flow`).
     pub flow: Option<FlowTraffic>,
-    /// Sensor range around the ego (m).
-    pub sensor_radius_m: f64,
+    /// The ego's sensors.
+    pub sensors: super::super::Sensors,
     /// The scenario file, named in errors about its starts.
     pub scenario_file: String,
     /// The decision period (s): a whole number of SUMO steps.
