@@ -503,3 +503,30 @@ fn a_record_path_that_is_not_a_regular_file_is_refused_and_left_alone() {
     std::fs::create_dir(&folder).unwrap();
     refused(&lanegame(&["run", "--backend", "kinematic", "--record", folder.to_str().unwrap()]), &["is not a regular file"], &[]);
 }
+
+#[test]
+fn networks_with_nan_or_huge_numbers_and_entity_declarations_are_refused_before_sumo_reads_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/motorway3/motorway3.net.xml")).unwrap();
+    let speed = net.find("speed=\"").expect("the bundled net has speeds");
+    let end = speed + 7 + net[speed + 7..].find('"').unwrap();
+    for value in ["nan", "1e300", "-inf"] {
+        let bad = write(dir.path(), "bad.net.xml", &format!("{}speed=\"{value}\"{}", &net[..speed], &net[end + 1..]));
+        let cfg = write(dir.path(), "bad.sumocfg", "<configuration><input><net-file value=\"bad.net.xml\"/></input></configuration>");
+        for args in [vec!["inspect", bad.to_str().unwrap()], vec!["simulate", "--config", cfg.to_str().unwrap(), "--time", "1"]] {
+            // Before: a segmentation fault in libsumo (nan), a 300-digit number (1e300).
+            let o = lanegame(&args);
+            refused(&o, &["bad.net.xml", "attribute `speed`", value, "expected a finite number of at most 1e8"], &[]);
+        }
+    }
+    // Entity expansion ("billion laughs") in a config: refused at once, not expanded for minutes.
+    let mut entities = String::from("<?xml version=\"1.0\"?>\n<!DOCTYPE configuration [\n <!ENTITY l0 \"ha\">\n");
+    for k in 1..10 {
+        entities.push_str(&format!(" <!ENTITY l{k} \"{}\">\n", format!("&l{};", k - 1).repeat(10)));
+    }
+    entities.push_str(
+        "]>\n<configuration><input><net-file value=\"x.net.xml\"/></input><report><log value=\"&l9;\"/></report></configuration>\n",
+    );
+    let cfg = write(dir.path(), "laughs.sumocfg", &entities);
+    refused(&lanegame(&["inspect", cfg.to_str().unwrap()]), &["laughs.sumocfg", "line 2", "declares XML entities"], &[]);
+}

@@ -54,6 +54,7 @@ mod api;
 mod context;
 mod events;
 mod gui;
+mod inputs;
 mod network;
 mod python;
 mod reading;

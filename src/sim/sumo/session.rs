@@ -50,9 +50,11 @@ impl std::fmt::Debug for Sumo {
 }
 
 impl Sumo {
-    /// Start SUMO. SUMO's own error messages (printed to stderr while loading) are carried in
+    /// Start SUMO, its input files checked first for what would crash or hang it
+    /// ([`super::inputs`]). SUMO's own error messages (printed to stderr while loading) are carried in
     /// the error; on failure libsumo is left closed, so another start can follow.
     pub fn start(options: &StartOptions) -> Result<Sumo> {
+        super::inputs::check(options)?;
         let file = options.main_file().display().to_string();
         let slot = OpenSlot::acquire().ok_or_else(|| Error::Sumo {
             call: format!("simulation.start({file})"),
