@@ -410,3 +410,58 @@ fn braking_straightens_the_merging_ego_and_the_paper_braking_holds_its_heading()
         assert!(checked >= 3, "straighten = {straighten}: only {checked} braking periods to check");
     }
 }
+
+/// Only the road's traffic is traffic (issue 24): on `crossing3` the opposite carriageway
+/// runs 14 m to the left of the motorway and a bridge crosses it at x = 2000 m without a
+/// junction. Their cars come within the sensor's 100 m of the ego (SUMO's FCD output shows
+/// it), but none is ever a neighbour of the ego, and none is a collision by the geometric
+/// judge, though the bridge's cars pass right over the ego's lane.
+#[test]
+fn cars_on_a_bridge_and_the_opposite_carriageway_are_not_neighbours() {
+    let _g = lock();
+    let dir = tempfile::tempdir().unwrap();
+    let overrides = [("sumo.config", "\"../crossing3/cross.sumocfg\""), ("flow.density_veh_h_lane", "800"), ("flow.section_m", "1500")];
+    let scenario = load("flow.toml", &overrides);
+    let req = RunRequest {
+        base_digest: scenario_digest(&scenario),
+        scenario,
+        parameters: BTreeMap::new(),
+        strategy: EgoStrategy::Planner(Strategy::Adaptive),
+        seed: 0,
+        backend: Backend::Sumo,
+        trace: true,
+        sumo_outputs: Some(dir.path().to_path_buf()),
+        gui: None,
+    };
+    let out = run(&req).unwrap();
+    let o = out.record.outcome.as_ref().unwrap();
+    let off_road = |id: &str| id.starts_with("opposite.") || id.starts_with("bridge.");
+    assert!(out.trace.iter().any(|r| r.ego.x > 2050.0), "the ego passes under the bridge");
+    assert!(out.trace.iter().all(|r| r.neighbours.iter().all(|n| !off_road(&n.id))), "a car off the road was a neighbour");
+    assert!(out.trace.iter().any(|r| !r.neighbours.is_empty()), "the motorway's own cars are neighbours");
+    assert!(o.collisions.iter().all(|c| !off_road(&c.b) && !off_road(&c.a)), "{:?}", o.collisions);
+    // SUMO's own record: the off-road cars were within 100 m of the ego's front bumper.
+    let fcd = std::fs::read_to_string(dir.path().join("fcd.xml")).unwrap();
+    let (mut near, mut ego) = (0, None::<(f64, f64)>);
+    let mut others: Vec<(f64, f64)> = vec![];
+    let attr = |line: &str, key: &str| -> Option<String> {
+        let start = line.find(&format!(" {key}=\""))? + key.len() + 3;
+        Some(line[start..start + line[start..].find('"')?].to_string())
+    };
+    for line in fcd.lines() {
+        if line.trim_start().starts_with("<timestep") {
+            if let Some((ex, ey)) = ego {
+                near += others.iter().filter(|(x, y)| (x - ex).hypot(y - ey) < 100.0).count();
+            }
+            (ego, others) = (None, vec![]);
+        } else if let (Some(id), Some(x), Some(y)) = (attr(line, "id"), attr(line, "x"), attr(line, "y")) {
+            let (x, y) = (x.parse::<f64>().unwrap(), y.parse::<f64>().unwrap());
+            if id == "ego" {
+                ego = Some((x, y));
+            } else if off_road(&id) {
+                others.push((x, y));
+            }
+        }
+    }
+    assert!(near > 100, "off-road cars within 100 m of the ego in {near} vehicle-steps only");
+}

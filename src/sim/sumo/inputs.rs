@@ -18,8 +18,12 @@ use crate::error::{Error, Result};
 /// any place on Earth (northings reach 1e7 m), and far below where SUMO's arithmetic breaks.
 pub const MAX_NET_NUMBER: f64 = 1e8;
 
+/// Network attributes that hold numbers that need only be finite: netconvert writes
+/// `origBoundary` as +-1e10 when the input had no projection.
+const FINITE: [&str; 1] = ["origBoundary"];
+
 /// Network attributes that hold numbers (one, or a shape's coordinate pairs).
-const NUMERIC: [&str; 16] = [
+const NUMERIC: [&str; 15] = [
     "x",
     "y",
     "z",
@@ -28,7 +32,6 @@ const NUMERIC: [&str; 16] = [
     "speed",
     "shape",
     "convBoundary",
-    "origBoundary",
     "netOffset",
     "radius",
     "endOffset",
@@ -81,10 +84,11 @@ fn check_file(path: &Path, is_net: bool) -> Result<()> {
         return Ok(());
     }
     scan(path, |element, key, value| {
-        if is_net && NUMERIC.contains(&key) {
+        let bounded = NUMERIC.contains(&key);
+        if is_net && (bounded || FINITE.contains(&key)) {
             for number in value.split([',', ' ']).filter(|n| !n.is_empty()) {
                 match number.parse::<f64>() {
-                    Ok(v) if v.is_finite() && v.abs() <= MAX_NET_NUMBER => {}
+                    Ok(v) if v.is_finite() && (!bounded || v.abs() <= MAX_NET_NUMBER) => {}
                     _ => {
                         return Err(format!(
                             "element <{element}>, attribute `{key}`: `{}` is not a number SUMO can use, expected a finite number of at most {MAX_NET_NUMBER:e} in magnitude",
@@ -154,9 +158,24 @@ mod tests {
         let cfg = write(dir.path(), "c.sumocfg", "<configuration><input><net-file value=\"n.net.xml\"/></input></configuration>");
         check(&StartOptions::config(&cfg)).unwrap();
         check(&StartOptions::net(dir.path().join("n.net.xml"))).unwrap();
-        // The bundled nets pass.
+        // The bundled nets pass, and every plain network that ships with SUMO (its game
+        // folder: OpenStreetMap imports, hand-made nets, with `origBoundary` at -1e10).
         let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/ramp3/merge.sumocfg");
         check(&StartOptions::config(bundled)).unwrap();
+        let game = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/sumo-home/tools/game");
+        let mut nets = 0;
+        for dir in std::fs::read_dir(&game).expect("scripts/setup.sh links .venv/sumo-home").flatten() {
+            for f in std::fs::read_dir(dir.path()).into_iter().flatten().flatten() {
+                if f.file_name().to_string_lossy().ends_with(".net.xml") {
+                    check(&StartOptions::net(f.path())).unwrap_or_else(|e| panic!("{e}"));
+                    nets += 1;
+                }
+            }
+        }
+        for cfg in std::fs::read_dir(&game).unwrap().flatten().filter(|f| f.file_name().to_string_lossy().ends_with(".sumocfg")) {
+            check(&StartOptions::config(cfg.path())).unwrap_or_else(|e| panic!("{e}"));
+        }
+        assert!(nets >= 10, "{nets} nets in {}", game.display());
     }
 
     #[test]

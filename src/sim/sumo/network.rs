@@ -48,7 +48,7 @@ impl Sumo {
     pub fn lane_successor_edges(&self, lane: &str) -> Result<Vec<String>> {
         let mut edges: Vec<String> = Vec::new();
         for l in self.lane_successor_lanes(lane)? {
-            let e: String = self.get(&self.api.lane_edge, (l.as_str(),), format_args!("{l:?}"))?;
+            let e = self.lane_edge(&l)?;
             if !edges.contains(&e) {
                 edges.push(e);
             }
@@ -58,11 +58,22 @@ impl Sumo {
 
     /// The lanes that lane `lane` leads to through its junction links (normal lanes).
     pub fn lane_successor_lanes(&self, lane: &str) -> Result<Vec<String>> {
+        Ok(self.lane_links(lane)?.into_iter().map(|(to, _)| to).collect())
+    }
+
+    /// Lane `lane`'s junction links: each the normal lane it leads to and the first internal
+    /// (junction) lane on the way, `""` when there is none.
+    pub fn lane_links(&self, lane: &str) -> Result<Vec<(String, String)>> {
         // (approached lane, has priority, is open, has foe, approached internal lane,
         // state, direction, length): libsumo's extended link tuples.
         type Link = (String, bool, bool, bool, String, String, String, f64);
         let links: Vec<Link> = self.get(&self.api.lane_links, (lane,), format_args!("{lane:?}"))?;
-        Ok(links.into_iter().map(|l| l.0).collect())
+        Ok(links.into_iter().map(|l| (l.0, l.4)).collect())
+    }
+
+    /// The edge of lane `lane`.
+    pub fn lane_edge(&self, lane: &str) -> Result<String> {
+        self.get(&self.api.lane_edge, (lane,), format_args!("{lane:?}"))
     }
 
     /// The ids of the routes SUMO has loaded (route and additional files, routes added since).

@@ -23,7 +23,7 @@ mod setup;
 pub use checks::check_setup;
 use checks::{check_starts, check_types};
 pub use flows::{flow_route_file, flow_routes, speed_limit_mps};
-pub use route::{RouteGeometry, route_geometry, route_profile};
+pub use route::{RoadEdges, RouteGeometry, road_edges, route_geometry, route_profile};
 pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup};
 
 use super::levelk::{EgoAsSeen, LevelKDrivers};
@@ -98,6 +98,7 @@ pub struct SumoWorld {
     level_k: Option<LevelKDrivers>,
     context: Context,
     sensors: Sensors,
+    road_edges: RoadEdges,
     arrived: bool,
     time_s: f64,
     collisions: Vec<SumoCollision>,
@@ -128,6 +129,8 @@ impl SumoWorld {
         let sumo = Sumo::start(&options)?;
         let setup = SumoSetup { ego_dims: check_types(&sumo, &setup)?, ..setup };
         let geometry = route_geometry(&sumo, &setup.route)?;
+        let route_edges: Vec<String> = geometry.edges.iter().map(|(e, _)| e.clone()).collect();
+        let road_edges = road_edges(&sumo, &route_edges, setup.sensors.reach_m())?;
         let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
         let step = sumo.step_length_s();
         if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
@@ -158,6 +161,7 @@ impl SumoWorld {
             level_k,
             context: Context::default(),
             sensors: setup.sensors,
+            road_edges,
             arrived: false,
             time_s: sumo.time_s()?,
             collisions: vec![],
@@ -291,7 +295,7 @@ impl SumoWorld {
         let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
         for id in self.sumo.vehicle_ids()? {
             let r = self.sumo.vehicle(&id)?;
-            if let Some(o) = self.observe(&r, String::new()) {
+            if let Some(o) = self.observe(&r, String::new()).filter(|_| self.on_road(&r)) {
                 let inside = match &flow.safe_insertion {
                     Some(safe) => (o.state.y - centre).abs() < 0.5 * (o.dims.width + self.ego_dims.width) + safe.rules.lateral_margin_m,
                     None => self.road.lane_at(o.state.x, o.state.y) == lane,
@@ -371,10 +375,21 @@ impl SumoWorld {
         Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind, signalling: None })
     }
 
+    /// Whether a vehicle is on the ego's road ([`RoadEdges`]); one moved off the network
+    /// (`keepRoute = 2`, a remote-controlled driver) counts as on it.
+    fn on_road(&self, r: &VehicleReading) -> bool {
+        r.lane.as_ref().is_none_or(|l| self.road_edges.contains(&l.road_id))
+    }
+
     /// A neighbour as the ego's sensors see it, with its ground-truth kind (its level when
     /// remote-controlled, else its SUMO type) and its turn signal, unless it is a
-    /// remote-controlled driver (which SUMO does not signal for).
+    /// remote-controlled driver (which SUMO does not signal for); `None` off the frame, or
+    /// on an edge that is not the ego's road ([`RoadEdges`]: a bridge, the opposite
+    /// carriageway).
     fn observe_neighbour(&self, r: &VehicleReading) -> Option<Observed> {
+        if !self.on_road(r) {
+            return None;
+        }
         let level = self.level_k.as_ref().and_then(|k| k.drivers.iter().find(|d| d.id == r.id)).map(|d| d.level);
         let kind = match level {
             Some(Level::Level0) => "level0".into(),

@@ -20,6 +20,78 @@ pub struct RouteGeometry {
     pub lane_offsets: Vec<i32>,
 }
 
+/// Where the vehicles of the ego's road are (DESIGN section 11, "only the road's traffic is
+/// traffic"): the route's edges, the normal edges that lead into them within `reach_m` (an
+/// on-ramp and the edges before it, the road before a merge), those they lead to (an exit),
+/// and the junctions between them. A vehicle elsewhere (on a bridge over the route, on the
+/// opposite carriageway, on a road that crosses it without a junction) is not a neighbour,
+/// however close.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RoadEdges {
+    normal: std::collections::BTreeSet<String>,
+    junctions: std::collections::BTreeSet<String>,
+}
+
+impl RoadEdges {
+    /// Whether a vehicle on edge `edge` (a normal edge, or an internal one `:J_n` of junction
+    /// `J`) is on the road.
+    #[must_use]
+    pub fn contains(&self, edge: &str) -> bool {
+        match edge.strip_prefix(':') {
+            Some(internal) => internal.rsplit_once('_').is_some_and(|(junction, _)| self.junctions.contains(junction)),
+            None => self.normal.contains(edge),
+        }
+    }
+}
+
+/// The [`RoadEdges`] of a route through `route_edges`, read from the loaded network, with
+/// the edges that lead into it as far as `reach_m` upstream of it.
+pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<RoadEdges> {
+    // Every normal edge's length and its links: (edge it leads to, first internal lane).
+    let mut links: Vec<(String, f64, Vec<(String, String)>)> = Vec::new();
+    for edge in sumo.edge_ids(false)? {
+        let mut out = Vec::new();
+        for k in 0..sumo.lane_count(&edge)? {
+            for (to, via) in sumo.lane_links(&format!("{edge}_{k}"))? {
+                out.push((sumo.lane_edge(&to)?, via));
+            }
+        }
+        let length = sumo.lane_length_m(&format!("{edge}_0"))?;
+        links.push((edge, length, out));
+    }
+    let mut road = RoadEdges { normal: route_edges.iter().cloned().collect(), ..RoadEdges::default() };
+    // The internal lane `:J_n_k`: junction `J`.
+    let junction_of = |via: &str| via.strip_prefix(':').and_then(|v| v.rsplit_once('_')).and_then(|(e, _)| e.rsplit_once('_')).map(|(j, _)| j.to_string());
+    // Upstream, edge by edge: how far an edge's end is from the route (0 for one leading into it).
+    let mut upstream: std::collections::BTreeMap<String, f64> = route_edges.iter().map(|e| (e.clone(), 0.0)).collect();
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for (edge, _, out) in &links {
+            for (to, via) in out {
+                let Some(&to_dist) = upstream.get(to) else { continue };
+                let dist = if route_edges.contains(to) { 0.0 } else { to_dist + links.iter().find(|(e, ..)| e == to).map_or(0.0, |l| l.1) };
+                if dist < reach_m && upstream.get(edge).is_none_or(|d| dist < *d) {
+                    upstream.insert(edge.clone(), dist);
+                    changed = true;
+                }
+                if dist < reach_m {
+                    road.junctions.extend(junction_of(via));
+                }
+            }
+        }
+    }
+    road.normal.extend(upstream.into_keys());
+    // Downstream: the edges the route leads to (an exit) and the junctions on the way.
+    for (_, _, out) in links.iter().filter(|(e, ..)| route_edges.contains(e)) {
+        for (to, via) in out {
+            road.normal.insert(to.clone());
+            road.junctions.extend(junction_of(via));
+        }
+    }
+    Ok(road)
+}
+
 /// The profile of a route of the loaded files (lanes, widths, speed limits per edge).
 pub fn route_profile(sumo: &Sumo, route: &str) -> Result<sumo_net::RouteProfile> {
     let edges = sumo.route_edges(route)?;
@@ -227,4 +299,17 @@ fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
         out.push(frame.to_world(s.min(frame.length()), left_m).0);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RoadEdges;
+
+    #[test]
+    fn junctions_are_named_by_what_precedes_the_internal_index() {
+        let road = RoadEdges { normal: ["a".to_string(), "b".to_string()].into(), junctions: ["cluster_1_2".to_string()].into() };
+        assert!(road.contains("a") && road.contains("b") && !road.contains("bridge"));
+        assert!(road.contains(":cluster_1_2_0") && road.contains(":cluster_1_2_13"));
+        assert!(!road.contains(":cluster_1_3_0") && !road.contains(":cluster_1") && !road.contains(":"));
+    }
 }
