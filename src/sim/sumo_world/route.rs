@@ -48,7 +48,8 @@ impl RoadEdges {
 /// the edges that lead into it as far as `reach_m` upstream of it.
 pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<RoadEdges> {
     // Every normal edge's length and its links: (edge it leads to, first internal lane).
-    let mut links: Vec<(String, f64, Vec<(String, String)>)> = Vec::new();
+    type Links = Vec<(String, String)>;
+    let mut links: Vec<(String, f64, Links)> = Vec::new();
     for edge in sumo.edge_ids(false)? {
         let mut out = Vec::new();
         for k in 0..sumo.lane_count(&edge)? {
@@ -61,7 +62,9 @@ pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<R
     }
     let mut road = RoadEdges { normal: route_edges.iter().cloned().collect(), ..RoadEdges::default() };
     // The internal lane `:J_n_k`: junction `J`.
-    let junction_of = |via: &str| via.strip_prefix(':').and_then(|v| v.rsplit_once('_')).and_then(|(e, _)| e.rsplit_once('_')).map(|(j, _)| j.to_string());
+    let junction_of = |via: &str| {
+        via.strip_prefix(':').and_then(|v| v.rsplit_once('_')).and_then(|(e, _)| e.rsplit_once('_')).map(|(j, _)| j.to_string())
+    };
     // Upstream, edge by edge: how far an edge's end is from the route (0 for one leading into it).
     let mut upstream: std::collections::BTreeMap<String, f64> = route_edges.iter().map(|e| (e.clone(), 0.0)).collect();
     let mut changed = true;
