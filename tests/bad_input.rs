@@ -309,7 +309,7 @@ fn seed_counts_that_overflow_are_refused_before_allocating() {
         );
         lanegame(&["sweep", f.to_str().unwrap(), "--dry-run"])
     };
-    refused(&sweep("-1"), &["s.toml", "line 4", "expected a number of seeds (1 to 100000) or a list of seeds"], &["untagged", "enum"]);
+    refused(&sweep("-1"), &["s.toml", "line 4", "expected a number of seeds (1 to 100000), a list of seeds"], &["untagged", "enum"]);
     refused(&sweep("\"ten\""), &["invalid type: string \"ten\", expected a number of seeds"], &["untagged"]);
     refused(&sweep("[1, -2]"), &["expected a whole number >= 0"], &["u64"]);
 }

@@ -63,6 +63,10 @@ pub fn check(options: &StartOptions) -> Result<()> {
 /// Check a configuration and return the files it names (`true`: the network), resolved
 /// against its folder, as SUMO resolves them.
 fn check_config(config: &Path) -> Result<Vec<(PathBuf, bool)>> {
+    // A missing config is SUMO's to report, as a missing network is.
+    if !config.is_file() {
+        return Ok(Vec::new());
+    }
     let dir = config.parent().unwrap_or(Path::new(""));
     let mut named = Vec::new();
     scan(config, |element, key, value| {
