@@ -120,6 +120,14 @@ fn values_that_would_never_end_are_refused_with_their_range() {
 fn values_that_make_no_sense_are_refused() {
     refused(&run_set(&["core.timing.decision_period_s=1e308"]), &["core.timing.decision_period_s", "[0.05, 5] s"], &[]);
     refused(&run_set(&["mismatch_scale=1e308"]), &["field `mismatch_scale`", "[0, 100]"], &[]);
+    // The forward sensor reaches at least as far as the all-round one.
+    for v in ["50", "nan", "2000"] {
+        refused(
+            &run_set(&[&format!("sensor_ahead_m={v}")]),
+            &["field `sensor_ahead_m`", "expected 0 (off) or a number in [100, 1000] m"],
+            &[],
+        );
+    }
     refused(
         &run_set(&["core.actions.steer_nom=0.02"]),
         &["field `core.actions.steer_nom`", "0.02 is out of range", "(at most actions.steer_max)"],

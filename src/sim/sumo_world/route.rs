@@ -65,26 +65,25 @@ pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<R
     let junction_of = |via: &str| {
         via.strip_prefix(':').and_then(|v| v.rsplit_once('_')).and_then(|(e, _)| e.rsplit_once('_')).map(|(j, _)| j.to_string())
     };
-    // Upstream, edge by edge: how far an edge's end is from the route (0 for one leading into it).
-    let mut upstream: std::collections::BTreeMap<String, f64> = route_edges.iter().map(|e| (e.clone(), 0.0)).collect();
+    // Upstream, edge by edge: how far upstream of the route each edge starts (0 on the
+    // route); an edge that leads into one ending less than `reach_m` upstream is on the road.
+    let mut upstream: std::collections::BTreeMap<&str, f64> = route_edges.iter().map(|e| (e.as_str(), 0.0)).collect();
     let mut changed = true;
     while changed {
         changed = false;
-        for (edge, _, out) in &links {
+        for (edge, length, out) in &links {
             for (to, via) in out {
-                let Some(&to_dist) = upstream.get(to) else { continue };
-                let dist = if route_edges.contains(to) { 0.0 } else { to_dist + links.iter().find(|(e, ..)| e == to).map_or(0.0, |l| l.1) };
-                if dist < reach_m && upstream.get(edge).is_none_or(|d| dist < *d) {
-                    upstream.insert(edge.clone(), dist);
+                let Some(&ends_m) = upstream.get(to.as_str()).filter(|d| **d < reach_m) else { continue };
+                road.junctions.extend(junction_of(via));
+                let starts_m = if route_edges.contains(edge) { 0.0 } else { ends_m + length };
+                if upstream.get(edge.as_str()).is_none_or(|d| starts_m < *d) {
+                    upstream.insert(edge, starts_m);
                     changed = true;
-                }
-                if dist < reach_m {
-                    road.junctions.extend(junction_of(via));
                 }
             }
         }
     }
-    road.normal.extend(upstream.into_keys());
+    road.normal.extend(upstream.into_keys().map(str::to_string));
     // Downstream: the edges the route leads to (an exit) and the junctions on the way.
     for (_, _, out) in links.iter().filter(|(e, ..)| route_edges.contains(e)) {
         for (to, via) in out {
