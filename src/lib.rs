@@ -8,7 +8,8 @@
 //!   [`game`] (reward, decision tree, level-k policies, belief update) and
 //!   [`planner`] (nominal / adaptive / robust max-min decision);
 //! - [`sim`]: the simulators the controller runs against, the kinematic
-//!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears);
+//!   backend and SUMO through libsumo ([`sim::sumo`] is the only place pyo3 appears; the
+//!   Python package, `python/`, wraps the library from the other side);
 //! - [`cosim`]: the control loop between them, written once against [`sim::Simulator`];
 //! - [`experiment`]: scenario files, runs and their records; [`report`]: aggregates, tables, plots;
 //! - the command line on top ([`cli`]); [`fuzz`]: hostile inputs for the loaders.

@@ -538,3 +538,76 @@ fn networks_with_nan_or_huge_numbers_and_entity_declarations_are_refused_before_
     let cfg = write(dir.path(), "laughs.sumocfg", &entities);
     refused(&lanegame(&["inspect", cfg.to_str().unwrap()]), &["laughs.sumocfg", "line 2", "declares XML entities"], &[]);
 }
+
+#[test]
+fn trace_seeds_that_no_run_has_are_refused() {
+    let paper = scenario("paper.toml");
+    refused(
+        &lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--seeds", "5", "--trace-seeds", "3,7,9", "--dry-run"]),
+        &["--trace-seeds 7,9: not a seed of this sweep (seeds 0 to 4)"],
+        &[],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    refused(
+        &lanegame(&["compare", "--backend", "kinematic", "--seeds", "2", "--trace-seeds", "2", "--out", out.to_str().unwrap()]),
+        &["--trace-seeds 2: not a seed of this sweep (seeds 0 to 1)"],
+        &[],
+    );
+    assert!(!out.exists(), "nothing is run or written");
+}
+
+#[test]
+fn an_output_folder_that_is_a_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "taken", "not a folder\n");
+    let inside = file.join("runs");
+    for args in [
+        vec!["run", "--backend", "kinematic", "--out", file.to_str().unwrap()],
+        vec!["compare", "--backend", "kinematic", "--seeds", "1", "--out", inside.to_str().unwrap()],
+    ] {
+        refused(&lanegame(&args), &["is a file, not a folder", "taken"], &["File exists", "os error"]);
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder\n", "the file is left alone");
+}
+
+#[test]
+fn a_sweep_on_the_kinematic_backend_leaves_sumo_out_unless_asked_for() {
+    let paper = scenario("paper.toml");
+    let out = lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--seeds", "1", "--dry-run"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let listed = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(listed.lines().count(), 3, "{listed}");
+    assert!(!listed.contains("sumo"), "{listed}");
+    refused(
+        &lanegame(&["sweep", "--scenario", &paper, "--backend", "kinematic", "--strategies", "sumo", "--seeds", "1", "--dry-run"]),
+        &["`sumo` hands the ego to SUMO's lane-change model and needs the SUMO backend"],
+        &[],
+    );
+}
+
+#[test]
+fn sumo_options_that_write_hang_or_change_the_run_are_refused_in_extra_args() {
+    for option in ["--output-prefix", "--fcd-output=/tmp/fcd.xml", "--remote-port", "--help", "--version", "--seed", "-c", "--verbose"] {
+        let set = format!("sumo.extra_args=[\"{option}\", \"x\"]");
+        let out = lanegame(&["run", "--scenario", &scenario("flow.toml"), "--set", &set, "--print-scenario"]);
+        let name = option.split('=').next().unwrap();
+        refused(&out, &["field `sumo.extra_args`", &format!("`{name}` is not allowed")], &[]);
+    }
+    // What the bundled studies pass is allowed (values such as -1 are values).
+    let ok = "sumo.extra_args=[\"--step-length\", \"0.1\", \"--lateral-resolution\", \"0.8\", \"--time-to-teleport\", \"-1\", \"--collision.action=warn\"]";
+    let out = lanegame(&["run", "--scenario", &scenario("flow.toml"), "--set", ok, "--print-scenario"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn a_run_over_its_own_wall_time_limit_is_stopped_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let out = lanegame(&["run", "--scenario", &scenario("flow.toml"), "--timeout", "0.3", "--out", dir.path().to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(124), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim(), "error: the run exceeded its wall-time limit of 0.3 s (--timeout) and was stopped");
+    assert!(started.elapsed().as_secs() < 30);
+    assert_eq!(files_under(dir.path()).len(), 0, "no record of a stopped run");
+}

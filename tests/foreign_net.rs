@@ -173,6 +173,16 @@ fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap()).unwrap();
     let c = &summary["classifiers"][0]["classifier"];
     assert_eq!((c["positives"].as_u64(), c["negatives"].as_u64()), (Some(trucks as u64), Some((updated.len() - trucks) as u64)));
+    // Without the mapping the report says why nothing is scored, naming the types.
+    let bare = dir.path().join("unmapped.json");
+    std::fs::write(&bare, serde_json::to_string(&unmapped).unwrap()).unwrap();
+    let out = lanegame(&["report", bare.to_str().unwrap(), "--out", dir.path().join("report2").to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        text.contains("note: no neighbour's type has a ground truth (types seen: passenger") && text.contains("sumo.driver_levels"),
+        "{text}"
+    );
     // A type the config does not have is refused in one line naming the field.
     std::fs::write(
         &file,
@@ -185,4 +195,20 @@ fn the_config_types_get_the_ground_truth_the_scenario_maps_them_to() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("sumo.driver_levels.lorry") && err.contains("`lorry` is not a vehicle type of the loaded files"), "{err}");
+}
+
+/// `demand = "config"` takes the speeds from the route's limit: `--print-scenario` shows them
+/// as the run uses them, and says so.
+#[test]
+fn print_scenario_shows_the_speeds_the_limit_gives() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ramp.toml");
+    std::fs::write(&path, scenario_text(&game_ramp())).unwrap();
+    let out = lanegame(&["run", "--scenario", path.to_str().unwrap(), "--print-scenario"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("# flow.speeds = \"limit\": ") && text.contains("from the route's limit (120 km/h)"), "{text}");
+    assert!(text.contains("v_max_kmh = 119.988") && text.contains("v_ref_kmh = 119.988"), "{text}");
+    let kinematic = lanegame(&["run", "--scenario", path.to_str().unwrap(), "--print-scenario", "--backend", "kinematic"]);
+    assert!(!String::from_utf8_lossy(&kinematic.stdout).contains("flow.speeds = \"limit\": "));
 }

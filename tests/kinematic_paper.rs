@@ -91,3 +91,38 @@ fn runs_are_deterministic_for_a_seed_and_mismatch_depends_on_it() {
     let c = run_kinematic(paper(&mm), Strategy::Adaptive, 8);
     assert_ne!(strip(&a), strip(&c), "a different seed draws a different mismatch");
 }
+
+#[test]
+fn an_ego_driven_from_outside_with_adaptives_choices_drives_as_adaptive() {
+    use lanegame::cosim::{EpisodeSetup, Session};
+    let scenario = paper(&[]);
+    let adaptive = run_kinematic(scenario.clone(), Strategy::Adaptive, 3);
+    let s = &scenario.scenario;
+    let setup = EpisodeSetup {
+        ego_id: lanegame::experiment::EGO_ID.into(),
+        strategy: EgoStrategy::External { advice: true },
+        target_lane: s.target_lane,
+        duration_s: s.duration_s,
+        end_x_m: None,
+        stop_on_collision: s.stop_on_collision,
+        neighbour_speed_ref: s.neighbour_speed_ref,
+        trace: false,
+    };
+    let mut world = lanegame::experiment::run::kinematic_world(&scenario, 3).unwrap();
+    let mut session = Session::start(Box::new(&mut world), lanegame::planner::Planner::new(s.core.clone()), setup).unwrap();
+    let mut advised = vec![];
+    let end = loop {
+        session.prepare_decision().unwrap();
+        let advice = session.advice().to_vec();
+        assert_eq!(advice.iter().map(|(s, _)| *s).collect::<Vec<_>>(), [Strategy::Adaptive, Strategy::Nominal, Strategy::Robust]);
+        advised.push(advice[0].1);
+        if let Some(end) = session.decision_step(advice[0].1).unwrap() {
+            break end;
+        }
+    };
+    let episode = session.finish(end).unwrap();
+    // The caller's actions are the ego's, and they are what adaptive chose in the same run.
+    assert_eq!(episode.actions.iter().map(|(_, a)| *a).collect::<Vec<_>>(), advised);
+    assert_eq!(episode.actions, adaptive.record.actions);
+    assert_eq!(episode.outcome.lane_change, outcome(&adaptive).lane_change);
+}

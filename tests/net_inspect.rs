@@ -218,4 +218,56 @@ fn inspect_describes_a_netgenerate_grid() {
     assert!(out.contains("2 lanes, speed limit 50 km/h"), "{out}");
     assert!(out.lines().any(|l| l.split_whitespace().nth(4) == Some("3.20")), "{out}");
     assert!(out.contains("not runnable: invalid route through route") && out.contains("does not lead to"), "{out}");
+    // Every route is counted, the longest first; --all shows them all, filters narrow them.
+    let total: usize = out
+        .lines()
+        .find_map(|l| l.strip_prefix("showing 12 of ").and_then(|r| r.split_whitespace().next()).and_then(|n| n.parse().ok()))
+        .unwrap_or_else(|| panic!("no `showing 12 of N`: {out}"));
+    assert!(total > 12, "{out}");
+    let lengths: Vec<f64> = out
+        .lines()
+        .filter(|l| l.starts_with("through route "))
+        .filter_map(|l| l.split(", ").nth(1).and_then(|m| m.trim_end_matches(" m").parse().ok()))
+        .collect();
+    assert!(lengths.windows(2).all(|w| w[0] >= w[1]), "not longest first: {lengths:?}");
+    let all = stdout(&lanegame(&["inspect", net.to_str().unwrap(), "--all"]));
+    assert_eq!(all.lines().filter(|l| l.starts_with("through route ")).count(), total, "{all}");
+    let longest = format!("{}", lengths[0]);
+    let long = stdout(&lanegame(&["inspect", net.to_str().unwrap(), "--all", "--min-length-m", &longest]));
+    let kept = long.lines().filter(|l| l.starts_with("through route ")).count();
+    assert!(long.contains(&format!("showing {kept} of {total} routes, {kept} pass the filters")), "{long}");
+    assert!((1..total).contains(&kept), "{long}");
+    let none = stdout(&lanegame(&["inspect", net.to_str().unwrap(), "--min-lanes", "3"]));
+    assert!(none.contains(&format!("showing 0 of {total} routes, 0 pass the filters")), "{none}");
+}
+
+#[test]
+fn inspecting_a_config_writes_nothing_and_prints_only_the_description() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = net_file("motorway3", "motorway3.net.xml");
+    let routes = net_file("motorway3", "route.add.xml");
+    let flows = net_file("motorway3", "flow_800.rou.xml");
+    let vtypes = net_file("", "vtypes.add.xml");
+    let cfg = dir.path().join("busy.sumocfg");
+    std::fs::write(
+        &cfg,
+        format!(
+            "<configuration>\n<input>\n<net-file value=\"{}\"/>\n<additional-files value=\"{},{}\"/>\n<route-files value=\"{}\"/>\n</input>\n\
+             <output>\n<netstate-dump value=\"netstate.xml\"/>\n<tripinfo-output value=\"trips.xml\"/>\n</output>\n\
+             <report>\n<verbose value=\"true\"/>\n<log value=\"sumo.log\"/>\n</report>\n</configuration>\n",
+            net.display(),
+            vtypes.display(),
+            routes.display(),
+            flows.display()
+        ),
+    )
+    .unwrap();
+    let o = lanegame(&["inspect", cfg.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with(&format!("{}: 2 edges (6 lanes), 1 route(s) loaded", cfg.display())), "{out}");
+    assert!(out.contains("route `main`: 2 edges, 4000.0 m, 3 lanes"), "{out}");
+    assert!(!out.contains("Loading") && stderr(&o).is_empty(), "SUMO's log leaked: {out} {}", stderr(&o));
+    let written: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(written, [std::ffi::OsString::from("busy.sumocfg")], "inspect wrote beside the config");
 }

@@ -115,6 +115,28 @@ fn manifests_traces_and_temporary_files_are_ignored_silently() {
 }
 
 #[test]
+fn a_record_after_a_byte_order_mark_counts_and_other_json_is_counted_in_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = paper_run("adaptive", 0, 0.0, false);
+    let path = write_record(dir.path(), "bom", &out.record);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, format!("\u{feff}{text}")).unwrap();
+    std::fs::write(dir.path().join("notes.json"), r#"{"hello": 1}"#).unwrap();
+    std::fs::write(dir.path().join("more.json"), "[1, 2]").unwrap();
+    let dest = dir.path().join("report");
+    let o = report(&[dir.path().to_str().unwrap(), "--out", dest.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("adaptive     1 "), "{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(
+        stderr(&o).trim(),
+        format!(
+            "warning: 2 JSON file(s) are not run records (no `record_format`) and were ignored, e.g. {}",
+            dir.path().join("more.json").display()
+        )
+    );
+}
+
+#[test]
 fn a_belief_run_that_is_not_a_record_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     write_record(dir.path(), "run", &paper_run("adaptive", 0, 0.0, false).record);

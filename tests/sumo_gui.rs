@@ -71,6 +71,15 @@ fn without_a_display_or_without_sumo_the_gui_is_refused_in_one_line() {
     assert!(!no_display.status.success());
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.starts_with("error: sumo-gui needs a display and DISPLAY is not set") && err.contains("xvfb-run"), "{err}");
+    // A display nothing serves is named at once (sumo-gui would wait, TraCI retry for a minute).
+    assert!(!Path::new("/tmp/.X11-unix/X71").exists(), "a test display :71 is served here");
+    let started = std::time::Instant::now();
+    let unserved = lanegame(&["run", "--scenario", &flow, "--gui"]).env("DISPLAY", ":71").output().unwrap();
+    let err = String::from_utf8_lossy(&unserved.stderr);
+    assert!(!unserved.status.success());
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("DISPLAY=:71 is not served (/tmp/.X11-unix/X71: ") && err.contains("xvfb-run -a"), "{err}");
+    assert!(started.elapsed().as_secs() < 20, "took {:?}", started.elapsed());
     let kinematic = lanegame(&["run", "--backend", "kinematic", "--gui"]).output().unwrap();
     let err = String::from_utf8_lossy(&kinematic.stderr);
     assert!(!kinematic.status.success());

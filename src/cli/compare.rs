@@ -45,16 +45,37 @@ pub struct CompareArgs {
     pub trace_seeds: Vec<u64>,
 }
 
+/// The strategies of a compare or sweep that names none: all four, without `sumo` (SUMO's own
+/// model) on the kinematic backend.
+#[must_use]
+pub fn default_strategies(backend: Backend) -> Vec<String> {
+    let all = ["nominal", "adaptive", "robust", "sumo"];
+    let n = if backend == Backend::Kinematic { 3 } else { 4 };
+    all[..n].iter().map(|s| s.to_string()).collect()
+}
+
+/// The folder of a compare without `--out`: `out/compare/<scenario name>-<backend>`.
+#[must_use]
+pub fn default_out(scenario_name: &str, backend: Backend) -> PathBuf {
+    PathBuf::from("out/compare").join(join_parts(&[file_part(scenario_name), backend.name().into()]))
+}
+
+/// The folder `compare` writes its runs and report into.
+pub fn out_folder(args: &CompareArgs) -> anyhow::Result<PathBuf> {
+    match &args.out {
+        Some(out) => Ok(out.clone()),
+        None => {
+            Ok(default_out(&crate::experiment::LoadedScenario::load_with(&args.scenario, &args.overrides)?.scenario.name, args.backend))
+        }
+    }
+}
+
 /// Run `compare`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
     // Fixed overrides are axes with a single value: they appear in the record names and
     // parameters, and a folder holding runs with other fixed values is refused.
     let axes = args.overrides.iter().map(|(k, v)| crate::experiment::sweep::Axis { field: k.clone(), values: vec![v.clone()] }).collect();
-    let strategies = args.strategies.clone().unwrap_or_else(|| {
-        let all = ["nominal", "adaptive", "robust", "sumo"];
-        let n = if args.backend == Backend::Kinematic { 3 } else { 4 };
-        all[..n].iter().map(|s| s.to_string()).collect()
-    });
+    let strategies = args.strategies.clone().unwrap_or_else(|| default_strategies(args.backend));
     if args.backend == Backend::Sumo {
         // Checked once against the network before any run starts: a bad start or section
         // fails here in one line instead of in every run's record.
@@ -66,9 +87,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<i32> {
         }
     }
     let sweep = Sweep::new(&args.scenario, args.backend, &strategies, &Seeds::Count(args.seeds), axes, COMMAND_LINE)?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from("out/compare").join(join_parts(&[file_part(&sweep.base.scenario.name), args.backend.name().into()]))
-    });
+    crate::cli::sweep::check_trace_seeds(&args.trace_seeds, &[&sweep])?;
+    let out = args.out.clone().unwrap_or_else(|| default_out(&sweep.base.scenario.name, args.backend));
     let jobs = args.jobs.map_or_else(crate::cli::sweep::default_jobs, usize::from);
     let code = crate::cli::sweep::execute(&sweep, &out, jobs, None, &args.trace_seeds, args.run_timeout, false)?;
     if code == 130 {

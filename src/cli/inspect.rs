@@ -12,8 +12,8 @@ use crate::sim::sumo::{StartOptions, Sumo};
 use crate::sim::sumo_net::{RouteProfile, junction_gaps, profile, read_net, through_routes};
 use crate::sim::sumo_world::route_geometry;
 
-/// Most routes shown.
-const MAX_ROUTES: usize = 12;
+/// Most through routes looked for in a net with none loaded.
+const MAX_THROUGH_ROUTES: usize = 1000;
 
 /// Arguments of `inspect`.
 #[derive(Debug, clap::Args)]
@@ -27,6 +27,50 @@ pub struct InspectArgs {
     /// Override a scenario field, as in `run` (repeatable).
     #[arg(long = "set", value_name = "FIELD=VALUE", value_parser = crate::cli::run::parse_override, requires = "scenario")]
     pub overrides: Vec<(String, String)>,
+    /// How the routes are listed.
+    #[command(flatten)]
+    pub listing: Listing,
+}
+
+/// Which routes `inspect` lists, and how many: those that pass the filters, the most lanes,
+/// then the highest speed limit, then the longest first.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Listing {
+    /// Routes shown, after sorting and filtering.
+    #[arg(long, default_value_t = 12, value_parser = clap::value_parser!(usize), conflicts_with = "all")]
+    pub limit: usize,
+    /// Show every route.
+    #[arg(long)]
+    pub all: bool,
+    /// Only routes with at least this many lanes somewhere.
+    #[arg(long, value_name = "N")]
+    pub min_lanes: Option<usize>,
+    /// Only routes with a speed limit of at least this somewhere (km/h).
+    #[arg(long, value_name = "KMH")]
+    pub min_speed_kmh: Option<f64>,
+    /// Only routes at least this long (m).
+    #[arg(long, value_name = "M")]
+    pub min_length_m: Option<f64>,
+}
+
+impl Default for Listing {
+    fn default() -> Self {
+        Self { limit: 12, all: false, min_lanes: None, min_speed_kmh: None, min_length_m: None }
+    }
+}
+
+impl Listing {
+    /// Whether a route passes, each value compared as the listing prints it (speed limits in
+    /// whole km/h, lengths to 0.1 m: SUMO's 33.33 m/s passes `--min-speed-kmh 120`).
+    fn keeps(&self, p: &RouteProfile) -> bool {
+        self.min_lanes.is_none_or(|n| p.lane_range().1 >= n)
+            && self.min_speed_kmh.is_none_or(|v| p.speed_range_mps().1 * 3.6 >= v - 0.5)
+            && self.min_length_m.is_none_or(|l| p.length_m() >= l - 0.05)
+    }
+
+    fn filtered(&self) -> bool {
+        self.min_lanes.is_some() || self.min_speed_kmh.is_some() || self.min_length_m.is_some()
+    }
 }
 
 /// Run `inspect`.
@@ -42,53 +86,97 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<i32> {
         return Ok(0);
     }
     let file = args.file.as_ref().expect("clap requires a file or a scenario");
-    print!("{}", inspect_file(file)?);
+    print!("{}", inspect_file(file, &args.listing)?);
     Ok(0)
 }
 
 /// The description of a network or configuration file.
-pub fn inspect_file(file: &Path) -> anyhow::Result<String> {
+pub fn inspect_file(file: &Path, listing: &Listing) -> anyhow::Result<String> {
     let name = file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let options = if name.ends_with(".sumocfg") {
-        StartOptions::config(file)
-    } else if name.ends_with(".net.xml") || name.ends_with(".net.xml.gz") {
-        StartOptions::net(file)
-    } else {
+    let is_config = name.ends_with(".sumocfg");
+    if !(is_config || name.ends_with(".net.xml") || name.ends_with(".net.xml.gz")) {
         anyhow::bail!("{}: not a SUMO network or configuration, expected a file named *.net.xml or *.sumocfg", file.display());
-    };
+    }
     if !file.is_file() {
         anyhow::bail!("{}: no such file", file.display());
     }
-    let mut sumo = Sumo::start(&options)?;
-    let text = describe(&mut sumo, file, matches!(options.input, crate::sim::sumo::SumoInput::Config(_)));
+    // Of a configuration only the network and the named routes are read, and SUMO starts
+    // with the network alone: the configuration's outputs, log and traffic are left alone, so
+    // that inspecting writes nothing and prints only the description.
+    let (net, routes) = if is_config {
+        let parts = crate::sim::sumo::config_routes(file)?;
+        (parts.net, parts.routes)
+    } else {
+        (file.to_path_buf(), Vec::new())
+    };
+    let mut sumo = Sumo::start(&StartOptions::net(net))?;
+    for (id, edges) in &routes {
+        // A route naming an edge the network lacks is reported by `describe`.
+        let refs: Vec<&str> = edges.iter().map(String::as_str).collect();
+        let _ = sumo.add_route(id, &refs);
+    }
+    let text = describe(&mut sumo, file, is_config, &routes, listing);
     sumo.close()?;
     text
 }
 
-fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<String> {
-    let net = read_net(sumo)?;
+fn describe(sumo: &mut Sumo, file: &Path, is_config: bool, routes: &[(String, Vec<String>)], listing: &Listing) -> anyhow::Result<String> {
+    let mut net = read_net(sumo)?;
+    if is_config {
+        net.routes = routes.to_vec();
+    }
     let lanes: usize = net.edges.iter().map(|e| e.lanes.len()).sum();
     let mut s = String::new();
     let _ = writeln!(s, "{}: {} edges ({lanes} lanes), {} route(s) loaded", file.display(), net.edges.len(), net.routes.len());
-    let (routes, derived): (Vec<(String, Vec<String>)>, bool) = if net.routes.is_empty() {
-        (through_routes(&net, MAX_ROUTES).into_iter().enumerate().map(|(k, r)| (format!("through route {}", k + 1), r)).collect(), true)
+    let derived = net.routes.is_empty();
+    let routes: Vec<(String, Vec<String>)> = if derived {
+        through_routes(&net, MAX_THROUGH_ROUTES).into_iter().enumerate().map(|(k, r)| (format!("through route {}", k + 1), r)).collect()
     } else {
-        (net.routes.iter().take(MAX_ROUTES).cloned().collect(), false)
+        net.routes.clone()
     };
     if derived {
+        let capped = if routes.len() >= MAX_THROUGH_ROUTES { format!(" (the first {MAX_THROUGH_ROUTES} found)") } else { String::new() };
         let _ = writeln!(
             s,
-            "no routes loaded; the through routes the network's links allow (a scenario needs one as a route in an additional file, e.g. <route id=\"main\" edges=\"...\"/>):"
+            "no routes loaded; the {} through routes the network's links allow{capped} (a scenario needs one as a route in an additional file, e.g. <route id=\"main\" edges=\"...\"/>)",
+            routes.len()
         );
-    } else if net.routes.len() > MAX_ROUTES {
-        let _ = writeln!(s, "the first {MAX_ROUTES} routes:");
     }
+    let mut missing = Vec::new();
+    let mut profiles = Vec::new();
     for (k, (id, edges)) in routes.iter().enumerate() {
         let gaps = junction_gaps(sumo, edges)?;
-        let Some(p) = profile(id, &net, edges, &gaps) else {
-            let _ = writeln!(s, "\nroute `{id}`: names an edge the network does not have");
-            continue;
+        match profile(id, &net, edges, &gaps) {
+            Some(p) => profiles.push((k, p)),
+            None => missing.push(id.clone()),
+        }
+    }
+    let total = profiles.len();
+    profiles.retain(|(_, p)| listing.keeps(p));
+    // The long, many-lane, fast roads first (where a lane change scenario lives).
+    profiles.sort_by(|(ka, a), (kb, b)| {
+        b.lane_range()
+            .1
+            .cmp(&a.lane_range().1)
+            .then(b.speed_range_mps().1.total_cmp(&a.speed_range_mps().1))
+            .then(b.length_m().total_cmp(&a.length_m()))
+            .then(ka.cmp(kb))
+    });
+    let shown = if listing.all { profiles.len() } else { listing.limit.min(profiles.len()) };
+    if shown < total || listing.filtered() {
+        let passing = if listing.filtered() { format!(", {} pass the filters", profiles.len()) } else { String::new() };
+        let more = if shown < profiles.len() {
+            "; --all shows every one, --limit N more, --min-lanes, --min-speed-kmh and --min-length-m filter"
+        } else {
+            ""
         };
+        let _ = writeln!(s, "showing {shown} of {total} routes{passing} (most lanes, then fastest, then longest first){more}");
+    }
+    for id in &missing {
+        let _ = writeln!(s, "\nroute `{id}`: names an edge the network does not have");
+    }
+    for (k, p) in profiles.iter().take(shown) {
+        let (id, edges) = &routes[*k];
         // The road frame a run would build on it, or why it cannot.
         let route_id = if derived {
             let tmp = format!("lanegame_inspect_{k}");
@@ -102,7 +190,7 @@ fn describe(sumo: &mut Sumo, file: &Path, is_config: bool) -> anyhow::Result<Str
             .map(|g| (g.road.lanes, g.lane_offsets))
             .map_err(|e| e.to_string().replace(&format!("route {route_id}"), &format!("route {id}")));
         s.push('\n');
-        s.push_str(&route_text(&p, derived, is_config, &frame));
+        s.push_str(&route_text(p, derived, is_config, &frame));
     }
     Ok(s)
 }

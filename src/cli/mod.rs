@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
-mod compare;
+pub mod compare;
 mod doctor;
 pub mod inspect;
 pub mod report;
@@ -55,7 +55,20 @@ pub fn main() -> i32 {
     // SAFETY: as above; the embedded Python is started without signal handlers of its own.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     let cli = Cli::parse();
-    let result = match cli.command {
+    match execute(cli) {
+        Ok(code) => code,
+        Err(err) => {
+            // One line whatever a message holds (a file name may contain a newline).
+            eprintln!("error: {}", one_line(&err));
+            1
+        }
+    }
+}
+
+/// Run parsed arguments and return the exit code (what [`main`] does after parsing; the
+/// Python package calls it in-process).
+pub fn execute(cli: Cli) -> anyhow::Result<i32> {
+    match cli.command {
         Command::Doctor(args) => doctor::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Run(args) => run::run_command(&args),
@@ -64,13 +77,45 @@ pub fn main() -> i32 {
         Command::Report(args) => report::run(&args),
         Command::Routes(args) => routes::run(&args),
         Command::Inspect(args) => inspect::run(&args),
-    };
-    match result {
-        Ok(code) => code,
-        Err(err) => {
-            // One line whatever a message holds (a file name may contain a newline).
-            eprintln!("error: {}", format!("{err:#}").replace('\n', "\\n"));
-            1
-        }
     }
+}
+
+/// Where a command writes what a caller reads back: the record file of `run`, the folder
+/// of `compare` and of `sweep`; `None` for the other commands.
+pub fn output_path(cli: &Cli) -> anyhow::Result<Option<std::path::PathBuf>> {
+    Ok(match &cli.command {
+        Command::Run(args) => Some(run::record_file(args)?),
+        Command::Compare(args) => Some(compare::out_folder(args)?),
+        Command::Sweep(args) => Some(args.out.clone()),
+        _ => None,
+    })
+}
+
+static WATCHDOG: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Never arm the wall-time limit of `run` and `simulate`, which ends the process: the
+/// Python package runs commands inside the user's own process.
+pub fn disable_watchdog() {
+    WATCHDOG.store(false, std::sync::atomic::Ordering::SeqCst);
+}
+
+/// End the process with a one-line error if `what` is still running after `limit` (SUMO can
+/// hang in a call no signal interrupts, e.g. waiting for a remote client).
+pub fn arm_watchdog(limit: std::time::Duration, what: &'static str, option: &'static str) {
+    if !WATCHDOG.load(std::sync::atomic::Ordering::SeqCst) {
+        return;
+    }
+    std::thread::spawn(move || {
+        std::thread::sleep(limit);
+        eprintln!("error: {what} exceeded its wall-time limit of {} s ({option}) and was stopped", limit.as_secs_f64());
+        // SAFETY: ends the process at once, without running the exit handlers of a libsumo
+        // that may be stuck.
+        unsafe { libc::_exit(124) };
+    });
+}
+
+/// An error as the command line prints it: its chain on one line.
+#[must_use]
+pub fn one_line(err: &anyhow::Error) -> String {
+    format!("{err:#}").replace('\n', "\\n")
 }

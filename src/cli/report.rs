@@ -83,7 +83,7 @@ pub fn report_on(
 pub fn report_replacing(inputs: &[PathBuf], out: &std::path::Path) -> anyhow::Result<i32> {
     let loaded = report::load(inputs, VersionPolicy::Refuse)?;
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| crate::Error::io(parent, e))?;
+    crate::experiment::record::create_folder(parent)?;
     let fresh = tempfile::Builder::new().prefix(".report-").tempdir_in(parent).map_err(|e| crate::Error::io(parent, e))?;
     let written = report::write(&report::summarise(&loaded), &loaded, fresh.path(), &Options::default())?;
     for w in written.warnings.iter().chain(loaded.warnings.iter()) {

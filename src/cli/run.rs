@@ -65,6 +65,9 @@ pub struct RunArgs {
     /// Print nothing on success.
     #[arg(long)]
     pub quiet: bool,
+    /// Wall-time limit in seconds: a run still going is stopped with an error (exit 124).
+    #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = crate::experiment::runner::parse_run_timeout)]
+    pub timeout: std::time::Duration,
 }
 
 /// The bundled default scenario, found from the source tree the binary was built in.
@@ -101,21 +104,27 @@ pub fn parse_override(s: &str) -> Result<(String, String), String> {
 
 /// Run `run`.
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    crate::cli::arm_watchdog(args.timeout, "the run", "--timeout");
     if args.gui && args.backend != Backend::Sumo {
         anyhow::bail!("--gui needs the SUMO backend (`--backend sumo`), not {}", args.backend.name());
     }
     let base = LoadedScenario::load(&args.scenario)?;
     let scenario = LoadedScenario::load_with(&args.scenario, &args.overrides)?;
     if args.print_scenario {
-        print!("{}", annotate_road(&toml::to_string(&scenario.scenario).context("printing the scenario")?, args.backend));
+        // With `flow.speeds = "limit"` a SUMO run takes its speeds and steering from the
+        // route's speed limit: shown as the run will use them.
+        let limited = if args.backend == Backend::Sumo { crate::experiment::run::with_limit_speeds(&scenario)? } else { None };
+        let shown = limited.as_ref().unwrap_or(&scenario);
+        if limited.is_some() {
+            let kmh = shown.scenario.core.vehicle.v_max_kmh;
+            println!(
+                "# flow.speeds = \"limit\": [core.vehicle], [core.reward] v_ref_kmh and [core.actions] steering below are resolved from the route's limit ({kmh:.0} km/h)"
+            );
+        }
+        print!("{}", annotate_road(&toml::to_string(&shown.scenario).context("printing the scenario")?, args.backend));
         return Ok(0);
     }
-    let name = join_parts(&[
-        file_part(&scenario.scenario.name),
-        args.backend.name().into(),
-        file_part(&args.strategy.to_string()),
-        format!("seed{}", args.seed),
-    ]);
+    let name = run_name(&scenario, args);
     let parameters = crate::experiment::runner::parameters(&args.overrides);
     let req = RunRequest {
         base_digest: scenario_digest(&base),
@@ -136,7 +145,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     for w in &out.warnings {
         eprintln!("warning: {w}");
     }
-    let record_path = args.record.clone().unwrap_or_else(|| args.out.join(format!("{name}.json")));
+    let record_path = record_path(args, &name);
     if args.trace {
         write_trace(&record_path.with_extension("trace.jsonl"), &out.trace)?;
     }
@@ -154,6 +163,26 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         println!("record: {}", record_path.display());
     }
     Ok(0)
+}
+
+/// The name of a run's files: `<scenario>-<backend>-<strategy>-seed<N>`.
+fn run_name(scenario: &LoadedScenario, args: &RunArgs) -> String {
+    join_parts(&[
+        file_part(&scenario.scenario.name),
+        args.backend.name().into(),
+        file_part(&args.strategy.to_string()),
+        format!("seed{}", args.seed),
+    ])
+}
+
+fn record_path(args: &RunArgs, name: &str) -> PathBuf {
+    args.record.clone().unwrap_or_else(|| args.out.join(format!("{name}.json")))
+}
+
+/// The file `run` writes its record to.
+pub fn record_file(args: &RunArgs) -> anyhow::Result<PathBuf> {
+    let scenario = LoadedScenario::load_with(&args.scenario, &args.overrides)?;
+    Ok(record_path(args, &run_name(&scenario, args)))
 }
 
 /// Write the trace as JSON Lines, atomically.

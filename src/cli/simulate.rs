@@ -23,6 +23,9 @@ pub struct SimulateArgs {
     /// An extra SUMO option, one word per use: --sumo-arg=--fcd-output --sumo-arg=fcd.xml
     #[arg(long = "sumo-arg", value_name = "ARG", allow_hyphen_values = true)]
     pub sumo_args: Vec<String>,
+    /// Wall-time limit in seconds: a simulation still going is stopped with an error (exit 124).
+    #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = crate::experiment::runner::parse_run_timeout)]
+    pub timeout: std::time::Duration,
 }
 
 /// Longest `--time` (s): a week of simulated traffic.
@@ -67,6 +70,7 @@ struct Outcome {
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<i32> {
+    crate::cli::arm_watchdog(args.timeout, "the simulation", "--timeout");
     let plan = Plan::from_args(args)?;
     let wall = Instant::now();
     let mut sumo = Sumo::start(&plan.options)?;

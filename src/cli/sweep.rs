@@ -23,9 +23,10 @@ pub struct SweepArgs {
     /// Simulator (without a sweep file).
     #[arg(long, value_enum, default_value_t = Backend::Sumo, conflicts_with = "sweep_file")]
     pub backend: Backend,
-    /// Strategies, comma-separated (without a sweep file).
-    #[arg(long, value_delimiter = ',', default_value = "nominal,adaptive,robust,sumo", conflicts_with = "sweep_file")]
-    pub strategies: Vec<String>,
+    /// Strategies, comma-separated (without a sweep file; default: all four, without `sumo`
+    /// on the kinematic backend, as `compare`).
+    #[arg(long, value_delimiter = ',', conflicts_with = "sweep_file")]
+    pub strategies: Option<Vec<String>>,
     /// Number of seeds, 0 to N-1 (without a sweep file).
     #[arg(long, default_value_t = 10, conflicts_with = "sweep_file")]
     pub seeds: u64,
@@ -69,17 +70,28 @@ pub fn study_of(args: &SweepArgs) -> anyhow::Result<Study> {
     Ok(match &args.sweep_file {
         Some(file) => Study::from_file(file)?,
         None => {
-            let sweep = Sweep::new(
-                &args.scenario,
-                args.backend,
-                &args.strategies,
-                &Seeds::Count(args.seeds),
-                args.grid.clone(),
-                "command line --grid",
-            )?;
+            let strategies = args.strategies.clone().unwrap_or_else(|| crate::cli::compare::default_strategies(args.backend));
+            let sweep =
+                Sweep::new(&args.scenario, args.backend, &strategies, &Seeds::Count(args.seeds), args.grid.clone(), "command line --grid")?;
             Study { sweeps: vec![NamedSweep { name: None, sweep, trace_seeds: None }], reports: vec![] }
         }
     })
+}
+
+/// Refuse trace seeds that no sweep runs (they would trace nothing, silently).
+pub fn check_trace_seeds(asked: &[u64], sweeps: &[&Sweep]) -> anyhow::Result<()> {
+    let outside: Vec<String> = asked.iter().filter(|s| !sweeps.iter().any(|w| w.seeds.contains(s))).map(ToString::to_string).collect();
+    if !outside.is_empty() {
+        let mut seeds: Vec<u64> = sweeps.iter().flat_map(|w| w.seeds.iter().copied()).collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        let range = match (seeds.first(), seeds.last()) {
+            (Some(a), Some(b)) if (b - a + 1) as usize == seeds.len() => format!("seeds {a} to {b}"),
+            _ => format!("{} seeds", seeds.len()),
+        };
+        anyhow::bail!("--trace-seeds {}: not a seed of this sweep ({range}), so nothing would be traced", outside.join(","));
+    }
+    Ok(())
 }
 
 /// The number of cores, the default number of jobs.
@@ -92,6 +104,10 @@ pub fn default_jobs() -> usize {
 /// nor when a run failed: the reports wait for the whole study).
 pub fn run(args: &SweepArgs) -> anyhow::Result<i32> {
     let study = study_of(args)?;
+    if let Some(asked) = &args.trace_seeds {
+        let runs: Vec<&Sweep> = study.sweeps.iter().map(|n| &n.sweep).collect();
+        check_trace_seeds(asked, &runs)?;
+    }
     let jobs = args.jobs.map_or_else(default_jobs, usize::from);
     let mut code = 0;
     for (i, named) in study.sweeps.iter().enumerate() {
@@ -142,6 +158,10 @@ pub fn execute(
     let runs = runs_dir(out);
     let (done, todo): (Vec<_>, Vec<_>) = mine.into_iter().partition(|p| is_done(&runs, p));
     let slice = shard_of.map_or(String::new(), |(k, n)| format!(" ({} in shard {k}/{n})", done.len() + todo.len()));
+    if !dry_run {
+        // A folder that cannot be made is refused before anything is said of the runs.
+        crate::experiment::record::create_folder(&runs)?;
+    }
     eprintln!(
         "sweep: {total} grid points{slice}, {} already done, {} to run, {jobs} at a time, records in {}",
         done.len(),

@@ -7,6 +7,7 @@
 //! neighbour's last action, updates the beliefs, predicts, and decides.
 
 pub mod belief_log;
+mod controller;
 pub mod metrics;
 pub mod taxonomy;
 mod trace;
@@ -19,15 +20,16 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 pub use belief_log::UpdateRecord;
+pub use controller::Controller;
 pub use metrics::{LaneChange, Latency, Measures};
 pub use taxonomy::{CollisionKind, CollisionPhase, EgoCollision, GapSample};
 pub use trace::{TraceDecision, TraceForecast, TraceNeighbour, TraceRow};
 
-use crate::game::belief::{Belief, PredictedFirst};
-use crate::game::{Agent, BeliefTracker, Objective, ZoneShape};
+use crate::game::Agent;
+use crate::game::belief::BeliefUpdate;
 use crate::geometry::{Road, intersects_obb_obb};
-use crate::model::{Action, ActionKind, VehicleDims, VehicleState, infer_action, step};
-use crate::planner::{Neighbour, Planner, Strategy};
+use crate::model::{Action, ActionKind, VehicleDims, VehicleState, step};
+use crate::planner::{Decision, Neighbour, Planner, Strategy};
 use crate::sim::levelk::steps_per_decision;
 use crate::sim::view::SceneView;
 use crate::sim::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Simulator};
@@ -44,6 +46,13 @@ pub enum EgoStrategy {
     Sumo,
     /// By a fixed action sequence, its last action held to the end (staged tests).
     Fixed(Vec<ActionKind>),
+    /// By the caller, an action per decision ([`Session::decision_step`]); the beliefs are
+    /// updated as adaptive's are, and with `advice` every decision also asks what nominal,
+    /// adaptive and robust would choose ([`Session::advice`]).
+    External {
+        /// Also decide as nominal and robust would (adaptive's decision is always made).
+        advice: bool,
+    },
 }
 
 impl fmt::Display for EgoStrategy {
@@ -52,6 +61,7 @@ impl fmt::Display for EgoStrategy {
             EgoStrategy::Planner(s) => f.write_str(s.name()),
             EgoStrategy::Sumo => f.write_str("sumo"),
             EgoStrategy::Fixed(_) => f.write_str("fixed"),
+            EgoStrategy::External { .. } => f.write_str("external"),
         }
     }
 }
@@ -99,6 +109,17 @@ pub struct EpisodeSetup {
     pub neighbour_speed_ref: NeighbourSpeedRef,
     /// Keep a per-step trace.
     pub trace: bool,
+}
+
+/// How a [`Session`] stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Standing {
+    /// Either judge has seen the ego collide.
+    pub collided: bool,
+    /// The ego's body has left the road.
+    pub off_road: bool,
+    /// The lane change is done.
+    pub lane_changed: bool,
 }
 
 /// Why a run ended.
@@ -183,14 +204,24 @@ pub struct Episode {
 
 /// Run the loop on `sim` until the run ends.
 pub fn run_episode(sim: &mut dyn Simulator, planner: &Planner, setup: &EpisodeSetup) -> Result<Episode> {
-    Loop::new(sim, planner, setup)?.run()
+    Session::start(Box::new(sim), planner.clone(), setup.clone())?.run()
 }
 
-/// The loop's state between steps.
-struct Loop<'a> {
-    sim: &'a mut dyn Simulator,
-    planner: &'a Planner,
-    setup: &'a EpisodeSetup,
+/// One run of the loop, driven a simulation step at a time: [`run_episode`] runs it to the
+/// end; with [`EgoStrategy::External`] the caller chooses the ego's action at every decision
+/// ([`Session::decision_step`]), as the Python package's Gymnasium environment does.
+pub struct Session<'a> {
+    sim: Box<dyn Simulator + 'a>,
+    planner: Planner,
+    setup: EpisodeSetup,
+    t0: f64,
+    k: u64,
+    max_steps: u64,
+    sensing: Sensing,
+    external: ActionKind,
+    advice: Vec<(Strategy, ActionKind)>,
+    prepared: Option<(u64, TraceDecision)>,
+    ended: Option<EndReason>,
     road: Road,
     dt: f64,
     steps_per_decision: u64,
@@ -198,9 +229,7 @@ struct Loop<'a> {
     ego: VehicleState,
     held: Action,
     held_kind: Option<ActionKind>,
-    tracker: BeliefTracker,
-    seen_at_last_decision: BTreeMap<String, VehicleState>,
-    observed_actions: BTreeMap<String, Action>,
+    controller: Controller,
     watch: LaneChangeWatch,
     measures: MeasureAccumulator,
     collisions: Vec<Collision>,
@@ -210,8 +239,9 @@ struct Loop<'a> {
     episode: Episode,
 }
 
-impl<'a> Loop<'a> {
-    fn new(sim: &'a mut dyn Simulator, planner: &'a Planner, setup: &'a EpisodeSetup) -> Result<Self> {
+impl<'a> Session<'a> {
+    /// Take over the ego in `sim` (hand it to SUMO for the `sumo` strategy).
+    pub fn start(mut sim: Box<dyn Simulator + 'a>, planner: Planner, setup: EpisodeSetup) -> Result<Self> {
         let road = sim.road();
         if setup.target_lane >= road.lanes {
             return Err(Error::invalid(
@@ -248,7 +278,21 @@ impl<'a> Loop<'a> {
             latency_ms: vec![],
             trace: vec![],
         };
-        Ok(Self {
+        let t0 = sim.time();
+        if setup.strategy == EgoStrategy::Sumo {
+            sim.hand_over_ego(setup.target_lane)?;
+        }
+        let sensing = sim.sense()?;
+        let max_steps = (setup.duration_s / dt).ceil() as u64 + 1;
+        let mut session = Self {
+            t0,
+            k: 0,
+            max_steps,
+            sensing,
+            external: ActionKind::Maintain,
+            advice: vec![],
+            prepared: None,
+            ended: None,
             road: road.clone(),
             dt,
             steps_per_decision,
@@ -256,9 +300,7 @@ impl<'a> Loop<'a> {
             ego: start,
             held: Action::new(0.0, 0.0),
             held_kind: None,
-            tracker: BeliefTracker::with_prior(Belief { p0: planner.config.belief.prior_p0 }),
-            seen_at_last_decision: BTreeMap::new(),
-            observed_actions: BTreeMap::new(),
+            controller: Controller::new(&planner),
             watch: LaneChangeWatch::new(road.clone(), setup.target_lane, start.x),
             measures: MeasureAccumulator::default(),
             collisions: vec![],
@@ -269,113 +311,263 @@ impl<'a> Loop<'a> {
             sim,
             planner,
             setup,
-        })
+        };
+        session.watch.observe(t0, &session.ego);
+        session.taxonomy.observe(t0, &session.ego, &session.sensing.neighbours);
+        Ok(session)
     }
 
-    fn run(mut self) -> Result<Episode> {
-        let t0 = self.sim.time();
-        if self.setup.strategy == EgoStrategy::Sumo {
-            self.sim.hand_over_ego(self.setup.target_lane)?;
+    /// Run to the end.
+    pub fn run(mut self) -> Result<Episode> {
+        loop {
+            if let Some(end) = self.step()? {
+                return self.finish(end);
+            }
         }
-        let mut sensing = self.sim.sense()?;
-        self.watch.observe(t0, &self.ego);
-        self.taxonomy.observe(t0, &self.ego, &sensing.neighbours);
-        let mut k: u64 = 0;
+    }
+
+    /// With [`EgoStrategy::External`]: hold `action` from the decision now due until the
+    /// next one (or the end, returned).
+    pub fn decision_step(&mut self, action: ActionKind) -> Result<Option<EndReason>> {
+        if !matches!(self.setup.strategy, EgoStrategy::External { .. }) {
+            return Err(Error::invalid("decision step", format!("the ego is driven by {}, not from outside", self.setup.strategy)));
+        }
+        self.external = action;
+        loop {
+            if let Some(end) = self.step()? {
+                return Ok(Some(end));
+            }
+            if self.k % self.steps_per_decision == 0 {
+                return Ok(None);
+            }
+        }
+    }
+
+    /// Simulation time now (s).
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// Time since the loop took over the ego (s).
+    #[must_use]
+    pub fn elapsed_s(&self) -> f64 {
+        self.sim.time() - self.t0
+    }
+
+    /// Simulation steps per decision period.
+    #[must_use]
+    pub fn steps_per_decision(&self) -> u64 {
+        self.steps_per_decision
+    }
+
+    /// The ego's state now (road frame).
+    #[must_use]
+    pub fn ego(&self) -> VehicleState {
+        self.ego
+    }
+
+    /// The vehicles the ego senses now.
+    #[must_use]
+    pub fn sensed(&self) -> &[Observed] {
+        &self.sensing.neighbours
+    }
+
+    /// The road (road frame).
+    #[must_use]
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+
+    /// The planner.
+    #[must_use]
+    pub fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// What the loop was asked.
+    #[must_use]
+    pub fn setup(&self) -> &EpisodeSetup {
+        &self.setup
+    }
+
+    /// The beliefs over the vehicles in sight.
+    #[must_use]
+    pub fn beliefs(&self) -> &crate::game::BeliefTracker {
+        self.controller.tracker()
+    }
+
+    /// With [`EgoStrategy::External`], what the strategies would have chosen at the last
+    /// decision (adaptive always; nominal and robust with `advice`).
+    #[must_use]
+    pub fn advice(&self) -> &[(Strategy, ActionKind)] {
+        &self.advice
+    }
+
+    /// How the run stands: whether either judge has seen the ego collide, the ego left the
+    /// road, and the lane change is done.
+    #[must_use]
+    pub fn standing(&self) -> Standing {
+        let ego = &self.setup.ego_id;
+        Standing {
+            collided: self.judge_saw_ego_collide || self.collisions.iter().any(|c| c.involves(ego)),
+            off_road: self.off_road_at_s.is_some(),
+            lane_changed: self.watch.completed().is_some(),
+        }
+    }
+
+    /// One simulation step (a decision first, when one is due); the end, when the run ends
+    /// (and again, without stepping, on every call after it).
+    pub fn step(&mut self) -> Result<Option<EndReason>> {
+        if let Some(end) = self.ended {
+            return Ok(Some(end));
+        }
+        let end = self.advance_one()?;
+        self.ended = end;
+        Ok(end)
+    }
+
+    fn advance_one(&mut self) -> Result<Option<EndReason>> {
         // Bounded by construction, not only by the clock: a step more than the duration holds.
-        let max_steps = (self.setup.duration_s / self.dt).ceil() as u64 + 1;
-        let end = loop {
-            if k > max_steps {
-                break EndReason::TimeLimit;
-            }
-            let t = self.sim.time();
-            let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision)? } else { None };
-            if self.setup.trace {
-                self.episode.trace.push(trace::row(
-                    t,
-                    &self.ego,
-                    self.held_kind,
-                    &sensing,
-                    &self.tracker,
-                    decision,
-                    &self.observed_actions,
-                ));
-            }
-            if self.setup.strategy != EgoStrategy::Sumo {
-                self.ego = step(&self.ego, self.held, &self.dims, &self.planner.model.limits, self.dt);
-                self.sim.place_ego(&self.ego)?;
-            }
-            let report = self.sim.advance()?;
-            k += 1;
-            let now = self.sim.time();
-            for c in report.collisions {
-                self.judge_saw_ego_collide |= c.involves(&self.setup.ego_id);
-                self.record_collision(c);
-            }
-            match report.ego {
-                EgoPresence::Present => {}
-                EgoPresence::Arrived => break EndReason::EgoArrived,
-                EgoPresence::Removed | EgoPresence::Pending => break EndReason::EgoRemoved,
-            }
-            sensing = self.sim.sense()?;
-            let Some(ego_obs) = sensing.ego.clone() else { break EndReason::EgoRemoved };
-            if self.setup.strategy == EgoStrategy::Sumo {
-                self.ego = ego_obs.state;
-            }
-            self.observe_step(now, &ego_obs, &sensing.neighbours);
-            if self.setup.stop_on_collision && self.judge_saw_ego_collide {
-                break EndReason::Collision;
-            }
-            if self.setup.end_x_m.is_some_and(|x| self.ego.x >= x) {
-                break EndReason::SectionEnd;
-            }
-            if now - t0 >= self.setup.duration_s - 1e-9 {
-                break EndReason::TimeLimit;
-            }
-        };
-        self.finish(end)
+        if self.k > self.max_steps {
+            return Ok(Some(EndReason::TimeLimit));
+        }
+        let t = self.sim.time();
+        let k = self.k;
+        let sensing = std::mem::take(&mut self.sensing);
+        let decision = if k % self.steps_per_decision == 0 { self.decide(t, &sensing, k / self.steps_per_decision) } else { Ok(None) };
+        // What was sensed stays the session's until the next sensing (an end before it keeps it).
+        self.sensing = sensing;
+        let decision = decision?;
+        if self.setup.trace {
+            self.episode.trace.push(trace::row(
+                t,
+                &self.ego,
+                self.held_kind,
+                &self.sensing,
+                self.controller.tracker(),
+                decision,
+                self.controller.observed_actions(),
+            ));
+        }
+        if self.setup.strategy != EgoStrategy::Sumo {
+            self.ego = step(&self.ego, self.held, &self.dims, &self.planner.model.limits, self.dt);
+            self.sim.place_ego(&self.ego)?;
+        }
+        let report = self.sim.advance()?;
+        self.k += 1;
+        let now = self.sim.time();
+        for c in report.collisions {
+            self.judge_saw_ego_collide |= c.involves(&self.setup.ego_id);
+            self.record_collision(c);
+        }
+        match report.ego {
+            EgoPresence::Present => {}
+            EgoPresence::Arrived => return Ok(Some(EndReason::EgoArrived)),
+            EgoPresence::Removed | EgoPresence::Pending => return Ok(Some(EndReason::EgoRemoved)),
+        }
+        self.sensing = self.sim.sense()?;
+        let Some(ego_obs) = self.sensing.ego.clone() else { return Ok(Some(EndReason::EgoRemoved)) };
+        if self.setup.strategy == EgoStrategy::Sumo {
+            self.ego = ego_obs.state;
+        }
+        let neighbours = std::mem::take(&mut self.sensing.neighbours);
+        self.observe_step(now, &ego_obs, &neighbours);
+        self.sensing.neighbours = neighbours;
+        if self.setup.stop_on_collision && self.judge_saw_ego_collide {
+            return Ok(Some(EndReason::Collision));
+        }
+        if self.setup.end_x_m.is_some_and(|x| self.ego.x >= x) {
+            return Ok(Some(EndReason::SectionEnd));
+        }
+        if now - self.t0 >= self.setup.duration_s - 1e-9 {
+            return Ok(Some(EndReason::TimeLimit));
+        }
+        Ok(None)
     }
 
     /// One decision at time `t`; returns what the trace shows of it.
     fn decide(&mut self, t: f64, sensing: &Sensing, index: u64) -> Result<Option<TraceDecision>> {
-        let actions = self.planner.model.on_road(&self.road).actions;
         match &self.setup.strategy {
             EgoStrategy::Sumo => Ok(None),
             EgoStrategy::Fixed(seq) => {
                 let kind = seq.get(index as usize).or(seq.last()).copied().unwrap_or(ActionKind::Maintain);
-                self.held = actions.at(kind, &self.ego, &self.dims, self.planner.model.dt);
-                self.held_kind = Some(kind);
-                self.episode.actions.push((t, kind));
+                self.hold(t, kind);
                 Ok(None)
             }
-            EgoStrategy::Planner(strategy) => {
-                self.update_beliefs(t, sensing);
-                let neighbours = self.neighbours(sensing);
-                let ego = self.ego_agent();
-                let started = Instant::now();
-                let d = self.planner.decide(*strategy, &self.road, &ego, &neighbours)?;
-                let latency_ms = started.elapsed().as_secs_f64() * 1e3;
-                self.episode.latency_ms.push(latency_ms);
-                let period = self.planner.model.dt;
-                for (f, n) in d.forecasts.iter().zip(&neighbours) {
-                    let first = |p: &crate::game::Plan| actions.at(p.sequence.first(), &n.agent.state, &n.agent.dims, period);
-                    self.tracker.predict(&f.id, PredictedFirst { level0: first(&f.level0), level1: first(&f.level1) });
-                }
-                self.held = actions.at(d.action, &self.ego, &self.dims, period);
-                self.held_kind = Some(d.action);
-                self.episode.actions.push((t, d.action));
+            &EgoStrategy::Planner(strategy) => {
+                let (d, neighbours, latency_ms) = self.plan(t, sensing, strategy)?;
+                self.hold(t, d.action);
                 let p0: Vec<(String, f64)> = neighbours.iter().map(|n| (n.id.clone(), n.belief.p0)).collect();
                 let plan: Vec<VehicleState> = std::iter::once(self.ego).chain(d.trajectory.iter().copied()).collect();
                 self.sim.show(&SceneView { p0: &p0, action: d.action, plan: &plan })?;
                 Ok(Some(TraceDecision::of(&d, latency_ms)))
             }
+            EgoStrategy::External { .. } => {
+                let decision = match self.prepared.take() {
+                    Some((k, decision)) if k == self.k => decision,
+                    _ => self.think(t, sensing)?,
+                };
+                self.hold(t, self.external);
+                Ok(Some(decision))
+            }
         }
     }
 
-    fn update_beliefs(&mut self, t: f64, sensing: &Sensing) {
-        let period = self.planner.config.timing.decision_period_s;
-        self.tracker.retain_present(sensing.neighbours.iter().map(|n| n.id.as_str()));
-        let mut seen = BTreeMap::new();
-        self.observed_actions.clear();
+    /// With [`EgoStrategy::External`]: the beliefs updated and the strategies' decisions
+    /// made for the decision now due, so that [`Session::advice`] and [`Session::beliefs`]
+    /// are those of the scene the caller chooses in; the decision step then only applies the
+    /// caller's action. Does nothing between decisions or when already done.
+    pub fn prepare_decision(&mut self) -> Result<()> {
+        let due = matches!(self.setup.strategy, EgoStrategy::External { .. }) && self.k % self.steps_per_decision == 0;
+        if !due || self.prepared.as_ref().is_some_and(|(k, _)| *k == self.k) {
+            return Ok(());
+        }
+        let sensing = std::mem::take(&mut self.sensing);
+        let decision = self.think(self.sim.time(), &sensing);
+        self.sensing = sensing;
+        self.prepared = Some((self.k, decision?));
+        Ok(())
+    }
+
+    /// An external decision's thinking: adaptive's decision (which the beliefs' next update
+    /// is compared against) and, with `advice`, nominal's and robust's.
+    fn think(&mut self, t: f64, sensing: &Sensing) -> Result<TraceDecision> {
+        let (d, neighbours, latency_ms) = self.plan(t, sensing, Strategy::Adaptive)?;
+        self.advice = vec![(Strategy::Adaptive, d.action)];
+        if matches!(self.setup.strategy, EgoStrategy::External { advice: true }) {
+            let ego = self.ego_agent();
+            for strategy in [Strategy::Nominal, Strategy::Robust] {
+                self.advice.push((strategy, self.planner.decide(strategy, &self.road, &ego, &neighbours)?.action));
+            }
+        }
+        Ok(TraceDecision::of(&d, latency_ms))
+    }
+
+    /// Update the beliefs from what was sensed and decide as `strategy`: the decision, the
+    /// neighbours it was made among, and its wall time (ms).
+    fn plan(&mut self, t: f64, sensing: &Sensing, strategy: Strategy) -> Result<(Decision, Vec<Neighbour>, f64)> {
+        let observations = self.controller.observe(&self.planner, &sensing.neighbours);
+        self.record_beliefs(t, sensing, &observations);
+        let neighbours = self.controller.neighbours(&self.planner, &self.road, self.setup.neighbour_speed_ref, &sensing.neighbours);
+        let ego = self.ego_agent();
+        let started = Instant::now();
+        let d = self.controller.decide(&self.planner, strategy, &self.road, &ego, &neighbours)?;
+        let latency_ms = started.elapsed().as_secs_f64() * 1e3;
+        self.episode.latency_ms.push(latency_ms);
+        Ok((d, neighbours, latency_ms))
+    }
+
+    /// Hold `kind` from decision time `t` to the next decision.
+    fn hold(&mut self, t: f64, kind: ActionKind) {
+        let actions = self.planner.model.on_road(&self.road).actions;
+        self.held = actions.at(kind, &self.ego, &self.dims, self.planner.model.dt);
+        self.held_kind = Some(kind);
+        self.episode.actions.push((t, kind));
+    }
+
+    /// Keep each sensed neighbour's belief history (and, with a trace, every comparison).
+    fn record_beliefs(&mut self, t: f64, sensing: &Sensing, observations: &[Option<(Action, BeliefUpdate)>]) {
         let scene = belief_log::Scene {
             time_s: t,
             neighbours: &sensing.neighbours,
@@ -383,19 +575,8 @@ impl<'a> Loop<'a> {
             ego_length_m: self.dims.length,
             road: &self.road,
         };
-        for n in &sensing.neighbours {
-            let mut record = None;
-            let update = self.seen_at_last_decision.get(&n.id).map(|before| {
-                let observed = infer_action(before, &n.state, &n.dims, period);
-                self.observed_actions.insert(n.id.clone(), observed);
-                let update = self.tracker.observe(&n.id, &observed, &self.planner.config.belief, &self.planner.model.actions);
-                if self.setup.trace {
-                    record = UpdateRecord::of(&update, observed, n, &scene);
-                }
-                update
-            });
-            seen.insert(n.id.clone(), n.state);
-            let p0 = self.tracker.belief(&n.id).p0;
+        for (n, observation) in sensing.neighbours.iter().zip(observations) {
+            let p0 = self.controller.tracker().belief(&n.id).p0;
             let history = self.episode.beliefs.entry(n.id.clone()).or_insert_with(|| BeliefHistory {
                 kind: n.kind.clone(),
                 first_seen_s: t,
@@ -405,9 +586,13 @@ impl<'a> Loop<'a> {
                 final_p0: p0,
                 log: vec![],
             });
-            history.log.extend(record);
-            if update.is_some_and(|u| u.winner.is_some()) {
-                history.updates += 1;
+            if let Some((observed, update)) = observation {
+                if self.setup.trace {
+                    history.log.extend(UpdateRecord::of(update, *observed, n, &scene));
+                }
+                if update.winner.is_some() {
+                    history.updates += 1;
+                }
             }
             if history.final_p0 != p0 {
                 history.p0.push((t, p0));
@@ -415,34 +600,10 @@ impl<'a> Loop<'a> {
             history.last_seen_s = t;
             history.final_p0 = p0;
         }
-        self.seen_at_last_decision = seen;
     }
 
     fn ego_agent(&self) -> Agent {
-        let r = &self.planner.config.reward;
-        Agent {
-            state: self.ego,
-            dims: self.dims,
-            zones: ZoneShape::new(&self.dims, r),
-            objective: Objective { target_lane: self.setup.target_lane, x_ref: self.ego.x + r.lookahead_m, v_ref: r.v_ref_kmh / 3.6 },
-        }
-    }
-
-    fn neighbours(&self, sensing: &Sensing) -> Vec<Neighbour> {
-        let r = &self.planner.config.reward;
-        sensing
-            .neighbours
-            .iter()
-            .map(|n| {
-                let v_ref = match self.setup.neighbour_speed_ref {
-                    NeighbourSpeedRef::Legislated => r.v_ref_kmh / 3.6,
-                    NeighbourSpeedRef::Observed => n.state.v,
-                };
-                let objective = Objective { target_lane: self.road.lane_of(n.state.y), x_ref: n.state.x + r.lookahead_m, v_ref };
-                let agent = Agent { state: n.state, dims: n.dims, zones: ZoneShape::new(&n.dims, r), objective };
-                Neighbour { id: n.id.clone(), agent, belief: self.tracker.belief(&n.id), signalling: n.signalling }
-            })
-            .collect()
+        Controller::ego_agent(&self.planner, self.ego, self.dims, self.setup.target_lane)
     }
 
     fn observe_step(&mut self, now: f64, ego_obs: &Observed, neighbours: &[Observed]) {
@@ -476,7 +637,8 @@ impl<'a> Loop<'a> {
         }
     }
 
-    fn finish(mut self, end: EndReason) -> Result<Episode> {
+    /// End the run for `end` and return what it produced.
+    pub fn finish(mut self, end: EndReason) -> Result<Episode> {
         let ego = &self.setup.ego_id;
         let o = &mut self.episode.outcome;
         o.end = end;

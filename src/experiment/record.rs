@@ -127,6 +127,21 @@ impl RunRecord {
     }
 }
 
+/// Make the folder `dir` and those above it; an error naming the path that is a file where a
+/// folder is needed (instead of the system's bare "File exists").
+pub fn create_folder(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        let file = dir.ancestors().find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()));
+        match file {
+            Some(file) => Error::invalid(
+                format!("output folder {}", dir.display()),
+                format!("{} is a file, not a folder: give a folder (an existing one, or a path where one can be made)", file.display()),
+            ),
+            None => Error::io(dir, e),
+        }
+    })
+}
+
 /// Write `bytes` to `path` through a temporary file and a rename; an error, writing nothing,
 /// when something other than a regular file is at `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -141,7 +156,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         ));
     }
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    create_folder(dir)?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
     // Readable by everyone like any other output file (temporary files start private).
     std::fs::set_permissions(tmp.path(), std::os::unix::fs::PermissionsExt::from_mode(0o644)).map_err(|e| Error::io(tmp.path(), e))?;

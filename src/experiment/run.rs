@@ -84,50 +84,88 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
         Backend::Kinematic => None,
     };
     let loaded = limited.as_ref().unwrap_or(&req.scenario);
-    let s = &loaded.scenario;
-    let mut setup = EpisodeSetup {
-        ego_id: EGO_ID.into(),
-        strategy: req.strategy.clone(),
-        target_lane: s.target_lane,
-        duration_s: s.duration_s,
-        end_x_m: None,
-        stop_on_collision: s.stop_on_collision,
-        neighbour_speed_ref: s.neighbour_speed_ref,
-        trace: req.trace,
-    };
     let mut warnings = Vec::new();
-    let mut core = s.core.clone();
+    let mut core = loaded.scenario.core.clone();
     let (status, episode) = match req.backend {
         Backend::Kinematic => {
             let mut world = kinematic_world(loaded, req.seed)?;
-            (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(core.clone()), &setup)?))
+            (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(core.clone()), &episode_setup(req, loaded))?))
         }
-        Backend::Sumo => {
-            let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
-            let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
-            let world = SumoSetup { gui: req.gui.clone(), ..sumo_setup(loaded, req.seed, work_dir, req.sumo_outputs.clone())? };
-            if let Some(f) = &s.flow {
-                setup.end_x_m = Some(f.insert_x_m + f.section_m);
+        Backend::Sumo => match start_sumo(req, loaded)? {
+            SumoStart::Ready(mut run) => {
+                warnings = std::mem::take(&mut run.warnings);
+                core = run.planner.config.clone();
+                let episode = run_episode(run.world.as_mut(), &run.planner, &run.setup)?;
+                run.world.close()?;
+                (RunStatus::Completed, Some(episode))
             }
-            match SumoWorld::start(world)? {
-                Started::Ready(mut world) => {
-                    warnings = world.warnings().to_vec();
-                    if s.flow.as_ref().is_some_and(|f| f.demand == FlowDemand::Config && f.density_veh_h_lane.is_some()) {
-                        warnings.push("flow.density_veh_h_lane is not used: flow.demand = \"config\" runs the config's own traffic".into());
-                    }
-                    core = core_with_size(&s.core, world.ego_dims());
-                    let planner = Planner::new(core.clone());
-                    let episode = run_episode(world.as_mut(), &planner, &setup)?;
-                    world.close()?;
-                    (RunStatus::Completed, Some(episode))
-                }
-                Started::EgoNotInserted { waited_s } => (RunStatus::EgoNotInserted { waited_s }, None),
-            }
-        }
+            SumoStart::EgoNotInserted { waited_s } => (RunStatus::EgoNotInserted { waited_s }, None),
+        },
     };
     let mut out = output(req, status, episode, started.elapsed().as_secs_f64(), core);
     out.warnings = warnings;
     Ok(out)
+}
+
+/// What the loop is asked for a run of `loaded`.
+fn episode_setup(req: &RunRequest, loaded: &LoadedScenario) -> EpisodeSetup {
+    let s = &loaded.scenario;
+    EpisodeSetup {
+        ego_id: EGO_ID.into(),
+        strategy: req.strategy.clone(),
+        target_lane: s.target_lane,
+        duration_s: s.duration_s,
+        end_x_m: s.flow.as_ref().filter(|_| req.backend == Backend::Sumo).map(|f| f.insert_x_m + f.section_m),
+        stop_on_collision: s.stop_on_collision,
+        neighbour_speed_ref: s.neighbour_speed_ref,
+        trace: req.trace,
+    }
+}
+
+/// A SUMO run set up and its ego inserted, ready for the loop.
+pub struct SumoRun {
+    /// The simulation.
+    pub world: Box<SumoWorld>,
+    /// The planner, sized to the ego SUMO inserted.
+    pub planner: Planner,
+    /// What the loop is asked.
+    pub setup: EpisodeSetup,
+    /// What the checks of the scenario against its network warn of.
+    pub warnings: Vec<String>,
+    /// SUMO's working folder when no outputs were asked for: keep it while the world runs
+    /// (it is removed when dropped).
+    pub work_dir: tempfile::TempDir,
+}
+
+/// How starting a SUMO run went.
+pub enum SumoStart {
+    /// Ready for the loop.
+    Ready(Box<SumoRun>),
+    /// The ego found no room to enter within the scenario's time-out.
+    EgoNotInserted {
+        /// How long it waited (s).
+        waited_s: f64,
+    },
+}
+
+/// Start SUMO for a run of `loaded` (the request's scenario with `flow.speeds` resolved:
+/// [`with_limit_speeds`]): warm-up, the ego inserted.
+pub fn start_sumo(req: &RunRequest, loaded: &LoadedScenario) -> Result<SumoStart> {
+    let s = &loaded.scenario;
+    let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
+    let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
+    let world = SumoSetup { gui: req.gui.clone(), ..sumo_setup(loaded, req.seed, work_dir, req.sumo_outputs.clone())? };
+    Ok(match SumoWorld::start(world)? {
+        Started::Ready(world) => {
+            let mut warnings = world.warnings().to_vec();
+            if s.flow.as_ref().is_some_and(|f| f.demand == FlowDemand::Config && f.density_veh_h_lane.is_some()) {
+                warnings.push("flow.density_veh_h_lane is not used: flow.demand = \"config\" runs the config's own traffic".into());
+            }
+            let planner = Planner::new(core_with_size(&s.core, world.ego_dims()));
+            SumoStart::Ready(Box::new(SumoRun { world, planner, setup: episode_setup(req, loaded), warnings, work_dir: temp }))
+        }
+        Started::EgoNotInserted { waited_s } => SumoStart::EgoNotInserted { waited_s },
+    })
 }
 
 /// The scenario with `flow.speeds = "limit"` resolved on its network (see
@@ -227,7 +265,7 @@ fn level_k(loaded: &LoadedScenario, seed: u64) -> LevelKSpec {
 }
 
 /// The kinematic world of a `paper` scenario.
-fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld> {
+pub fn kinematic_world(loaded: &LoadedScenario, seed: u64) -> Result<KinematicWorld> {
     let s = &loaded.scenario;
     if s.kind != ScenarioKind::Paper {
         return Err(Error::invalid("backend", format!("the kinematic backend runs `paper` scenarios only; `{}` needs SUMO", s.name)));

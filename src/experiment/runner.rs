@@ -55,11 +55,29 @@ pub struct RunnerSummary {
 /// Set when the user interrupts (Ctrl-C): no new runs start.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// Whether the runner installs its own Ctrl-C handler (the command line) or the program it
+/// runs in handles interrupts and calls [`interrupt`] (the Python package).
+static OWN_HANDLER: AtomicBool = AtomicBool::new(true);
+
+/// Leave Ctrl-C to the program the library runs in, which calls [`interrupt`] (the Python
+/// package, whose interpreter keeps its own handler).
+pub fn leave_interrupts_to_caller() {
+    OWN_HANDLER.store(false, Ordering::SeqCst);
+}
+
+/// Stop handing out new runs, as Ctrl-C does (safe to call from a signal handler).
+pub fn interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
 /// Run every point, `jobs` child processes at a time.
 pub fn run_points(points: Vec<GridPoint>, options: &RunnerOptions) -> Result<RunnerSummary> {
-    std::fs::create_dir_all(&options.runs_dir).map_err(|e| Error::io(&options.runs_dir, e))?;
+    crate::experiment::record::create_folder(&options.runs_dir)?;
     // Ctrl-C reaches the children too (same process group); stop handing out new runs.
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    INTERRUPTED.store(false, Ordering::SeqCst);
+    if OWN_HANDLER.load(Ordering::SeqCst) {
+        let _ = ctrlc::set_handler(interrupt);
+    }
     let total = points.len();
     let bar = if options.progress { ProgressBar::new(total as u64) } else { ProgressBar::hidden() };
     bar.set_style(
@@ -101,19 +119,41 @@ pub fn run_points(points: Vec<GridPoint>, options: &RunnerOptions) -> Result<Run
     Ok(RunnerSummary { ok: ok.into_inner(), failed: failed.into_inner(), not_run: total - started.into_inner() })
 }
 
+static CHILD_COMMAND: std::sync::OnceLock<(std::ffi::OsString, Vec<std::ffi::OsString>)> = std::sync::OnceLock::new();
+
+/// Make child runs start `program` with `args` before the `run` arguments, instead of this
+/// executable (the Python package runs them as `python -m lanegame`). Set once per process;
+/// a second call is ignored.
+pub fn set_child_command(program: impl Into<std::ffi::OsString>, args: Vec<std::ffi::OsString>) {
+    let _ = CHILD_COMMAND.set((program.into(), args));
+}
+
+/// The command a child run starts with: [`set_child_command`]'s, or this executable.
+fn child_command() -> Result<Command> {
+    if let Some((program, args)) = CHILD_COMMAND.get() {
+        let mut cmd = Command::new(program);
+        cmd.args(args);
+        return Ok(cmd);
+    }
+    let exe = std::env::current_exe().map_err(|e| Error::io("<current executable>", e))?;
+    Ok(Command::new(exe))
+}
+
 /// Run one point in a child process; `Ok(false)` when the run failed (and its failed
 /// record was written), `Err` when not even that was possible.
 fn run_one(point: &GridPoint, options: &RunnerOptions) -> Result<bool> {
     let record = options.runs_dir.join(&point.file_name);
-    let exe = std::env::current_exe().map_err(|e| Error::io("<current executable>", e))?;
-    let mut cmd = Command::new(exe);
+    let mut cmd = child_command()?;
     cmd.arg("run")
         .arg("--scenario")
         .arg(&options.scenario)
         .args(["--backend", options.backend.name(), "--strategy", &point.strategy.to_string(), "--seed", &point.seed.to_string()])
         .arg("--record")
         .arg(&record)
-        .arg("--quiet");
+        .arg("--quiet")
+        // The sweep's own limit stops the child first, with its record; this one is a backstop.
+        .arg("--timeout")
+        .arg(format!("{}", (options.run_timeout.as_secs_f64() + 60.0).min(604_800.0)));
     for (k, v) in &point.overrides {
         cmd.arg("--set").arg(format!("{k}={v}"));
     }

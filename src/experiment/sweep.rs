@@ -376,8 +376,16 @@ pub fn shard(points: Vec<GridPoint>, k: usize, n: usize) -> Vec<GridPoint> {
 
 /// True when a finished record for the point is in `runs` (failed runs are done again).
 #[must_use]
+///
+/// The record must be this point's run (its strategy, seed and parameters): a file copied
+/// or renamed from another point's is run again, and replaced.
 pub fn is_done(runs: &Path, point: &GridPoint) -> bool {
-    RunRecord::read(&runs.join(&point.file_name)).is_ok_and(|r| !matches!(r.status, RunStatus::Failed { .. }))
+    RunRecord::read(&runs.join(&point.file_name)).is_ok_and(|r| {
+        !matches!(r.status, RunStatus::Failed { .. })
+            && r.strategy == point.strategy.to_string()
+            && r.seed == point.seed
+            && r.parameters == crate::experiment::runner::parameters(&point.overrides)
+    })
 }
 
 #[cfg(test)]
@@ -387,6 +395,31 @@ mod tests {
     fn sweep(axes: Vec<Axis>, seeds: u64) -> Sweep {
         let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/paper.toml");
         Sweep::new(&scenario, Backend::Kinematic, &["nominal".into(), "robust".into()], &Seeds::Count(seeds), axes, "test").unwrap()
+    }
+
+    #[test]
+    fn a_record_of_another_points_run_does_not_count_as_done() {
+        let s = sweep(vec![Axis { field: "mismatch_scale".into(), values: vec!["0.0".into(), "2.0".into()] }], 2);
+        let points = s.points();
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (&points[0], &points[points.len() - 1]);
+        let req = |p: &GridPoint| crate::experiment::run::RunRequest {
+            base_digest: crate::experiment::run::scenario_digest(&s.base),
+            scenario: s.base.clone(),
+            parameters: crate::experiment::runner::parameters(&p.overrides),
+            strategy: p.strategy.clone(),
+            seed: p.seed,
+            backend: Backend::Kinematic,
+            trace: false,
+            sumo_outputs: None,
+            gui: None,
+        };
+        let out = crate::experiment::run::run(&req(a)).unwrap();
+        out.record.write_atomic(&dir.path().join(&a.file_name)).unwrap();
+        assert!(is_done(dir.path(), a));
+        // The same record under the other point's name: its seed, strategy and parameters differ.
+        std::fs::copy(dir.path().join(&a.file_name), dir.path().join(&b.file_name)).unwrap();
+        assert!(!is_done(dir.path(), b));
     }
 
     #[test]

@@ -46,34 +46,67 @@ pub struct RoadFrame {
     reach: f64,
 }
 
+/// The points of a reference line, consecutive duplicates dropped; an error unless they are
+/// finite and at least two.
+fn distinct(points: &[Vec2]) -> Result<Vec<Vec2>> {
+    let mut pts: Vec<Vec2> = Vec::with_capacity(points.len());
+    for p in points {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return Err(Error::invalid("road reference line", format!("non-finite point {p:?}")));
+        }
+        if pts.last().is_none_or(|q: &Vec2| (p - q).norm() > 1e-3) {
+            pts.push(*p);
+        }
+    }
+    if pts.len() < 2 {
+        return Err(Error::invalid("road reference line", "fewer than two distinct points"));
+    }
+    Ok(pts)
+}
+
+fn directions(pts: &[Vec2]) -> Vec<Vec2> {
+    pts.windows(2).map(|w| (w[1] - w[0]).normalize()).collect()
+}
+
+fn left(u: &Vec2) -> Vec2 {
+    Vec2::new(-u.y, u.x)
+}
+
+/// The first corner of the line through `points` sharper than about 157 degrees (there the
+/// frame's normals would cross): the corner, and how far along the line it is (m).
+#[must_use]
+pub fn sharp_corner(points: &[Vec2]) -> Option<(Vec2, f64)> {
+    let pts = distinct(points).ok()?;
+    let dirs = directions(&pts);
+    let mut along = 0.0;
+    for (k, w) in dirs.windows(2).enumerate() {
+        along += (pts[k + 1] - pts[k]).norm();
+        let (a, b) = (left(&w[0]), left(&w[1]));
+        if (a + b).normalize().dot(&b) < 0.2 {
+            return Some((pts[k + 1], along));
+        }
+    }
+    None
+}
+
 impl RoadFrame {
     /// A frame along `points` (at least two, consecutive duplicates dropped); points
     /// farther than `reach` metres from the reference are outside it.
     pub fn new(points: &[Vec2], reach: f64) -> Result<Self> {
-        let mut pts: Vec<Vec2> = Vec::with_capacity(points.len());
-        for p in points {
-            if !(p.x.is_finite() && p.y.is_finite()) {
-                return Err(Error::invalid("road reference line", format!("non-finite point {p:?}")));
-            }
-            if pts.last().is_none_or(|q: &Vec2| (p - q).norm() > 1e-3) {
-                pts.push(*p);
-            }
+        let pts = distinct(points)?;
+        if let Some((p, along)) = sharp_corner(&pts) {
+            return Err(Error::invalid(
+                "road reference line",
+                format!("a corner sharper than about 157 degrees at ({:.1}, {:.1}), {along:.1} m along it", p.x, p.y),
+            ));
         }
-        if pts.len() < 2 {
-            return Err(Error::invalid("road reference line", "fewer than two distinct points"));
-        }
-        let dirs: Vec<Vec2> = pts.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();
-        let left = |u: &Vec2| Vec2::new(-u.y, u.x);
         let mut normals = Vec::with_capacity(pts.len());
+        let dirs = directions(&pts);
         normals.push(left(&dirs[0]));
         for w in dirs.windows(2) {
             let (a, b) = (left(&w[0]), left(&w[1]));
             let bis = (a + b).normalize();
-            let cos_half = bis.dot(&b);
-            if cos_half < 0.2 {
-                return Err(Error::invalid("road reference line", "a corner sharper than about 157 degrees"));
-            }
-            normals.push(bis / cos_half);
+            normals.push(bis / bis.dot(&b));
         }
         normals.push(left(dirs.last().expect("two points make one segment")));
         let mut arc = vec![0.0];
@@ -199,6 +232,17 @@ impl RoadFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hairpin_is_refused_naming_where_it_is() {
+        // 100 m east, then back west 10 m below: a turn of about 174 degrees at (100, 0).
+        let pts = [Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(0.0, -10.0)];
+        assert_eq!(sharp_corner(&pts), Some((Vec2::new(100.0, 0.0), 100.0)));
+        let e = RoadFrame::new(&pts, 20.0).unwrap_err().to_string();
+        assert!(e.contains("a corner sharper than about 157 degrees at (100.0, 0.0), 100.0 m along it"), "{e}");
+        // A right angle is followed.
+        assert_eq!(sharp_corner(&[Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(100.0, 100.0)]), None);
+    }
     use proptest::prelude::*;
 
     /// An S-bend: straight, a left arc of radius 400 m, a right arc, straight, sampled every 2 degrees.

@@ -2,9 +2,10 @@
 //! which are skipped with a warning, and which scenario versions may be pooled.
 //!
 //! A folder is searched recursively for `*.json` files, in name order. Names starting
-//! with `.` (temporary files of atomic writes, hidden folders) and JSON files that are
-//! not records (no `record_format`, e.g. a sweep manifest) are ignored silently; traces
-//! (`*.trace.jsonl`) are read later, next to their records. A file that is not valid
+//! with `.` (temporary files of atomic writes, hidden folders), sweep manifests
+//! (`sweep.json`) and report summaries (`summary.json`) are ignored silently, other JSON files that are not records (no
+//! `record_format`) with one warning counting them; a byte-order mark before a record is
+//! allowed; traces (`*.trace.jsonl`) are read later, next to their records. A file that is not valid
 //! JSON, a record of another format, or a record that does not parse is skipped with a
 //! warning naming it, and so is a second record of a run already read. Records of an
 //! older format are refused rather than read with parts missing: format 3 added the
@@ -80,6 +81,7 @@ pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
     let mut loaded = Loaded { inputs: inputs.to_vec(), ..Loaded::default() };
     let mut files_seen = BTreeSet::new();
     let mut empty = vec![];
+    let mut not_records = vec![];
     for input in inputs {
         let is_dir = std::fs::metadata(input).map_err(|e| Error::io(input, e))?.is_dir();
         let files = if is_dir { json_files(input)? } else { vec![input.clone()] };
@@ -93,7 +95,10 @@ pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
                 Candidate::NotRecord if !is_dir => {
                     loaded.warnings.push(format!("{} is not a run record (no `record_format`); ignored", file.display()))
                 }
-                Candidate::NotRecord => {}
+                // A sweep's manifest and a report's summary beside the runs are expected; any
+                // other JSON is counted.
+                Candidate::NotRecord if file.file_name().is_some_and(|n| n == "sweep.json" || n == "summary.json") => {}
+                Candidate::NotRecord => not_records.push(file),
                 Candidate::Bad(reason) => loaded.skip(file, reason),
             }
         }
@@ -111,6 +116,13 @@ pub fn load(inputs: &[PathBuf], versions: VersionPolicy) -> Result<Loaded> {
     }
     for input in empty {
         loaded.warnings.push(format!("no run records under {input}"));
+    }
+    if let Some(first) = not_records.first() {
+        loaded.warnings.push(format!(
+            "{} JSON file(s) are not run records (no `record_format`) and were ignored, e.g. {}",
+            not_records.len(),
+            first.display()
+        ));
     }
     loaded.drop_repeated_runs();
     if versions == VersionPolicy::Refuse {
@@ -184,7 +196,9 @@ fn read_candidate(path: &Path) -> Candidate {
         Ok(t) => t,
         Err(e) => return Candidate::Bad(e.to_string()),
     };
-    let value: serde_json::Value = match serde_json::from_str(&text) {
+    // A byte-order mark (some editors write one) is not part of the JSON.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let value: serde_json::Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(e) => return Candidate::Bad(format!("not valid JSON: {e}")),
     };
@@ -196,7 +210,7 @@ fn read_candidate(path: &Path) -> Candidate {
         let hint = if older { " (older records lack the collision taxonomy, `outcome.ego_collisions`: run them again)" } else { "" };
         return Candidate::Bad(format!("record format {format}, but this lanegame reads format {RECORD_FORMAT}{hint}"));
     }
-    match serde_json::from_str::<RunRecord>(&text) {
+    match serde_json::from_str::<RunRecord>(text) {
         Ok(r) if r.status == RunStatus::Completed && (r.outcome.is_none() || r.measures.is_none()) => {
             Candidate::Bad("a completed run without outcome or measures".into())
         }

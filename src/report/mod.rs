@@ -28,6 +28,7 @@ use std::path::{Path, PathBuf};
 pub use collisions::{CollisionCounts, KindCount, PhaseCount};
 pub use load::{Loaded, LoadedRun, VersionPolicy, load};
 pub use summary::{Group, GroupKey, PooledClassifier, SUMMARY_FORMAT, Summary, neighbour_scores, summarise};
+pub use tables::runs_csv;
 
 use crate::experiment::RunRecord;
 use crate::experiment::record::write_atomic;
@@ -78,13 +79,40 @@ impl Written {
     }
 }
 
+/// Why no ROC curve was drawn; when the ego believed things of neighbours whose types have no
+/// ground truth at all (a user's own config), say which types and how to give them one.
+fn unscored_note(loaded: &Loaded) -> String {
+    let mut untyped = std::collections::BTreeSet::new();
+    let mut known = false;
+    for r in &loaded.runs {
+        for b in r.record.beliefs.values().filter(|b| b.updates >= 1) {
+            match r.record.level0_truth(&b.kind) {
+                Some(_) => known = true,
+                None => {
+                    untyped.insert(b.kind.as_str());
+                }
+            }
+        }
+    }
+    if known || untyped.is_empty() {
+        return "no strategy scored neighbours of both classes (level-0-like, level-1-like): no roc.png".into();
+    }
+    let types: Vec<&str> = untyped.into_iter().collect();
+    format!(
+        "no neighbour's type has a ground truth (types seen: {}), so the classifier is not scored and there is no roc.png: \
+         truth is known for the bundled `aggressive` and `cautious` types, level-k drivers, and the types a scenario's \
+         `sumo.driver_levels` maps (docs/own-network.md)",
+        types.join(", ")
+    )
+}
+
 /// Write the report of `summary` (made from `loaded`) into `out_dir`.
 pub fn write(summary: &Summary, loaded: &Loaded, out_dir: &Path, options: &Options) -> Result<Written> {
     let belief_run = match &options.belief_run {
         Some(path) => Some(LoadedRun { path: path.clone(), record: RunRecord::read(path)? }),
         None => plots::belief::default_run(&loaded.runs).cloned(),
     };
-    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    crate::experiment::record::create_folder(out_dir)?;
     let mut w = Written::default();
     let json = serde_json::to_string_pretty(summary).map_err(|e| Error::invalid("summary.json", e.to_string()))?;
     w.file(out_dir.join("summary.json"), json.as_bytes())?;
@@ -152,7 +180,7 @@ pub fn write(summary: &Summary, loaded: &Loaded, out_dir: &Path, options: &Optio
     if plots::roc::draw(summary, &path)? {
         w.files.push(path);
     } else {
-        w.notes.push("no strategy scored neighbours of both classes (level-0-like, level-1-like): no roc.png".into());
+        w.notes.push(unscored_note(loaded));
     }
     Ok(w)
 }

@@ -264,7 +264,7 @@ impl Summary {
 }
 
 /// `runs.csv`: one row per run, every parameter a column.
-pub(crate) fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
+pub fn runs_csv(loaded: &Loaded) -> Result<Vec<u8>> {
     let params: BTreeSet<&String> = loaded.runs.iter().flat_map(|r| swept(&r.record).map(|(k, _)| k)).collect();
     let mut w = csv::Writer::from_writer(vec![]);
     let mut header: Vec<&str> = vec!["file", "scenario", "version", "backend", "strategy", "seed"];

@@ -188,6 +188,34 @@ pub trait Simulator {
     }
 }
 
+/// A simulator lent to the loop drives as the simulator itself.
+impl<S: Simulator + ?Sized> Simulator for &mut S {
+    fn step_length(&self) -> f64 {
+        (**self).step_length()
+    }
+    fn time(&self) -> f64 {
+        (**self).time()
+    }
+    fn road(&self) -> Road {
+        (**self).road()
+    }
+    fn place_ego(&mut self, state: &VehicleState) -> Result<()> {
+        (**self).place_ego(state)
+    }
+    fn hand_over_ego(&mut self, target_lane: u32) -> Result<()> {
+        (**self).hand_over_ego(target_lane)
+    }
+    fn advance(&mut self) -> Result<StepReport> {
+        (**self).advance()
+    }
+    fn sense(&mut self) -> Result<Sensing> {
+        (**self).sense()
+    }
+    fn show(&mut self, view: &view::SceneView) -> Result<()> {
+        (**self).show(view)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

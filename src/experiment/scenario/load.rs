@@ -293,6 +293,7 @@ impl LoadedScenario {
         }
         if let Some(sumo) = &s.sumo {
             self.within("sumo.origin_m", sumo.origin_m, 0.0, MAX_POSITION_M, "m")?;
+            check_extra_args(&sumo.extra_args).map_err(|reason| self.err("sumo.extra_args", reason))?;
         } else {
             self.check_on_road(&s.road, "a road of")?;
         }
@@ -335,6 +336,62 @@ impl LoadedScenario {
         self.within(&format!("{field}.x_m"), start.x_m, -MAX_POSITION_M, MAX_POSITION_M, "m")?;
         self.within(&format!("{field}.speed_kmh"), start.speed_kmh, 0.0, MAX_SPEED_KMH, "km/h")
     }
+}
+
+/// The SUMO options `sumo.extra_args` may hold: those that change how the simulation runs
+/// (step, sublane model, collisions, teleports, insertion, driver defaults, randomness of
+/// departures) and those that only quiet SUMO's log (its verbose log is refused: it would mix
+/// into lanegame's output). Outputs, inputs, process control
+/// (remote ports, help, version) and the seed (each run's own) are refused: they would write
+/// outside the run's folder, hang, or change what the run is.
+pub const SUMO_OPTIONS_ALLOWED: [&str; 26] = [
+    "--step-length",
+    "--step-method.ballistic",
+    "--lateral-resolution",
+    "--collision.action",
+    "--collision.mingap-factor",
+    "--collision.check-junctions",
+    "--collision.stoptime",
+    "--time-to-teleport",
+    "--time-to-teleport.highways",
+    "--time-to-teleport.disconnected",
+    "--max-depart-delay",
+    "--sloppy-insert",
+    "--eager-insert",
+    "--random-depart-offset",
+    "--scale",
+    "--ignore-junction-blocker",
+    "--default.speeddev",
+    "--default.carfollowmodel",
+    "--default.action-step-length",
+    "--default.emergencydecel",
+    "--lanechange.duration",
+    "--lanechange.overtake-right",
+    "--emergencydecel.warning-threshold",
+    "--no-warnings",
+    "--no-step-log",
+    "--duration-log.disable",
+];
+
+/// Refuse any option of `args` that [`SUMO_OPTIONS_ALLOWED`] does not list, naming it. A
+/// token is an option when it starts with `-` and a letter or a second `-`; the others are
+/// values (`-1` included).
+fn check_extra_args(args: &[String]) -> std::result::Result<(), String> {
+    for arg in args {
+        let mut chars = arg.chars();
+        let is_option = chars.next() == Some('-') && chars.next().is_some_and(|c| c == '-' || c.is_ascii_alphabetic());
+        if !is_option {
+            continue;
+        }
+        let name = arg.split_once('=').map_or(arg.as_str(), |(n, _)| n);
+        if !SUMO_OPTIONS_ALLOWED.contains(&name) {
+            return Err(format!(
+                "`{}` is not allowed: extra_args may change how SUMO simulates (e.g. --step-length, --lateral-resolution, --collision.action), not its outputs, inputs, seed or process (docs/input-limits.md lists the options)",
+                crate::error::printable(name)
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -81,6 +81,40 @@ fn check_config(config: &Path) -> Result<Vec<(PathBuf, bool)>> {
     Ok(named)
 }
 
+/// What `inspect` reads of a configuration without starting it: its network and the named
+/// routes (`<route id=".." edges=".."/>`) of its route and additional files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigRoutes {
+    /// The network it names.
+    pub net: PathBuf,
+    /// Every named route, in file order.
+    pub routes: Vec<(String, Vec<String>)>,
+}
+
+/// Read a configuration's network and named routes as [`ConfigRoutes`], checking every file
+/// as [`check`] does; compressed route files are not read.
+pub fn config_routes(config: &Path) -> Result<ConfigRoutes> {
+    let files = check_config(config)?;
+    let net = files.iter().find(|(_, is_net)| *is_net).map(|(p, _)| p.clone()).ok_or_else(|| {
+        Error::invalid(format!("SUMO configuration {}", config.display()), "names no network (<net-file value=\"...\"/> in <input>)")
+    })?;
+    let mut routes = Vec::new();
+    for (path, is_net) in &files {
+        check_file(path, *is_net)?;
+        if *is_net || !path.is_file() || path.extension().is_some_and(|e| e == "gz") {
+            continue;
+        }
+        elements(path, |element, attributes| {
+            let get = |name: &str| attributes.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str());
+            if let (true, Some(id), Some(edges)) = (element == "route", get("id"), get("edges")) {
+                routes.push((id.to_string(), edges.split_whitespace().map(str::to_string).collect()));
+            }
+            Ok(())
+        })?;
+    }
+    Ok(ConfigRoutes { net, routes })
+}
+
 /// Check one file; in a network every numeric attribute too. A file that is missing or
 /// compressed is left to SUMO, whose own message names it.
 fn check_file(path: &Path, is_net: bool) -> Result<()> {
@@ -101,6 +135,12 @@ fn check_file(path: &Path, is_net: bool) -> Result<()> {
                     }
                 }
             }
+            if is_net && element == "lane" && key == "width" && value.trim().parse::<f64>().is_ok_and(|w| w <= 0.0) {
+                return Err(format!(
+                    "element <lane>, attribute `width`: `{}` is not a width, expected a positive number of metres (leave it out for SUMO's default)",
+                    clip(value)
+                ));
+            }
         }
         Ok(())
     })
@@ -109,6 +149,12 @@ fn check_file(path: &Path, is_net: bool) -> Result<()> {
 /// Stream through an XML file, refusing entity declarations, and hand every attribute to
 /// `visit` as (element, attribute, value); its error, with the file and line, is the check's.
 fn scan(path: &Path, mut visit: impl FnMut(&str, &str, &str) -> std::result::Result<(), String>) -> Result<()> {
+    elements(path, |element, attributes| attributes.iter().try_for_each(|(key, value)| visit(element, key, value)))
+}
+
+/// Stream through an XML file, refusing entity declarations, and hand every element to
+/// `visit` with its attributes; its error, with the file and line, is the check's.
+fn elements(path: &Path, mut visit: impl FnMut(&str, &[(String, String)]) -> std::result::Result<(), String>) -> Result<()> {
     let fail = |line: usize, what: String| Error::invalid(format!("SUMO input {}", path.display()), format!("line {line}: {what}"));
     let text = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let mut reader = quick_xml::Reader::from_reader(text.as_slice());
@@ -123,12 +169,13 @@ fn scan(path: &Path, mut visit: impl FnMut(&str, &str, &str) -> std::result::Res
             }
             Ok(Event::Start(e) | Event::Empty(e)) => {
                 let element = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                let mut attributes = Vec::new();
                 for attr in e.attributes() {
                     let attr = attr.map_err(|err| fail(line_at(at), format!("element <{element}>: {err}")))?;
-                    let key = String::from_utf8_lossy(attr.key.as_ref()).into_owned();
-                    let value = String::from_utf8_lossy(&attr.value);
-                    visit(&element, &key, &value).map_err(|what| fail(line_at(at), what))?;
+                    attributes
+                        .push((String::from_utf8_lossy(attr.key.as_ref()).into_owned(), String::from_utf8_lossy(&attr.value).into_owned()));
                 }
+                visit(&element, &attributes).map_err(|what| fail(line_at(at), what))?;
             }
             // Malformed XML is SUMO's to report: its message says what and where.
             Err(_) => return Ok(()),
@@ -197,6 +244,16 @@ mod tests {
         // Through a config naming it, too.
         let cfg = write(dir.path(), "c.sumocfg", "<configuration><input><net-file value=\"n.net.xml\"/></input></configuration>");
         assert!(check(&StartOptions::config(&cfg)).unwrap_err().to_string().contains("n.net.xml"));
+    }
+
+    #[test]
+    fn a_lane_of_no_width_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        for width in ["-3.5", "0"] {
+            let net = write(dir.path(), "n.net.xml", &NET.replace("speed=\"33.33\"", &format!("speed=\"33.33\" width=\"{width}\"")));
+            let e = check(&StartOptions::net(&net)).unwrap_err().to_string();
+            assert!(e.contains("line 4") && e.contains("attribute `width`") && e.contains(&format!("`{width}` is not a width")), "{e}");
+        }
     }
 
     #[test]

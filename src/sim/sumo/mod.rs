@@ -62,9 +62,10 @@ mod session;
 mod types;
 mod vehicle;
 
+pub use inputs::{ConfigRoutes, config_routes};
 pub use python::{
     IGNORED_PREFIX, IGNORED_VARIABLES, LibsumoInfo, PythonEnvironment, VenvProbe, VenvStatus, environment, ignore_variables,
-    ignored_variables, libsumo_info,
+    ignored_variables, libsumo_info, use_host_interpreter,
 };
 pub use session::Sumo;
 pub use types::{Collision, Context, Departure, LanePlace, Pose, StartOptions, SumoInput, VehicleReading};

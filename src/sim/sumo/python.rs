@@ -144,6 +144,15 @@ pub fn ignored_variables() -> &'static [(String, String)] {
     IGNORED.get().map_or(&[], Vec::as_slice)
 }
 
+static HOSTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Use the interpreter lanegame is loaded into as it is: no project environment is looked
+/// for or added to `sys.path` (the Python package calls this when Python imports it; libsumo
+/// then comes from that Python's own packages).
+pub fn use_host_interpreter() {
+    HOSTED.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
 static ENVIRONMENT: PyOnceLock<std::result::Result<PythonEnvironment, String>> = PyOnceLock::new();
 
 /// Start the interpreter (once per process) and add the project environment to `sys.path`.
@@ -198,6 +207,13 @@ pub(super) fn sumo_gui_program(py: Python<'_>) -> Result<String> {
 fn import_sumo_module<'py>(py: Python<'py>, name: &str) -> Result<Bound<'py, PyModule>> {
     let env = environment_in(py)?;
     py.import(name).map_err(|err| {
+        if HOSTED.load(std::sync::atomic::Ordering::SeqCst) {
+            return Error::Python(format!(
+                "cannot import {name} ({}) in the Python at {}; install the pinned SUMO packages into it: pip install -r scripts/requirements.txt",
+                exception_message(py, &err),
+                env.prefix,
+            ));
+        }
         let looked: Vec<String> = env.probes.iter().map(ToString::to_string).collect();
         Error::Python(format!(
             "cannot import {name} ({}) in Python {} at {}; looked for the project environment in: {}; {SETUP_HINT}",
@@ -230,6 +246,9 @@ fn set_up(py: Python<'_>) -> std::result::Result<PythonEnvironment, String> {
         site_packages: None,
         probes: Vec::new(),
     };
+    if HOSTED.load(std::sync::atomic::Ordering::SeqCst) {
+        return Ok(environment);
+    }
     let python_dir = format!("python{major}.{minor}");
     for (source, path) in candidates() {
         if same_dir(&path, &environment.probes) {

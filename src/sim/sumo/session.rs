@@ -61,11 +61,14 @@ impl Sumo {
             message: "another SUMO simulation is open in this process (libsumo runs one at a time); close it first".to_string(),
         })?;
         let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
-        if options.gui && display.is_none() {
-            return Err(Error::Python(
-                "sumo-gui needs a display and DISPLAY is not set (for a virtual one, run under `xvfb-run -a` from Debian's xvfb)"
-                    .to_string(),
-            ));
+        if options.gui {
+            let Some(display) = display else {
+                return Err(Error::Python(
+                    "sumo-gui needs a display and DISPLAY is not set (for a virtual one, run under `xvfb-run -a` from Debian's xvfb)"
+                        .to_string(),
+                ));
+            };
+            check_display(&display.to_string_lossy())?;
         }
         Python::attach(|py| {
             let mut line = options.command_line();
@@ -156,6 +159,31 @@ impl Drop for Sumo {
     fn drop(&mut self) {
         let _ = self.close();
     }
+}
+
+/// Refuse a display that no X server serves (sumo-gui would wait for it, and TraCI retry for
+/// a minute): a local one (`:N`) must have its socket `/tmp/.X11-unix/XN` accept a
+/// connection, a remote one (`host:N`) its TCP port `6000 + N` within two seconds.
+fn check_display(display: &str) -> Result<()> {
+    let unserved = |why: String| {
+        Error::Python(format!(
+            "sumo-gui needs a display, and DISPLAY={display} is not served ({why}); start an X server there, or run under `xvfb-run -a` for a virtual one"
+        ))
+    };
+    let (host, rest) = display.rsplit_once(':').ok_or_else(|| unserved("not of the form [host]:N".into()))?;
+    let number: u16 = rest.split('.').next().and_then(|n| n.parse().ok()).ok_or_else(|| unserved("not of the form [host]:N".into()))?;
+    if host.is_empty() || host == "unix" {
+        let socket = format!("/tmp/.X11-unix/X{number}");
+        return std::os::unix::net::UnixStream::connect(&socket).map(drop).map_err(|e| unserved(format!("{socket}: {e}")));
+    }
+    let port = u16::try_from(6000 + u32::from(number)).map_err(|_| unserved(format!("display number {number} is beyond TCP's ports")))?;
+    let address = std::net::ToSocketAddrs::to_socket_addrs(&(host, port))
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| unserved(format!("cannot resolve {host}")))?;
+    std::net::TcpStream::connect_timeout(&address, std::time::Duration::from_secs(2))
+        .map(drop)
+        .map_err(|e| unserved(format!("{host}:{port}: {e}")))
 }
 
 /// Run `f` with file descriptor 2 redirected into a temporary file, and return what was

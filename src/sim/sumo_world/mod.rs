@@ -122,7 +122,7 @@ impl SumoWorld {
             options = options.with_routes(routes);
         }
         if let Some(dir) = &setup.outputs {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            crate::experiment::record::create_folder(dir)?;
             let path = |name: &str| dir.join(name).display().to_string();
             options = options.with_args(["--fcd-output".into(), path("fcd.xml"), "--collision-output".into(), path("collisions.xml")]);
         }

@@ -154,6 +154,14 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
     let road = Road { spans, ..Road::uniform(lanes_u, width) };
     let right = offsets.iter().copied().max().unwrap_or(0).max(0);
     let left = counts.iter().zip(&offsets).map(|(n, off)| n - off).max().unwrap_or(lanes).max(lanes);
+    if let Some((p, along)) = crate::geometry::sharp_corner(&points) {
+        // The line runs along the right edge of the lanes; name the edge the corner is on.
+        let edge = starts.iter().rev().find(|(_, start)| *start <= along + 1e-6).map_or("?", |(e, _)| e.as_str());
+        return Err(bad_route(format!(
+            "the right edge of its lanes turns by more than about 157 degrees on edge {edge}, at ({:.1}, {:.1}), {along:.1} m along the route: the road frame cannot follow it",
+            p.x, p.y
+        )));
+    }
     let frame = RoadFrame::new(&points, f64::from(left + right) * width + 20.0)?;
     Ok(RouteGeometry { frame, road, edges: starts, lane_offsets: offsets })
 }
