@@ -43,9 +43,21 @@ link_sumo_home() {
   ln -sfn "$home" "$venv/sumo-home"
 }
 
+# The Python package `lanegame` (python/, pyproject.toml), built from this checkout and
+# installed into .venv; cargo rebuilds only what changed. Its own target folder keeps its
+# build (no embedded interpreter, no libpython) apart from the binary's.
+install_package() {
+  local log="$root/target/python/maturin.log"
+  mkdir -p "$root/target/python"
+  ( cd "$root" && VIRTUAL_ENV="$venv" CARGO_TARGET_DIR="$root/target/python" \
+      "$venv/bin/maturin" develop --release >"$log" 2>&1 ) \
+    || { cat "$log" >&2; echo "setup: building the Python package failed (maturin develop; log above, in $log)" >&2; exit 1; }
+}
+
 stamp="$venv/.lanegame-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
   link_sumo_home
+  install_package
   exit 0
 fi
 
@@ -59,9 +71,11 @@ if ! "$venv/bin/python" -c 'import sysconfig,sys; sys.exit(0 if sysconfig.get_co
        "pyo3 cannot embed it. Point LANEGAME_PYTHON at a Python built with --enable-shared and remove .venv" >&2
   exit 1
 fi
-echo "setup: installing pinned SUMO into $venv (this downloads about 250 MB once)"
+echo "setup: installing pinned SUMO and the Python tools into $venv (this downloads about 300 MB once)"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
 cp "$req" "$stamp"
 rm -f "$venv/sumo-home"
 link_sumo_home
+echo "setup: building the Python package lanegame into $venv"
+install_package
 echo "setup: done ($("$venv/bin/python" -c 'import libsumo; print(libsumo.getVersion()[1])'))"
