@@ -42,6 +42,8 @@ fn compare_prints_the_key_columns_within_100_columns_and_keeps_the_rest_in_table
         assert!(row.split_whitespace().nth(1) == Some("3") && row.contains('[') && row.contains(']'), "{row:?}");
     }
     assert!(stdout.contains("all columns: ") && stdout.contains("tables.md"), "{stdout}");
+    // The compact columns say which statistic they are (tables.md's mean speed is a mean).
+    assert!(stdout.contains("km/h: medians over runs") && stdout.contains("tables.md: their mean"), "{stdout}");
     // The full tables: in tables.md, and in `report`'s terminal output, wider than 100.
     let md = std::fs::read_to_string(out.join("report/tables.md")).unwrap();
     assert!(md.contains("LC distance m: median [q1, q3]") && md.contains("latency ms: median / max p99"), "{md}");

@@ -212,3 +212,43 @@ fn print_scenario_shows_the_speeds_the_limit_gives() {
     let kinematic = lanegame(&["run", "--scenario", path.to_str().unwrap(), "--print-scenario", "--backend", "kinematic"]);
     assert!(!String::from_utf8_lossy(&kinematic.stdout).contains("flow.speeds = \"limit\": "));
 }
+
+/// On SUMO's OpenStreetMap A10 net, whose edges' lengths do not add up to the geometric length
+/// of their lanes, `inspect` gives a route the length that a scenario on it is checked against
+/// (the road frame's), and says what the edges add up to.
+#[test]
+fn inspect_gives_a_route_the_length_the_scenario_check_uses() {
+    let net = game_ramp().parent().unwrap().join("A10KW/osm.net.xml");
+    let out = lanegame(&["inspect", net.to_str().unwrap(), "--limit", "1"]);
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let number_before = |text: &str, marker: &str| -> f64 {
+        let head = &text[..text.find(marker).unwrap_or_else(|| panic!("`{marker}` in {text}"))];
+        head.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let inspected = number_before(&text, " m along the road frame (the edges' lengths add up to");
+    let edges_sum = number_before(&text, " m), ");
+    assert!((inspected - edges_sum).abs() >= 0.05, "{text}");
+    // A scenario on that route, through a config of the net and the route inspect suggests.
+    let route = text.lines().find_map(|l| l.trim().strip_prefix("route file: ")).unwrap();
+    let route = &route[..route.find("/>").unwrap() + 2];
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("route.add.xml"), format!("<additional>{route}</additional>\n")).unwrap();
+    let config = dir.path().join("a10.sumocfg");
+    std::fs::write(
+        &config,
+        format!(
+            "<configuration><input><net-file value={:?}/><additional-files value=\"route.add.xml\"/></input></configuration>\n",
+            net.display().to_string()
+        ),
+    )
+    .unwrap();
+    let scenario = dir.path().join("a10.toml");
+    let flow = Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow.toml");
+    std::fs::write(&scenario, format!("base = {flow:?}\ntarget_lane = 1\n[flow]\ndemand = \"config\"\ninsert_lane = 0\ninsert_x_m = 100.0\n[sumo]\nconfig = {:?}\nroute = \"main\"\nego_type = \"DEFAULT_VEHTYPE\"\n", config.display().to_string())).unwrap();
+    let check = lanegame(&["inspect", "--scenario", scenario.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&check.stderr).to_string();
+    assert_eq!(check.status.code(), Some(1), "{err}");
+    let checked = number_before(&err, " m long from its start");
+    assert!((checked - inspected).abs() < 0.05, "inspect: {inspected} m, the check: {checked} m ({err})");
+}

@@ -81,7 +81,11 @@ fn inspect_counts_lanes_by_where_they_lead_along_both_ramp_routes() {
     let net = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/ramp/ramp.net.xml");
     let out = stdout(&lanegame(&["inspect", net.to_str().unwrap()]));
     assert!(out.contains("through route 1: 3 edges, 2000.3 m, 3-4 lanes"), "{out}");
-    assert!(out.contains("through route 2: 3 edges, 1404.1 m, 1-4 lanes, speed limit 80-120 km/h"), "{out}");
+    // The road frame's length, which a scenario is checked against, and what the edges add up to.
+    assert!(
+        out.contains("through route 2: 3 edges, 1404.7 m along the road frame (the edges' lengths add up to 1404.1 m), 1-4 lanes, speed limit 80-120 km/h"),
+        "{out}"
+    );
     // Counted by where they lead, both routes have the three lanes of their last edge; B's
     // extra (acceleration) lane is lane -1, and the ramp, which leads into it, lane -1 too.
     assert!(out.contains("the road is the 3 lanes of the last edge; elsewhere B lanes -1 to 2 (lane -1"), "{out}");
@@ -270,4 +274,23 @@ fn inspecting_a_config_writes_nothing_and_prints_only_the_description() {
     assert!(!out.contains("Loading") && stderr(&o).is_empty(), "SUMO's log leaked: {out} {}", stderr(&o));
     let written: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(written, [std::ffi::OsString::from("busy.sumocfg")], "inspect wrote beside the config");
+}
+
+/// `inspect` names the edges that cross a route without a junction: on `crossing3` the bridge
+/// `b` over the motorway, and from the bridge both carriageways under it; the opposite
+/// carriageway, alongside but never across, is not named.
+#[test]
+fn inspect_names_the_edges_that_cross_a_route_without_a_junction() {
+    let cfg = net_file("crossing3", "bare.sumocfg");
+    let out = stdout(&lanegame(&["inspect", cfg.to_str().unwrap()]));
+    let crossing = |route: &str| {
+        let block = &out[out.find(&format!("route `{route}`:")).unwrap_or_else(|| panic!("{out}"))..];
+        let block = &block[..block[1..].find("\nroute `").map_or(block.len(), |i| i + 1)];
+        block.lines().find(|l| l.contains("crossed without a junction")).map(str::trim).map(str::to_string)
+    };
+    let main = crossing("main").unwrap_or_else(|| panic!("{out}"));
+    assert!(main.ends_with("by 1 edge(s), whose vehicles are not neighbours: b at 1998 m"), "{main}");
+    let bridge = crossing("bridge").unwrap_or_else(|| panic!("{out}"));
+    assert!(bridge.contains("by 2 edge(s)") && bridge.contains("e1 at ") && bridge.contains("w1 at "), "{bridge}");
+    assert!(!main.contains("w0") && !main.contains("w1"), "{main}");
 }

@@ -37,6 +37,12 @@ fn pixels_near(png_file: &Path, colour: Colour) -> usize {
     buf[..info.buffer_size()].chunks(channels).filter(|p| p[..3].iter().zip(colour).all(|(a, b)| a.abs_diff(b) <= 40)).count()
 }
 
+/// An image's width and height.
+fn png_size(png_file: &Path) -> (u32, u32) {
+    let reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png_file).unwrap())).read_info().unwrap();
+    (reader.info().width, reader.info().height)
+}
+
 #[test]
 fn the_live_view_shows_the_beliefs_and_the_plan_and_runs_as_libsumo_does() {
     let dir = tempfile::tempdir().unwrap();
@@ -55,6 +61,12 @@ fn the_live_view_shows_the_beliefs_and_the_plan_and_runs_as_libsumo_does() {
     for (name, n) in [("P0 = 0.5", pixels_near(&shot, p0_colour(0.5))), ("ego", ego), ("plan", pixels_near(&shot, PLAN_COLOUR))] {
         assert!(n >= 10, "{n} {name} pixels in {}", shot.display());
     }
+    // The view has the default window's size (1280 x 720, less sumo-gui's bars), whatever the
+    // virtual screen, and is zoomed on the ego: 200 m across, the ego some 30 pixels long
+    // (at sumo-gui's own zoom, a 590 x 156 view, it was about 10).
+    let (width, height) = png_size(&shot);
+    assert!(width >= 1200 && height >= 450, "a {width} x {height} view");
+    assert!(ego >= 80, "{ego} ego pixels in {}", shot.display());
     // TraCI and libsumo run the same simulation: the records agree but for the clock.
     let read = |p: &Path| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
     let (g, p) = (read(&gui_record), read(&plain_record));

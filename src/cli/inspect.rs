@@ -10,7 +10,7 @@ use crate::experiment::run::check_on_net;
 use crate::experiment::scenario::{COMMAND_LINE, blame_override};
 use crate::sim::sumo::{StartOptions, Sumo};
 use crate::sim::sumo_net::{RouteProfile, junction_gaps, profile, read_net, through_routes};
-use crate::sim::sumo_world::route_geometry;
+use crate::sim::sumo_world::{crossing_edges, road_edges, route_geometry};
 
 /// Most through routes looked for in a net with none loaded.
 const MAX_THROUGH_ROUTES: usize = 1000;
@@ -187,7 +187,11 @@ fn describe(sumo: &mut Sumo, file: &Path, is_config: bool, routes: &[(String, Ve
             id.clone()
         };
         let frame = route_geometry(sumo, &route_id)
-            .map(|g| (g.road.lanes, g.lane_offsets))
+            .and_then(|g| {
+                let road = road_edges(sumo, edges, crate::experiment::scenario::DEFAULT_SENSOR_RADIUS_M)?;
+                let crossed_by = crossing_edges(sumo, &g, &road)?;
+                Ok(RouteFrame { lanes: g.road.lanes, lane_offsets: g.lane_offsets, length_m: g.frame.length(), crossed_by })
+            })
             .map_err(|e| e.to_string().replace(&format!("route {route_id}"), &format!("route {id}")));
         s.push('\n');
         s.push_str(&route_text(p, derived, is_config, &frame));
@@ -200,16 +204,42 @@ fn span(lo: f64, hi: f64, digits: usize) -> String {
     if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) { format!("{lo:.digits$}") } else { format!("{lo:.digits$}-{hi:.digits$}") }
 }
 
-/// One route: its edges, then what a scenario on it needs.
-pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std::result::Result<(u32, Vec<i32>), String>) -> String {
+/// What a run would build on a route: its road frame's lane count, SUMO lane offsets and length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteFrame {
+    /// Through lanes.
+    pub lanes: u32,
+    /// Per edge, the SUMO index of frame lane 0.
+    pub lane_offsets: Vec<i32>,
+    /// Length of the frame along its reference line (m): the length a scenario's positions
+    /// are checked against.
+    pub length_m: f64,
+    /// Edges that cross the route without a junction (a bridge, a road under it), with the
+    /// route distance of the crossing: vehicles there are not neighbours.
+    pub crossed_by: Vec<(String, f64)>,
+}
+
+/// At most this many crossing edges are named per route.
+const CROSSINGS_NAMED: usize = 8;
+
+/// One route: its edges, then what a scenario on it needs. Its length is the road frame's
+/// (what a scenario is checked against) when there is one; SUMO's edge lengths, which the
+/// edge table lists, may add up to a little more or less.
+pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std::result::Result<RouteFrame, String>) -> String {
     let mut s = String::new();
-    let length = p.length_m();
+    let edges_length = p.length_m();
+    let length = frame.as_ref().map_or(edges_length, |f| f.length_m);
+    let along = if (length - edges_length).abs() >= 0.05 {
+        format!(" along the road frame (the edges' lengths add up to {edges_length:.1} m)")
+    } else {
+        String::new()
+    };
     let (lo, hi) = p.lane_range();
     let (vlo, vhi) = p.speed_range_mps();
     let name = if derived { p.id.clone() } else { format!("route `{}`", p.id) };
     let _ = writeln!(
         s,
-        "{name}: {} edges, {length:.1} m, {} lanes, speed limit {} km/h",
+        "{name}: {} edges, {length:.1} m{along}, {} lanes, speed limit {} km/h",
         p.sections.len(),
         span(lo as f64, hi as f64, 0),
         span(vlo * 3.6, vhi * 3.6, 0)
@@ -245,7 +275,7 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
         Err(reason) => {
             let _ = writeln!(s, "    not runnable: {reason}");
         }
-        Ok((through, offsets)) => {
+        Ok(RouteFrame { lanes: through, lane_offsets: offsets, crossed_by, .. }) => {
             let half = 0.5 * crate::config::CoreConfig::default().vehicle.length_m;
             let _ = writeln!(
                 s,
@@ -274,6 +304,17 @@ pub fn route_text(p: &RouteProfile, derived: bool, is_config: bool, frame: &std:
                 2.0 * half,
                 length - half
             );
+            if !crossed_by.is_empty() {
+                let named: Vec<String> = crossed_by.iter().take(CROSSINGS_NAMED).map(|(e, at)| format!("{e} at {at:.0} m")).collect();
+                let more = crossed_by.len().saturating_sub(CROSSINGS_NAMED);
+                let _ = writeln!(
+                    s,
+                    "    crossed without a junction (a bridge, a road under it) by {} edge(s), whose vehicles are not neighbours: {}{}",
+                    crossed_by.len(),
+                    named.join(", "),
+                    if more > 0 { format!(" and {more} more") } else { String::new() }
+                );
+            }
         }
     }
     let _ = writeln!(

@@ -54,6 +54,7 @@ pub fn report_on(
     let summary = report::summarise(&loaded);
     if compact {
         print!("{}", compact_table(&summary));
+        println!("{COMPACT_LEGEND}");
         println!("all columns: {}", out.join("tables.md").display());
     } else {
         print!("{}", summary.table_text());
@@ -122,6 +123,10 @@ fn cut(text: &str, n: usize) -> String {
         s
     }
 }
+
+/// What the compact table's last columns are: not the same statistic as `tables.md`'s
+/// "mean speed km/h", the mean over runs.
+pub const COMPACT_LEGEND: &str = "LC m, LC s, gap m, km/h: medians over runs (km/h: of each run's mean speed; tables.md: their mean)";
 
 /// The key columns of the strategy tables, a block per scenario, backend and parameter set,
 /// every line at most [`TERMINAL_COLUMNS`] characters: strategy, completed runs, collision

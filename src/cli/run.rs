@@ -49,6 +49,10 @@ pub struct RunArgs {
     /// With `--gui`, a screenshot of the view at the end of the run (PNG).
     #[arg(long, value_name = "FILE", requires = "gui")]
     pub gui_screenshot: Option<PathBuf>,
+    /// With `--gui`, the window's size in pixels, `WIDTHxHEIGHT` (a virtual display must be
+    /// at least as large: `xvfb-run -a -s "-screen 0 1920x1080x24"`).
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_window_size, requires = "gui")]
+    pub gui_size: (u32, u32),
     /// Print every decision step: each vehicle's pose and action, the ego's P0 of it.
     #[arg(long)]
     pub steps: bool,
@@ -68,6 +72,14 @@ pub struct RunArgs {
     /// Wall-time limit in seconds: a run still going is stopped with an error (exit 124).
     #[arg(long, value_name = "SECONDS", default_value = "1800", value_parser = crate::experiment::runner::parse_run_timeout)]
     pub timeout: std::time::Duration,
+}
+
+/// `WIDTHxHEIGHT` in pixels, each within what a screen has (200 to 7680 by 150 to 4320).
+fn parse_window_size(text: &str) -> std::result::Result<(u32, u32), String> {
+    let expected = || format!("`{text}`: expected WIDTHxHEIGHT in pixels, e.g. 1280x720, from 200x150 to 7680x4320");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(expected)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| expected())?, h.trim().parse().map_err(|_| expected())?);
+    if (200..=7680).contains(&w) && (150..=4320).contains(&h) { Ok((w, h)) } else { Err(expected()) }
 }
 
 /// The bundled default scenario, found from the source tree the binary was built in.
@@ -137,9 +149,10 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         sumo_outputs: args
             .sumo_outputs
             .then(|| args.record.as_ref().map_or_else(|| args.out.join(format!("{name}-sumo")), |r| r.with_extension("sumo"))),
-        gui: args
-            .gui
-            .then(|| GuiSetup { screenshot: args.gui_screenshot.as_ref().map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())) }),
+        gui: args.gui.then(|| GuiSetup {
+            screenshot: args.gui_screenshot.as_ref().map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())),
+            window_px: args.gui_size,
+        }),
     };
     let out = run(&req).map_err(|e| blame_override(e, &args.overrides, COMMAND_LINE))?;
     for w in &out.warnings {

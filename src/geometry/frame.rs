@@ -213,6 +213,35 @@ impl RoadFrame {
             .min_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))
     }
 
+    /// Where the polyline `line` crosses the reference line: the frame distance `s` of each
+    /// crossing, in the order of `line`'s segments (a line that only touches or runs along
+    /// the reference does not cross it).
+    #[must_use]
+    pub fn crossings(&self, line: &[Vec2]) -> Vec<f64> {
+        let cross = |u: Vec2, v: Vec2| u.x * v.y - u.y * v.x;
+        let mut found = Vec::new();
+        for w in line.windows(2) {
+            let (p, r) = (w[0], w[1] - w[0]);
+            let (lo, hi) = (p.inf(&w[1]), p.sup(&w[1]));
+            for i in 0..self.points.len() - 1 {
+                let (a, b) = (self.points[i], self.points[i + 1]);
+                if a.x.max(b.x) < lo.x || a.x.min(b.x) > hi.x || a.y.max(b.y) < lo.y || a.y.min(b.y) > hi.y {
+                    continue;
+                }
+                let q = b - a;
+                let denom = cross(r, q);
+                if denom.abs() < 1e-12 {
+                    continue; // parallel
+                }
+                let (t, u) = (cross(a - p, q) / denom, cross(a - p, r) / denom);
+                if (0.0..1.0).contains(&t) && (0.0..1.0).contains(&u) {
+                    found.push(self.arc[i] + u * q.norm());
+                }
+            }
+        }
+        found
+    }
+
     /// A world pose in frame terms: `(s, d, heading relative to the road, speed along it)`.
     #[must_use]
     pub fn pose_to_frame(&self, pose: &WorldPose) -> Option<(FramePoint, f64, f64)> {
@@ -232,6 +261,25 @@ impl RoadFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A bridge across a straight and a bend is found where it crosses; a road alongside, one
+    /// that ends short of the reference and one that only touches it are not crossings.
+    #[test]
+    fn a_line_across_the_reference_is_found_where_it_crosses() {
+        let frame = RoadFrame::new(&[Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(200.0, 100.0)], 20.0).unwrap();
+        let bridge = [Vec2::new(40.0, -30.0), Vec2::new(40.0, 30.0)];
+        assert_eq!(frame.crossings(&bridge), vec![40.0]);
+        // Across the second segment, 50 m along it (at (150, 50)), on a line of three points.
+        let bend = [Vec2::new(160.0, 20.0), Vec2::new(150.0, 50.0), Vec2::new(140.0, 80.0)];
+        let s = frame.crossings(&bend);
+        assert_eq!(s.len(), 1);
+        assert!((s[0] - (100.0 + 50.0 * 2f64.sqrt())).abs() < 1e-9, "{s:?}");
+        let alongside = [Vec2::new(0.0, 7.0), Vec2::new(100.0, 7.0)];
+        let short = [Vec2::new(40.0, -30.0), Vec2::new(40.0, -1.0)];
+        let touching = [Vec2::new(40.0, -30.0), Vec2::new(40.0, 0.0)];
+        assert!(frame.crossings(&alongside).is_empty() && frame.crossings(&short).is_empty());
+        assert_eq!(frame.crossings(&touching), Vec::<f64>::new());
+    }
 
     #[test]
     fn a_hairpin_is_refused_naming_where_it_is() {

@@ -17,7 +17,7 @@ use crate::geometry::Road;
 
 mod load;
 
-pub use load::{COMMAND_LINE, FLOW_CORE_DEFAULTS, LoadedScenario, blame_override};
+pub use load::{COMMAND_LINE, FLOW_DEFAULTS, LoadedScenario, blame_override};
 
 /// The kinds of scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -312,6 +312,9 @@ pub enum FlowDemand {
     Config,
 }
 
+/// A scenario's `sensor_radius_m` unless it says otherwise (m).
+pub const DEFAULT_SENSOR_RADIUS_M: f64 = 100.0;
+
 mod defaults {
     use crate::game::Level;
     use crate::geometry::Road;
@@ -322,7 +325,7 @@ mod defaults {
         2
     }
     pub fn sensor_radius() -> f64 {
-        100.0
+        super::DEFAULT_SENSOR_RADIUS_M
     }
     pub fn road() -> Road {
         Road::paper()

@@ -133,6 +133,6 @@ libsumo_api! {
     polygon_add: polygon.add,
     polygon_set_shape: polygon.setShape,
     gui_track: gui.trackVehicle,
-    gui_zoom: gui.setZoom,
+    gui_boundary: gui.setBoundary,
     gui_screenshot: gui.screenshot,
 }

@@ -30,10 +30,13 @@ impl Sumo {
         self.run(&self.api.polygon_set_shape, (id, points.to_vec()), format_args!("{id:?}"))
     }
 
-    /// Keep the view centred on vehicle `id`, at `zoom` per cent.
-    pub fn follow(&self, id: &str, zoom: f64) -> Result<()> {
-        self.run(&self.api.gui_track, (VIEW, id), format_args!("{VIEW:?}, {id:?}"))?;
-        self.run(&self.api.gui_zoom, (VIEW, zoom), format_args!("{VIEW:?}, {zoom}"))
+    /// Keep the view centred on vehicle `id`, now at `at` (network coordinates), showing
+    /// `across_m` metres across: the same scale on any network (sumo-gui's zoom is relative
+    /// to the whole network).
+    pub fn follow(&self, id: &str, at: (f64, f64), across_m: f64) -> Result<()> {
+        let (x, y, half) = (at.0, at.1, 0.5 * across_m);
+        self.run(&self.api.gui_boundary, (VIEW, x - half, y - 1.0, x + half, y + 1.0), format_args!("{VIEW:?}, around {x:.1}, {y:.1}"))?;
+        self.run(&self.api.gui_track, (VIEW, id), format_args!("{VIEW:?}, {id:?}"))
     }
 
     /// Ask for a screenshot of the view into `path` (PNG); SUMO writes it at the end of the

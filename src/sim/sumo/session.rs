@@ -79,7 +79,13 @@ impl Sumo {
             } else {
                 Api::load(&import_libsumo(py)?)?
             };
+            // TraCI prints its connection retries ("Could not connect ... Retrying in 1
+            // seconds") on Python's stdout while sumo-gui opens its port: kept out of ours.
+            let quiet = options.gui.then(|| silence_python_stdout(py)).flatten();
             let (started, stderr) = capture_stderr(py, || api.start.call(py, (line,), &file));
+            if let Some(saved) = quiet {
+                let _ = py.import("sys").and_then(|sys| sys.setattr("stdout", saved));
+            }
             if let Err(err) = started {
                 // A start that fails late (e.g. on a route file) leaves libsumo loaded.
                 if api.is_loaded.get::<_, bool>(py, (), "").unwrap_or(true) {
@@ -204,6 +210,15 @@ fn capture_stderr<R>(py: Python<'_>, f: impl FnOnce() -> R) -> (R, String) {
         let _ = file.read_to_string(&mut text);
     }
     (result, text)
+}
+
+/// Point Python's `sys.stdout` at a discarded buffer; returns the stream to restore.
+fn silence_python_stdout(py: Python<'_>) -> Option<Bound<'_, PyAny>> {
+    let sys = py.import("sys").ok()?;
+    let saved = sys.getattr("stdout").ok()?;
+    let sink = py.import("io").and_then(|io| io.call_method0("StringIO")).ok()?;
+    sys.setattr("stdout", sink).ok()?;
+    Some(saved)
 }
 
 /// Point fd 2 at a new temporary file; returns the file and a duplicate of the old fd 2.

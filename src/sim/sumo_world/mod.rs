@@ -23,7 +23,7 @@ mod setup;
 pub use checks::check_setup;
 use checks::{check_starts, check_types};
 pub use flows::{flow_route_file, flow_routes, speed_limit_mps};
-pub use route::{RoadEdges, RouteGeometry, road_edges, route_geometry, route_profile};
+pub use route::{RoadEdges, RouteGeometry, crossing_edges, road_edges, route_geometry, route_profile};
 pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup};
 
 use super::levelk::{EgoAsSeen, LevelKDrivers};
@@ -55,8 +55,9 @@ const DEFAULT_SPEED_MODE: u32 = 31;
 /// The id of the ego's plan line in `sumo-gui`.
 const PLAN_LINE: &str = "lanegame.plan";
 
-/// The live view's zoom (per cent): about 250 m across a 1000-pixel window.
-const GUI_ZOOM: f64 = 1500.0;
+/// How much of the road the live view shows across (m): a 5 m car is about 30 pixels long
+/// in the default 1280-pixel window.
+const GUI_ACROSS_M: f64 = 200.0;
 
 /// What the live view has drawn so far.
 #[derive(Debug)]
@@ -116,6 +117,10 @@ impl SumoWorld {
             .with_seed(setup.seed)
             .with_args(setup.extra_args.iter().cloned())
             .with_gui(setup.gui.is_some());
+        if let Some(gui) = &setup.gui {
+            let (w, h) = gui.window_px;
+            options = options.with_args([format!("--window-size={w},{h}"), "--window-pos=0,0".to_string()]);
+        }
         if let Some(flow) = setup.flow.as_ref().filter(|f| f.density_veh_h_lane.is_some()) {
             let routes = setup.work_dir.join("flow.rou.xml");
             crate::experiment::record::write_atomic(&routes, flow_route_file(&options, &setup.route, flow)?.as_bytes())?;
@@ -431,7 +436,9 @@ impl Simulator for SumoWorld {
         if started {
             return self.sumo.move_line(PLAN_LINE, &line);
         }
-        self.sumo.follow(&self.ego_id, GUI_ZOOM)?;
+        if let Some(&at) = line.first() {
+            self.sumo.follow(&self.ego_id, at, GUI_ACROSS_M)?;
+        }
         self.sumo.add_line(PLAN_LINE, &line, PLAN_COLOUR, 0.4)?;
         if let Some(g) = &mut self.gui {
             g.started = true;

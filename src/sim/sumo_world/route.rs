@@ -94,6 +94,23 @@ pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<R
     Ok(road)
 }
 
+/// The normal edges that cross the route's reference line without being on its road
+/// (`road`): a bridge over it, a road under it, a crossing without a junction. Each with the
+/// frame distance of its first crossing, nearest the route's start first.
+pub fn crossing_edges(sumo: &Sumo, geometry: &RouteGeometry, road: &RoadEdges) -> Result<Vec<(String, f64)>> {
+    let mut found = Vec::new();
+    for edge in sumo.edge_ids(false)?.into_iter().filter(|e| !road.contains(e)) {
+        let mut first: Option<f64> = None;
+        for k in 0..sumo.lane_count(&edge)? {
+            let shape: Vec<Vec2> = sumo.lane_shape(&format!("{edge}_{k}"))?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+            first = geometry.frame.crossings(&shape).into_iter().chain(first).reduce(f64::min);
+        }
+        found.extend(first.map(|s| (edge, s)));
+    }
+    found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(found)
+}
+
 /// The profile of a route of the loaded files (lanes, widths, speed limits per edge).
 pub fn route_profile(sumo: &Sumo, route: &str) -> Result<sumo_net::RouteProfile> {
     let edges = sumo.route_edges(route)?;

@@ -115,8 +115,20 @@ pub struct SumoSetup {
 }
 
 /// The live view in `sumo-gui`.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct GuiSetup {
     /// A screenshot of the view at the end of the run (PNG), if wanted.
     pub screenshot: Option<PathBuf>,
+    /// The window's width and height (pixels; the view, and a screenshot, a little less).
+    pub window_px: (u32, u32),
+}
+
+/// The live view's window unless asked otherwise (pixels): sumo-gui's own default under a
+/// virtual display is a few hundred pixels, where the vehicles are a few pixels long.
+pub const GUI_WINDOW_PX: (u32, u32) = (1280, 720);
+
+impl Default for GuiSetup {
+    fn default() -> Self {
+        Self { screenshot: None, window_px: GUI_WINDOW_PX }
+    }
 }
