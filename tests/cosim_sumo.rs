@@ -124,16 +124,12 @@ fn an_announced_lane_change_keeps_the_ego_where_its_model_puts_it() {
 /// (`core.prediction.safe_distance_ahead = "level1"`) brakes for a SUMO driver's close
 /// leader where the level-0 plan does not, so the two predictions differ with the level-1
 /// one braking harder far more often than without the rule (181 against 8 comparisons on
-/// this run); and every neighbour starts at the configured prior.
+/// this run); and every neighbour starts at the configured prior. The rule and the prior
+/// 0.5 are the flow defaults; the test switches them off for the comparison.
 #[test]
 fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffic() {
     let _g = lock();
-    let base = [
-        ("flow.density_veh_h_lane", "1200"),
-        ("core.prediction.level0_others", "constant_speed"),
-        ("core.belief.update", "likelihood"),
-        ("core.belief.distance", "longitudinal"),
-    ];
+    let base = [("flow.density_veh_h_lane", "1200")];
     let harder_braking_at_level1 = |extra: &[(&str, &str)]| {
         let overrides: Vec<(&str, &str)> = base.iter().chain(extra).copied().collect();
         let out = go(load("flow.toml", &overrides), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
@@ -142,11 +138,38 @@ fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffi
         let count = beliefs.values().flat_map(|h| &h.log).filter(|r| r.predicted.level1.accel < r.predicted.level0.accel).count();
         (count, beliefs.values().map(|h| h.p0[0].1).collect::<Vec<f64>>())
     };
-    let (without, priors) = harder_braking_at_level1(&[]);
+    let (without, priors) =
+        harder_braking_at_level1(&[("core.prediction.safe_distance_ahead", "\"none\""), ("core.belief.prior_p0", "1.0")]);
     assert!(priors.iter().all(|&p| p == 1.0), "{priors:?}");
-    let (with, priors) = harder_braking_at_level1(&[("core.prediction.safe_distance_ahead", "level1"), ("core.belief.prior_p0", "0.5")]);
+    let (with, priors) = harder_braking_at_level1(&[]);
     assert!(priors.iter().all(|&p| p == 0.5), "{priors:?}");
     assert!(with >= 10 && with > 3 * without, "comparisons with level-1 braking harder: {with} with the rule, {without} without");
+}
+
+/// With no override, a flow scenario's belief tells SUMO's aggressive drivers from its
+/// cautious ones (the classifying flow defaults: DESIGN section 11, docs/classifier.md): over
+/// the drivers of four runs at 1200 veh/h/lane the AUC of the final `P0` is well above chance,
+/// and the paper's belief (`experiments/scenarios/paper-belief.toml`) on the same runs is not.
+#[test]
+fn the_flow_defaults_classify_sumo_drivers_and_the_paper_belief_does_not() {
+    let _g = lock();
+    let auc = |scenario: &Path| {
+        let scored: Vec<_> = (0..4)
+            .flat_map(|seed| {
+                let loaded = LoadedScenario::load_with(scenario, &[("flow.density_veh_h_lane".into(), "1200".into())]).unwrap();
+                let out = go(loaded, EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, false);
+                lanegame::report::neighbour_scores(&out.record)
+            })
+            .collect();
+        lanegame::report::stats::auc(&scored).expect("both kinds of driver were scored")
+    };
+    let pinned = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/scenarios/paper-belief-flow.toml");
+    let (defaults, paper) = (auc(&scenario_path("flow.toml")), auc(&pinned));
+    eprintln!("AUC of the final P0 over seeds 0-3: {defaults:.3} with the flow defaults, {paper:.3} with the paper belief");
+    assert!(
+        defaults >= 0.7 && paper < 0.6,
+        "AUC of the final P0: {defaults:.3} with the flow defaults, {paper:.3} with the paper's belief"
+    );
 }
 
 /// With `core.disturbance.driver_lateral = "signalled"` a robust ego's box reaches across

@@ -9,10 +9,15 @@ use crate::config::{MAX_SPEED_KMH, parse_toml, plain_message, range_text, show};
 use crate::geometry::Road;
 use crate::{Error, Result};
 
-/// What a `flow` scenario's `[core]` holds unless the scenario says otherwise: the
-/// motorway mode beyond the paper (DESIGN section 10, docs/motorway-mode.md). Paper scenarios
-/// keep the paper's form, every extension off.
-pub const FLOW_CORE_DEFAULTS: &str = "\
+/// What a `flow` scenario holds unless the scenario says otherwise: the motorway mode beyond
+/// the paper (DESIGN section 10, docs/motorway-mode.md) and a belief that classifies SUMO's
+/// drivers (DESIGN section 11, docs/classifier.md: the `rss` rule with the `signalled` box,
+/// AUC 0.82-0.84 on fresh seeds, results/flow-belief). `[sumo]` applies only to a scenario
+/// that has one. Paper scenarios keep the paper's form, every extension off.
+pub const FLOW_DEFAULTS: &str = "\
+[sumo]
+announce_lane_change = true
+
 [core.safety]
 safe_distance_ahead = true
 cut_in = true
@@ -20,14 +25,31 @@ cut_in_grading_m = 2.5
 cut_in_weight = 0.2
 cut_in_hard_brake_mps2 = 5.5
 lateral_reaction = true
+
+[core.prediction]
+level0_others = \"constant_speed\"
+safe_distance_ahead = \"level1\"
+
+[core.belief]
+update = \"likelihood\"
+distance = \"longitudinal\"
+noise = 0.2
+p_min = 1e-6
+prior_p0 = 0.5
+
+[core.disturbance]
+driver_lateral = \"signalled\"
 ";
 
-/// The table with the defaults of its kind underneath (see [`FLOW_CORE_DEFAULTS`]).
+/// The table with the defaults of its kind underneath (see [`FLOW_DEFAULTS`]).
 fn with_kind_defaults(table: toml::Table) -> toml::Table {
     if table.get("kind").and_then(toml::Value::as_str) != Some("flow") {
         return table;
     }
-    let mut under: toml::Table = toml::from_str(FLOW_CORE_DEFAULTS).expect("the flow defaults are valid TOML");
+    let mut under: toml::Table = toml::from_str(FLOW_DEFAULTS).expect("the flow defaults are valid TOML");
+    if !table.contains_key("sumo") {
+        under.remove("sumo");
+    }
     merge(&mut under, table);
     under
 }
@@ -40,18 +62,29 @@ fn parse_value(text: &str) -> toml::Value {
         .unwrap_or_else(|| toml::Value::String(text.to_string()))
 }
 
-/// The table of a scenario file merged onto that of its `base` file, if it names one.
+/// The table of a scenario file merged onto that of its `base` file, if it names one, or onto
+/// those of its `base` files merged in the order given (a list: a scenario and fragments
+/// that change part of it, e.g. `experiments/scenarios/paper-belief.toml`).
 fn with_base(mut table: toml::Table, path: &Path, depth: usize) -> Result<toml::Table> {
     let Some(base) = table.remove("base") else { return Ok(table) };
     let label = path.display().to_string();
-    let base = base.as_str().ok_or_else(|| Error::config(&label, "base", "expected the path of another scenario file"))?;
+    let expected = || Error::config(&label, "base", "expected the path of another scenario file, or a list of them");
+    let bases: Vec<&str> = match &base {
+        toml::Value::String(one) => vec![one.as_str()],
+        toml::Value::Array(many) if !many.is_empty() => many.iter().map(toml::Value::as_str).collect::<Option<_>>().ok_or_else(expected)?,
+        _ => return Err(expected()),
+    };
     if depth > 8 {
         return Err(Error::config(&label, "base", "a chain of more than 8 base files (a cycle?)"));
     }
-    let base_path = path.parent().unwrap_or(Path::new(".")).join(base);
-    let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
-    let mut merged = with_base(parse_toml(&text, &base_path.display().to_string())?, &base_path, depth + 1)?;
-    rebase_paths(&mut merged, Path::new(base).parent().unwrap_or(Path::new("")));
+    let mut merged = toml::Table::new();
+    for base in bases {
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(base);
+        let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
+        let mut one = with_base(parse_toml(&text, &base_path.display().to_string())?, &base_path, depth + 1)?;
+        rebase_paths(&mut one, Path::new(base).parent().unwrap_or(Path::new("")));
+        merge(&mut merged, one);
+    }
     merge(&mut merged, table);
     Ok(merged)
 }
@@ -417,6 +450,57 @@ mod tests {
         assert_eq!(LoadedScenario::load(&file).unwrap().sumo_config().unwrap().canonicalize().unwrap(), expected);
         std::fs::write(&file, format!("base = {relative:?}\n[sumo]\nconfig = \"mine.sumocfg\"\n")).unwrap();
         assert_eq!(LoadedScenario::load(&file).unwrap().sumo_config().unwrap(), nested.join("mine.sumocfg"));
+    }
+
+    /// Flow scenarios get the classifying belief unless they say otherwise; paper scenarios
+    /// keep the paper's belief and predictions.
+    #[test]
+    fn the_belief_defaults_follow_the_scenario_kind() {
+        use crate::config::{ActionDistance, DriverLateral, Level0Others, NeighbourGaps, UpdateRule};
+        let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios");
+        let flow = LoadedScenario::load(&bundled.join("flow.toml")).unwrap().scenario;
+        let (b, p) = (&flow.core.belief, &flow.core.prediction);
+        assert_eq!(
+            (b.update, b.distance, b.noise, b.p_min, b.prior_p0),
+            (UpdateRule::Likelihood, ActionDistance::Longitudinal, 0.2, 1e-6, 0.5)
+        );
+        assert_eq!((p.level0_others, p.safe_distance_ahead), (Level0Others::ConstantSpeed, NeighbourGaps::Level1));
+        assert_eq!(flow.core.disturbance.driver_lateral, DriverLateral::Signalled);
+        assert!(flow.sumo.as_ref().unwrap().announce_lane_change);
+        // A scenario's own value wins over its kind's default.
+        let own = LoadedScenario::load_with(&bundled.join("flow.toml"), &[("core.belief.prior_p0".into(), "0.8".into())]).unwrap();
+        assert_eq!(own.scenario.core.belief.prior_p0, 0.8);
+        for paper in ["paper.toml", "paper-sumo.toml"] {
+            let s = LoadedScenario::load(&bundled.join(paper)).unwrap().scenario;
+            assert_eq!(s.core.belief, crate::config::BeliefConfig::default(), "{paper}");
+            assert!(s.core.prediction.is_paper() && s.core.disturbance.driver_lateral == DriverLateral::Always, "{paper}");
+            assert!(!s.sumo.as_ref().is_some_and(|x| x.announce_lane_change), "{paper}");
+        }
+    }
+
+    /// A list of base files is merged in order, each one's paths relative to itself, and
+    /// the file itself on top; an empty list or one with a non-path is refused in one line.
+    #[test]
+    fn a_list_of_base_files_is_merged_in_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sumo_nets/scenarios/flow-onramp.toml");
+        let fragment = dir.path().join("fragment.toml");
+        std::fs::write(&fragment, "sensor_ahead_m = 0.0\n[core.belief]\nprior_p0 = 1.0\nnoise = 0.3\n").unwrap();
+        let file = dir.path().join("mine.toml");
+        std::fs::write(&file, format!("base = [{:?}, \"fragment.toml\"]\n[core.belief]\nnoise = 0.25\n", bundled.display().to_string()))
+            .unwrap();
+        let s = LoadedScenario::load(&file).unwrap();
+        assert_eq!((s.scenario.sensor_ahead_m, s.scenario.core.belief.prior_p0, s.scenario.core.belief.noise), (0.0, 1.0, 0.25));
+        assert_eq!(s.scenario.name, "flow-onramp");
+        assert!(s.sumo_config().unwrap().ends_with("sumo_nets/scenarios/../ramp3/merge.sumocfg"), "{:?}", s.sumo_config());
+        for bad in ["base = []\n", "base = [1]\n", "base = 2\n"] {
+            std::fs::write(&file, bad).unwrap();
+            let e = LoadedScenario::load(&file).unwrap_err().to_string();
+            assert!(
+                e.contains("`base`") && e.contains("expected the path of another scenario file, or a list of them") && !e.contains('\n'),
+                "{bad}: {e}"
+            );
+        }
     }
 
     /// `target` relative to `from` (both absolute), through `..` up to the root.
