@@ -107,6 +107,13 @@ fn every_strategy_runs_on_the_foreign_net_with_its_own_demand() {
         // The ego is a `passenger` of the config, 5 m x 1.8 m, and the planner models that car.
         let vehicle = &r["config"]["vehicle"];
         assert_eq!((vehicle["length_m"].as_f64(), vehicle["width_m"].as_f64()), (Some(5.0), Some(1.8)), "{strategy}");
+        // `flow.speeds = "limit"`: the run's own SUMO gave the route's limit (119.988 km/h,
+        // 33.33 m/s) as the ego's top and reference speed.
+        assert_eq!(
+            (vehicle["v_max_kmh"].as_f64(), r["config"]["reward"]["v_ref_kmh"].as_f64()),
+            (Some(119.988), Some(119.988)),
+            "{strategy}"
+        );
         if strategy == "sumo" {
             continue; // SUMO's own model drives the ego and keeps no beliefs
         }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use lanegame::cosim::Controller;
 use lanegame::cosim::{EgoStrategy, EndReason, Session};
 use lanegame::experiment::LoadedScenario;
-use lanegame::experiment::run::{Backend, RunRequest, SumoStart, scenario_digest, start_sumo, with_limit_speeds};
+use lanegame::experiment::run::{Backend, RunRequest, SumoStart, scenario_digest, start_sumo};
 use lanegame::model::ActionKind;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -65,8 +65,7 @@ impl Simulation {
                 sumo_outputs: None,
                 gui: None,
             };
-            let started = with_limit_speeds(&req.scenario).and_then(|limited| start_sumo(&req, limited.as_ref().unwrap_or(&req.scenario)));
-            let run = match started.map_err(|e| to_py(&e.into()))? {
+            let run = match start_sumo(&req).map_err(|e| to_py(&e.into()))? {
                 SumoStart::Ready(run) => run,
                 SumoStart::EgoNotInserted { waited_s } => {
                     return Err(PyRuntimeError::new_err(format!(

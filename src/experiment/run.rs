@@ -79,11 +79,7 @@ pub struct RunOutput {
 /// Run one scenario with one strategy and seed.
 pub fn run(req: &RunRequest) -> Result<RunOutput> {
     let started = Instant::now();
-    let limited = match req.backend {
-        Backend::Sumo => with_limit_speeds(&req.scenario)?,
-        Backend::Kinematic => None,
-    };
-    let loaded = limited.as_ref().unwrap_or(&req.scenario);
+    let loaded = &req.scenario;
     let mut warnings = Vec::new();
     let mut core = loaded.scenario.core.clone();
     let (status, episode) = match req.backend {
@@ -91,7 +87,7 @@ pub fn run(req: &RunRequest) -> Result<RunOutput> {
             let mut world = kinematic_world(loaded, req.seed)?;
             (RunStatus::Completed, Some(run_episode(&mut world, &Planner::new(core.clone()), &episode_setup(req, loaded))?))
         }
-        Backend::Sumo => match start_sumo(req, loaded)? {
+        Backend::Sumo => match start_sumo(req)? {
             SumoStart::Ready(mut run) => {
                 warnings = std::mem::take(&mut run.warnings);
                 core = run.planner.config.clone();
@@ -148,9 +144,11 @@ pub enum SumoStart {
     },
 }
 
-/// Start SUMO for a run of `loaded` (the request's scenario with `flow.speeds` resolved:
-/// [`with_limit_speeds`]): warm-up, the ego inserted.
-pub fn start_sumo(req: &RunRequest, loaded: &LoadedScenario) -> Result<SumoStart> {
+/// Start SUMO for a run of the request's scenario: warm-up, the ego inserted. With
+/// `flow.speeds = "limit"` the planner's speeds and steering come from the limit this SUMO
+/// reads ([`limited_core`]).
+pub fn start_sumo(req: &RunRequest) -> Result<SumoStart> {
+    let loaded = &req.scenario;
     let s = &loaded.scenario;
     let temp = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
     let work_dir = req.sumo_outputs.clone().unwrap_or_else(|| temp.path().to_path_buf());
@@ -161,31 +159,45 @@ pub fn start_sumo(req: &RunRequest, loaded: &LoadedScenario) -> Result<SumoStart
             if s.flow.as_ref().is_some_and(|f| f.demand == FlowDemand::Config && f.density_veh_h_lane.is_some()) {
                 warnings.push("flow.density_veh_h_lane is not used: flow.demand = \"config\" runs the config's own traffic".into());
             }
-            let planner = Planner::new(core_with_size(&s.core, world.ego_dims()));
+            let core = world.speed_limit_mps().map_or_else(|| s.core.clone(), |limit| limited_core(&s.core, limit));
+            let planner = Planner::new(core_with_size(&core, world.ego_dims()));
             SumoStart::Ready(Box::new(SumoRun { world, planner, setup: episode_setup(req, loaded), warnings, work_dir: temp }))
         }
         Started::EgoNotInserted { waited_s } => SumoStart::EgoNotInserted { waited_s },
     })
 }
 
-/// The scenario with `flow.speeds = "limit"` resolved on its network (see
-/// [`FlowSpeeds::Limit`]): `None` when its speeds are its own.
+/// The stretch of the route (m from its start: the flow section) whose speed limit gives the
+/// ego's speeds with `flow.speeds = "limit"` ([`FlowSpeeds::Limit`]); `None` when its speeds are
+/// its own.
+fn limit_span(loaded: &LoadedScenario) -> Option<(f64, f64)> {
+    let (Some(flow), Some(sumo)) = (&loaded.scenario.flow, &loaded.scenario.sumo) else { return None };
+    (flow.speeds() == FlowSpeeds::Limit).then(|| (flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m))
+}
+
+/// The scenario with `flow.speeds = "limit"` resolved on its network, for a look at it without
+/// a run (`--print-scenario`, the check against the net): SUMO is started to read the limit. A
+/// run reads it from its own SUMO ([`start_sumo`]). `None` when its speeds are its own.
 pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenario>> {
-    let (Some(flow), Some(sumo)) = (&loaded.scenario.flow, &loaded.scenario.sumo) else { return Ok(None) };
-    if flow.speeds() != FlowSpeeds::Limit {
-        return Ok(None);
-    }
+    let (Some(span), Some(sumo)) = (limit_span(loaded), &loaded.scenario.sumo) else { return Ok(None) };
     let options = crate::sim::sumo::StartOptions::config(&loaded.sumo_config()?).with_args(sumo.extra_args.iter().cloned());
-    let (from, to) = (flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m);
-    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, from, to)?.ok_or_else(|| {
+    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, span.0, span.1)?.ok_or_else(|| {
         Error::config(
             loaded.path.display().to_string(),
             "flow.speeds",
-            format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", sumo.route),
+            format!("route `{}` has no edge between {} m and {} m to take a speed limit from", sumo.route, span.0, span.1),
         )
     })?;
     let mut out = loaded.clone();
-    let (core, paper) = (&mut out.scenario.core, CoreConfig::default());
+    out.scenario.core = limited_core(&loaded.scenario.core, limit);
+    Ok(Some(out))
+}
+
+/// `core` with the speeds and steering a speed limit of `limit` m/s gives (see
+/// [`FlowSpeeds::Limit`]): top and reference speed at the limit, no minimum, the paper's
+/// steering scaled by the square of the paper's reference speed over it.
+fn limited_core(core: &CoreConfig, limit: f64) -> CoreConfig {
+    let (mut core, paper) = (core.clone(), CoreConfig::default());
     let kmh = limit * 3.6;
     core.vehicle.v_min_kmh = 0.0;
     core.vehicle.v_max_kmh = kmh;
@@ -193,7 +205,7 @@ pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenari
     let scale = (paper.reward.v_ref_kmh / kmh).powi(2);
     core.actions.steer_nom = paper.actions.steer_nom * scale;
     core.actions.steer_max = paper.actions.steer_max * scale;
-    Ok(Some(out))
+    core
 }
 
 /// The core configuration with the ego's body size `dims` (a SUMO type's).
@@ -351,6 +363,7 @@ fn sumo_setup(loaded: &LoadedScenario, seed: u64, work_dir: PathBuf, outputs: Op
         scenario_file: loaded.path.display().to_string(),
         decision_period_s: s.core.timing.decision_period_s,
         ego_v_max_mps: s.core.vehicle.v_max_kmh / 3.6,
+        speed_limit_between: limit_span(loaded),
         duration_s: s.duration_s,
         gui: None,
     })

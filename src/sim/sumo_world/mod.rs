@@ -100,6 +100,7 @@ pub struct SumoWorld {
     context: Context,
     sensors: Sensors,
     road_edges: RoadEdges,
+    speed_limit_mps: Option<f64>,
     arrived: bool,
     time_s: f64,
     collisions: Vec<SumoCollision>,
@@ -136,7 +137,13 @@ impl SumoWorld {
         let geometry = route_geometry(&sumo, &setup.route)?;
         let route_edges: Vec<String> = geometry.edges.iter().map(|(e, _)| e.clone()).collect();
         let road_edges = road_edges(&sumo, &route_edges, setup.sensors.reach_m())?;
-        let warnings = check_starts(&setup, &geometry, &route_profile(&sumo, &setup.route)?)?;
+        let profile = route_profile(&sumo, &setup.route)?;
+        let speed_limit_mps = setup.speed_limit_between.map(|span| setup.limit_between(&profile, span)).transpose()?;
+        let setup = match speed_limit_mps {
+            Some(limit) => setup.with_top_speed(limit),
+            None => setup,
+        };
+        let warnings = check_starts(&setup, &geometry, &profile)?;
         let step = sumo.step_length_s();
         if super::levelk::steps_per_decision(setup.decision_period_s, step).is_err() {
             let reason = format!("{} s is not a whole number of SUMO steps of {step} s", setup.decision_period_s);
@@ -167,6 +174,7 @@ impl SumoWorld {
             context: Context::default(),
             sensors: setup.sensors,
             road_edges,
+            speed_limit_mps,
             arrived: false,
             time_s: sumo.time_s()?,
             collisions: vec![],
@@ -244,6 +252,13 @@ impl SumoWorld {
     #[must_use]
     pub fn ego_dims(&self) -> VehicleDims {
         self.ego_dims
+    }
+
+    /// The speed limit (m/s) the ego's top speed was taken from, when the setup asked for it
+    /// ([`SumoSetup::speed_limit_between`]).
+    #[must_use]
+    pub const fn speed_limit_mps(&self) -> Option<f64> {
+        self.speed_limit_mps
     }
 
     /// Add a remote-controlled vehicle and place it at `state`.

@@ -7,6 +7,8 @@ use crate::game::safety::SafeGaps;
 use crate::model::VehicleDims;
 use crate::sim::LaneStart;
 use crate::sim::levelk::LevelKSpec;
+use crate::sim::sumo_net::RouteProfile;
+use crate::{Error, Result};
 
 /// A SUMO driver placed at the start of a scenario (the humans of `paper_sumo`).
 #[derive(Debug, Clone, PartialEq)]
@@ -108,10 +110,38 @@ pub struct SumoSetup {
     pub decision_period_s: f64,
     /// The ego's top speed (m/s), compared with the lane speed limits.
     pub ego_v_max_mps: f64,
+    /// With `flow.speeds = "limit"`: the stretch of the route (m from its start) whose highest
+    /// lane speed limit becomes the ego's top speed and the safe insertion's, read from this
+    /// run's own SUMO ([`super::SumoWorld::speed_limit_mps`]).
+    pub speed_limit_between: Option<(f64, f64)>,
     /// How long the run lasts after the ego starts (s).
     pub duration_s: f64,
     /// Run in `sumo-gui` with the ego's view drawn ([`Simulator::show`]), if set.
     pub gui: Option<GuiSetup>,
+}
+
+impl SumoSetup {
+    /// The highest lane speed limit (m/s) of `profile` over [`Self::speed_limit_between`]'s
+    /// stretch `span`; an error naming `flow.speeds` when no edge of the route is there.
+    pub(super) fn limit_between(&self, profile: &RouteProfile, (from, to): (f64, f64)) -> Result<f64> {
+        profile.max_speed_between_mps(from, to).ok_or_else(|| {
+            Error::config(
+                &self.scenario_file,
+                "flow.speeds",
+                format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", self.route),
+            )
+        })
+    }
+
+    /// The setup with the ego's top speed, and the safe insertion's, `v_max` (m/s).
+    #[must_use]
+    pub(super) fn with_top_speed(mut self, v_max: f64) -> Self {
+        self.ego_v_max_mps = v_max;
+        if let Some(safe) = self.flow.as_mut().and_then(|f| f.safe_insertion.as_mut()) {
+            safe.v_max = v_max;
+        }
+        self
+    }
 }
 
 /// The live view in `sumo-gui`.
