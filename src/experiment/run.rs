@@ -172,7 +172,7 @@ pub fn start_sumo(req: &RunRequest) -> Result<SumoStart> {
 /// its own.
 fn limit_span(loaded: &LoadedScenario) -> Option<(f64, f64)> {
     let (Some(flow), Some(sumo)) = (&loaded.scenario.flow, &loaded.scenario.sumo) else { return None };
-    (flow.speeds() == FlowSpeeds::Limit).then(|| (flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m))
+    (flow.speeds() == FlowSpeeds::Limit).then_some((flow.insert_x_m + sumo.origin_m, flow.insert_x_m + flow.section_m + sumo.origin_m))
 }
 
 /// The scenario with `flow.speeds = "limit"` resolved on its network, for a look at it without
