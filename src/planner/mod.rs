@@ -248,13 +248,15 @@ impl Planner {
     #[must_use]
     pub fn seeking_gap(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Agent {
         let safety = &self.config.safety;
-        let target = ego.objective.target_lane;
-        if !safety.gap_seeking || road.lane_of(ego.state.y) == target {
+        // Lanes as the road has them at each car (an acceleration lane is -1, not lane 0).
+        let target = i64::from(ego.objective.target_lane);
+        let lane = |s: &VehicleState| road.lane_at(s.x, s.y);
+        if !safety.gap_seeking || lane(&ego.state) == target {
             return *ego;
         }
         let cars: Vec<LaneCar> = neighbours
             .iter()
-            .filter(|n| road.lane_of(n.agent.state.y) == target)
+            .filter(|n| lane(&n.agent.state) == target)
             .map(|n| LaneCar { x: n.agent.state.x, half_length: n.agent.zones.c_half.x, v_x: n.agent.state.v * n.agent.state.psi.cos() })
             .collect();
         let rules = safety.both_rules(self.model.actions.max_decel());

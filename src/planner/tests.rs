@@ -383,6 +383,31 @@ fn gap_seeking_drops_the_ego_back_behind_a_car_beside_it() {
     assert_eq!(seeking.seeking_gap(&road, &ego, &others[1..]), ego);
 }
 
+/// Merging from an acceleration lane (lane -1) into lane 0 with a car beside the ego there:
+/// the ego is out of its target lane, so gap seeking moves its objective point back to the
+/// gap behind that car, as in lane 1 above (the lane is the road's at the ego, not the
+/// through lane nearest to it, which is the target lane itself).
+#[test]
+fn gap_seeking_counts_an_acceleration_lane_as_out_of_the_target_lane() {
+    let (cfg, _) = motorway();
+    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 300.0, lowest: -1, highest: 2 };
+    let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
+    let mut cfg = with_rules(cfg, true, true);
+    cfg.safety.gap_seeking = true;
+    let ego = agent(&cfg, &road, 0.0, road.centre_of(-1), 30.0, 0);
+    assert_eq!(road.lane_of(ego.state.y), 0, "the through lane nearest to the acceleration lane is the target");
+    let lane0 = |id: &str, x: f64| neighbour(&cfg, &road, id, x, 0, 30.0, 0.0);
+    let others = vec![lane0("beside", 1.0), lane0("behind", -80.0), lane0("ahead", 40.0)];
+    let seeking = Planner::new(cfg.clone());
+    let sought = seeking.seeking_gap(&road, &ego, &others).objective.x_ref;
+    let need = cfg.safety.both_rules(seeking.model.actions.max_decel()).ahead.unwrap().required(30.0, 30.0) + cfg.safety.min_gap_m;
+    let slot = 1.0 - 2.0 * ego.zones.c_half.x - need;
+    assert!((sought - (30.0 + slot / 4.0)).abs() < 1e-9, "{sought} against slot {slot}");
+    // Once in lane 0 the ego keeps the paper's objective.
+    let merged = agent(&cfg, &road, 0.0, road.centre_of(0), 30.0, 0);
+    assert_eq!(seeking.seeking_gap(&road, &merged, &others), merged);
+}
+
 /// An acceleration lane (lane -1) that ends 60 m ahead of the ego at 25 m/s, with a car
 /// beside it in lane 0 at the same speed: with lane ends on, the end is a standing car and
 /// the rule ahead (which asks 12.5 + 25^2 / 12 + 2 = 66.6 m) brakes hard; with them off the
