@@ -10,28 +10,13 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 use lanegame::config::CoreConfig;
-use lanegame::game::policy::{Agent, level0};
-use lanegame::game::{Belief, Level, Model, Objective, Reward, ZoneShape};
+use lanegame::game::policy::level0;
+use lanegame::game::{Belief, Model, Reward};
 use lanegame::geometry::{Obb, Road, Vec2, intersects_obb_grown, intersects_obb_obb};
-use lanegame::model::{Action, VehicleState};
 use lanegame::planner::{Neighbour, Planner, Strategy};
-use lanegame::sim::levelk::{EgoAsSeen, LevelKDriver, LevelKDrivers};
 
-fn config(horizon: usize) -> CoreConfig {
-    let mut c = CoreConfig::default();
-    c.timing.horizon = horizon;
-    c
-}
-
-fn agent(cfg: &CoreConfig, road: &Road, x: f64, lane: u32, v: f64, target: u32) -> Agent {
-    let dims = cfg.dims();
-    Agent {
-        state: VehicleState::new(x, road.lane_centre(lane), 0.0, v),
-        dims,
-        zones: ZoneShape::new(&dims, &cfg.reward),
-        objective: Objective { target_lane: target, x_ref: x + cfg.reward.lookahead_m, v_ref: cfg.reward.v_ref_kmh / 3.6 },
-    }
-}
+mod scene;
+use scene::{agent, config};
 
 /// `n` neighbours spread over the three lanes, 8 to 60 m from the ego, ahead and behind.
 fn traffic(cfg: &CoreConfig, road: &Road, n: usize) -> Vec<Neighbour> {
@@ -58,7 +43,7 @@ fn policy(c: &mut Criterion) {
     let cfg = config(2);
     let road = Road::paper();
     let model = Model::new(&cfg);
-    let reward = Reward::new(&cfg.reward, &road, &model.actions);
+    let reward = Reward::new(&cfg.reward, &road, &model.actions).for_body(&cfg.dims());
     let v = 70.0 / 3.6;
     let agents = [
         agent(&cfg, &road, 5.0, 1, v, 2),
@@ -116,42 +101,10 @@ fn decision(c: &mut Criterion) {
     group.finish();
 }
 
-/// Every vehicle of the paper scenario decides once: the three level-1 humans by
-/// their own policies, the ego by the adaptive planner.
+/// Every vehicle of the paper scenario decides once ([`scene::PaperStep`]).
 fn control_step(c: &mut Criterion) {
-    let cfg = config(2);
-    let road = Road::paper();
-    let planner = Planner::new(cfg.clone());
-    let v = 70.0 / 3.6;
-    let ego = agent(&cfg, &road, 5.0, 1, v, 2);
-    let humans: Vec<LevelKDriver> = [("1", 25.0, 0), ("3", 30.0, 1), ("4", 5.0, 2)]
-        .iter()
-        .map(|&(id, x, lane)| LevelKDriver {
-            id: id.into(),
-            level: Level::Level1,
-            state: agent(&cfg, &road, x, lane, v, lane).state,
-            dims: cfg.dims(),
-            target_lane: lane,
-            held: Action::new(0.0, 0.0),
-        })
-        .collect();
-    let neighbours: Vec<Neighbour> = humans
-        .iter()
-        .map(|h| Neighbour {
-            id: h.id.clone(),
-            agent: agent(&cfg, &road, h.state.x, h.target_lane, v, h.target_lane),
-            belief: Belief::default(),
-            signalling: None,
-        })
-        .collect();
-    let mut drivers = LevelKDrivers::new(humans, &cfg, road.clone(), 0.5, 0.0, 0).unwrap();
-    let seen = EgoAsSeen { state: ego.state, dims: ego.dims, target_lane: 2 };
-    c.bench_function("control_step/paper_N2", |bn| {
-        bn.iter(|| {
-            drivers.decide(black_box(&seen));
-            planner.decide(Strategy::Adaptive, &road, black_box(&ego), black_box(&neighbours)).unwrap()
-        })
-    });
+    let mut step = scene::PaperStep::paper();
+    c.bench_function("control_step/paper_N2", |bn| bn.iter(|| step.run()));
 }
 
 criterion_group!(benches, overlap, policy, decision, control_step);

@@ -168,13 +168,24 @@ pub struct Reward<'a> {
     /// Time the vehicle keeps its heading before it starts to straighten out, in the
     /// settling position (s; 0 in the paper's form and for predictions of others).
     pub settle_reaction_s: f64,
+    /// The settling slip `sin(beta_max)` of one body, `(l_r, l_f, sin)`, computed once
+    /// ([`Self::for_body`]): every vehicle of that size reuses it instead of three libm
+    /// calls per state.
+    settle_body: Option<(f64, f64, f64)>,
 }
 
 impl<'a> Reward<'a> {
     /// The reward of a configuration on a road, for an action set.
     #[must_use]
     pub fn new(cfg: &'a RewardConfig, road: &'a Road, actions: &ActionSet) -> Self {
-        Self { cfg, road, max_steer: actions.max_steer(), settle_reaction_s: 0.0 }
+        Self { cfg, road, max_steer: actions.max_steer(), settle_reaction_s: 0.0, settle_body: None }
+    }
+
+    /// The reward with the settling slip of `dims` computed once (the same values, sooner
+    /// for vehicles of that size).
+    #[must_use]
+    pub fn for_body(self, dims: &VehicleDims) -> Self {
+        Self { settle_body: Some((dims.l_r, dims.l_f, slip_angle(dims, self.max_steer).sin())), ..self }
     }
 
     /// Where the vehicle's centre would settle laterally if it steered back to the road
@@ -183,11 +194,20 @@ impl<'a> Reward<'a> {
     /// sin(beta_max))` (small angles; the second term whatever its speed).
     #[must_use]
     pub fn settled_y(&self, state: &VehicleState, dims: &VehicleDims) -> f64 {
-        let sin_beta = slip_angle(dims, self.max_steer).sin();
-        if !self.cfg.lateral_settling || sin_beta <= 0.0 {
+        if !self.cfg.lateral_settling {
             return state.y;
         }
-        state.y + state.v * state.psi.sin() * self.settle_reaction_s + state.psi * state.psi.abs() * dims.l_r / (2.0 * sin_beta)
+        let sin_beta = match self.settle_body {
+            Some((l_r, l_f, sin_beta)) if l_r == dims.l_r && l_f == dims.l_f => sin_beta,
+            _ => slip_angle(dims, self.max_steer).sin(),
+        };
+        if sin_beta <= 0.0 {
+            return state.y;
+        }
+        // The reaction term only where there is a reaction time (the paper's form and the
+        // predictions of others have none): its sine is a tenth of a decision's cost.
+        let reacting = if self.settle_reaction_s > 0.0 { state.v * state.psi.sin() * self.settle_reaction_s } else { 0.0 };
+        state.y + reacting + state.psi * state.psi.abs() * dims.l_r / (2.0 * sin_beta)
     }
 
     /// The agent's own weighted features at `state` (phi2, phi4, phi5, phi6).

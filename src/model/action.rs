@@ -164,10 +164,17 @@ impl ActionSet {
     #[must_use]
     #[inline]
     pub fn at(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
-        let a = self.get(kind);
         if !self.braking_straightens || !kind.brakes() || state.v <= 1e-6 {
-            return a;
+            return self.get(kind);
         }
+        self.straightening(kind, state, dims, dt)
+    }
+
+    /// A braking action of [`Self::at`] that straightens (apart, so that the plain case
+    /// inlines into the search).
+    #[inline(never)]
+    fn straightening(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
+        let a = self.get(kind);
         let target = self.lane_width.map_or(0.0, |w| {
             let centre = ((state.y / w).floor() + 0.5) * w;
             ((centre - state.y) / (STRAIGHTEN_S * state.v)).clamp(-0.1, 0.1).asin()

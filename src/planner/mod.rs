@@ -196,7 +196,7 @@ impl Planner {
     /// The reward on a road.
     #[must_use]
     pub fn reward<'a>(&'a self, road: &'a Road) -> Reward<'a> {
-        Reward::new(&self.config.reward, road, &self.model.actions)
+        Reward::new(&self.config.reward, road, &self.model.actions).for_body(&self.config.dims())
     }
 
     /// Both levels' plans for every neighbour: level-0 of everyone (ego included,
@@ -414,7 +414,8 @@ impl Planner {
         box_scale: f64,
     ) -> Vec<(Sequence, Values)> {
         let safety = &self.config.safety;
-        let reward = Reward { settle_reaction_s: if safety.lateral_reaction { safety.reaction_s } else { 0.0 }, ..self.reward(road) };
+        let mut reward = self.reward(road);
+        reward.settle_reaction_s = if safety.lateral_reaction { safety.reaction_s } else { 0.0 };
         let model = &self.model.on_road(road);
         let ego_lane = road.lane_at(ego.state.x, ego.state.y);
         // The cut-in rule guards every vehicle but one already behind the ego in its lane

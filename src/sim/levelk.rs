@@ -147,7 +147,7 @@ impl LevelKDrivers {
         let agents: Vec<Agent> = std::iter::once(agent(ego.state, ego.dims, ego.target_lane))
             .chain(self.drivers.iter().map(|d| agent(d.state, d.dims, d.target_lane)))
             .collect();
-        let reward = Reward::new(rcfg, &self.road, &self.model.actions);
+        let reward = Reward::new(rcfg, &self.road, &self.model.actions).for_body(&self.config.dims());
         let level0 = level0_all(&self.model, &reward, &agents);
         let level1_ids: Vec<usize> = (1..agents.len()).filter(|&i| self.drivers[i - 1].level == Level::Level1).collect();
         let level1 = level1_of(&self.model, &reward, &agents, &level0, &level1_ids);
