@@ -469,4 +469,22 @@ mod tests {
         assert!(r.settled_y(&right, &dims) < 6.0);
         assert_eq!(r.settled_y(&VehicleState { psi: 0.0, ..s }, &dims), 6.0);
     }
+
+    #[test]
+    fn a_body_computed_once_settles_exactly_as_computed_each_time() {
+        let (cfg, road, _) = setup();
+        let paper = VehicleDims::paper();
+        let truck = VehicleDims { length: 12.0, width: 2.5, l_r: 6.0, l_f: 6.0 };
+        let each = Reward::new(&cfg, &road, &crate::config::CoreConfig::default().action_set());
+        let once = each.for_body(&paper);
+        for psi in [-0.1, -0.02, 0.0, 0.013, 0.1] {
+            let s = VehicleState::new(0.0, 6.0, psi, 30.0);
+            // Bit for bit, for the body it was made for and for another (computed as before).
+            assert_eq!(once.settled_y(&s, &paper).to_bits(), each.settled_y(&s, &paper).to_bits(), "{psi}");
+            assert_eq!(once.settled_y(&s, &truck).to_bits(), each.settled_y(&s, &truck).to_bits(), "{psi}");
+        }
+        // The truck's longer l_r drifts further: the other body is not the cached one.
+        let s = VehicleState::new(0.0, 6.0, 0.05, 30.0);
+        assert!(once.settled_y(&s, &truck) > once.settled_y(&s, &paper));
+    }
 }
