@@ -181,13 +181,8 @@ fn limit_span(loaded: &LoadedScenario) -> Option<(f64, f64)> {
 pub fn with_limit_speeds(loaded: &LoadedScenario) -> Result<Option<LoadedScenario>> {
     let (Some(span), Some(sumo)) = (limit_span(loaded), &loaded.scenario.sumo) else { return Ok(None) };
     let options = crate::sim::sumo::StartOptions::config(&loaded.sumo_config()?).with_args(sumo.extra_args.iter().cloned());
-    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, span.0, span.1)?.ok_or_else(|| {
-        Error::config(
-            loaded.path.display().to_string(),
-            "flow.speeds",
-            format!("route `{}` has no edge between {} m and {} m to take a speed limit from", sumo.route, span.0, span.1),
-        )
-    })?;
+    let limit = crate::sim::sumo_world::speed_limit_mps(&options, &sumo.route, span.0, span.1)?
+        .ok_or_else(|| crate::sim::sumo_world::no_speed_limit(&loaded.path.display().to_string(), &sumo.route, span))?;
     let mut out = loaded.clone();
     out.scenario.core = limited_core(&loaded.scenario.core, limit);
     Ok(Some(out))

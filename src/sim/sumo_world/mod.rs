@@ -24,7 +24,7 @@ pub use checks::check_setup;
 use checks::{check_starts, check_types};
 pub use flows::{flow_route_file, flow_routes, speed_limit_mps};
 pub use route::{RoadEdges, RouteGeometry, crossing_edges, road_edges, route_geometry, route_profile};
-pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup};
+pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup, no_speed_limit};
 
 use super::levelk::{EgoAsSeen, LevelKDrivers};
 use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOptions, Sumo, VehicleReading};

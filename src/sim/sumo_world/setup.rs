@@ -124,13 +124,7 @@ impl SumoSetup {
     /// The highest lane speed limit (m/s) of `profile` over [`Self::speed_limit_between`]'s
     /// stretch `span`; an error naming `flow.speeds` when no edge of the route is there.
     pub(super) fn limit_between(&self, profile: &RouteProfile, (from, to): (f64, f64)) -> Result<f64> {
-        profile.max_speed_between_mps(from, to).ok_or_else(|| {
-            Error::config(
-                &self.scenario_file,
-                "flow.speeds",
-                format!("route `{}` has no edge between {from} m and {to} m to take a speed limit from", self.route),
-            )
-        })
+        profile.max_speed_between_mps(from, to).ok_or_else(|| no_speed_limit(&self.scenario_file, &self.route, (from, to)))
     }
 
     /// The setup with the ego's top speed, and the safe insertion's, `v_max` (m/s).
@@ -142,6 +136,13 @@ impl SumoSetup {
         }
         self
     }
+}
+
+/// The error of a scenario (`file`) whose `route` has no edge over `span` (m from the route's
+/// start) to take `flow.speeds = "limit"`'s speed limit from.
+#[must_use]
+pub fn no_speed_limit(file: &str, route: &str, (from, to): (f64, f64)) -> Error {
+    Error::config(file, "flow.speeds", format!("route `{route}` has no edge between {from} m and {to} m to take a speed limit from"))
 }
 
 /// The live view in `sumo-gui`.
