@@ -250,6 +250,17 @@ fn road_frame_of_every_network_matches_sumo_lanes() {
             ("ramp3", "ramp") => assert_eq!(lanes_by_edge, vec![e("ramp", -1, -1), e("acc", -1, 2), e("e1", 0, 2)]),
             _ => assert!(g.road.spans.is_empty(), "{net}"),
         }
+        if net == "ramp3" {
+            // The acceleration lane ends where SUMO's lane acc_0 ends, not at the next edge
+            // (a junction later): the ego must be off it by then or SUMO removes it.
+            let (acc_start, e1_start) = (g.edges[1].1, g.edges[2].1);
+            let acc_end = acc_start + sumo.lane_length_m("acc_0").unwrap();
+            assert!(e1_start > acc_end + 1.0, "ramp3 has a junction after acc: {acc_end} .. {e1_start}");
+            let last_span = g.road.spans.last().unwrap();
+            assert!((last_span.to_x - acc_end).abs() < 0.1, "{route}: lane -1 ends at {}, SUMO's acc_0 at {acc_end}", last_span.to_x);
+            assert_eq!(g.road.lanes_at(acc_end - 0.5), (-1, 2), "{route}");
+            assert_eq!(g.road.lanes_at(acc_end + 0.5), (0, 2), "{route}");
+        }
         let mut s = 10.0;
         while s < g.frame.length() - 10.0 {
             for d in [-1.0, 0.0, 3.3, 7.9, 9.0] {

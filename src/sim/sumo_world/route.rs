@@ -165,8 +165,8 @@ pub fn route_geometry(sumo: &Sumo, route: &str) -> Result<RouteGeometry> {
         .collect::<Result<_>>()?;
     let offsets = lane_offsets(&edges, &counts, &links).map_err(bad_route)?;
     let lanes = counts[counts.len() - 1];
-    let (points, starts) = reference_line(sumo, &edges, &counts, &offsets, width)?;
-    let spans = drivable_spans(&edges, &counts, &offsets, &links, &starts);
+    let (points, starts, ends) = reference_line(sumo, &edges, &counts, &offsets, width)?;
+    let spans = drivable_spans(&edges, &counts, &offsets, &links, &starts, &ends);
     let lanes_u = u32::try_from(lanes).map_err(|_| bad_route("too many lanes".into()))?;
     let road = Road { spans, ..Road::uniform(lanes_u, width) };
     let right = offsets.iter().copied().max().unwrap_or(0).max(0);
@@ -218,12 +218,16 @@ fn lane_offsets(edges: &[String], counts: &[i32], links: &[Vec<Vec<String>>]) ->
 /// Each edge of a route with the frame distance where it starts (m).
 type EdgeStarts = Vec<(String, f64)>;
 
+/// The frame distance where each edge of a route ends (m): its start plus the length of
+/// the reference line along it; from there to the next edge's start is the junction.
+type EdgeEnds = Vec<f64>;
+
 /// The road frame's reference line, frame lane 0's centre line edge by edge, and the frame
 /// distance where each edge starts. Where an edge has no frame lane 0 (an on-ramp), its
 /// nearest lane's centre line is moved to where lane 0 would be; consecutive edges moved
 /// by the same number of lanes are moved as one line, so that the corners at their
 /// junctions are mitred as SUMO's lanes are.
-fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, EdgeStarts)> {
+fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32], width: f64) -> Result<(Vec<Vec2>, EdgeStarts, EdgeEnds)> {
     // Each edge's lane nearest frame lane 0, and how far lane 0 lies left of it.
     let mut shapes: Vec<(Vec<Vec2>, i32)> = Vec::with_capacity(edges.len());
     for (i, e) in edges.iter().enumerate() {
@@ -246,6 +250,7 @@ fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32]
     }
     let mut points: Vec<Vec2> = Vec::new();
     let mut starts = Vec::with_capacity(edges.len());
+    let mut ends = Vec::with_capacity(edges.len());
     let mut length = 0.0;
     let mut last_shift = None;
     for (e, (shape, shift)) in edges.iter().zip(shapes) {
@@ -266,48 +271,58 @@ fn reference_line(sumo: &Sumo, edges: &[String], counts: &[i32], offsets: &[i32]
         last_shift = Some(shift);
         starts.push((e.clone(), length));
         length += shape.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+        ends.push(length);
         points.extend(shape);
     }
-    Ok((points, starts))
+    Ok((points, starts, ends))
 }
 
 /// The stretches where the drivable lanes differ from the through lanes. Drivable are, on
 /// the last edge, all its lanes; before it, those that lead into a drivable lane of the
 /// next edge or end (an acceleration lane); an exit lane, which leads off the route, is
-/// not: the ego in it would leave its route. Each edge's lanes hold from its start until
-/// the next edge starts.
+/// not: the ego in it would leave its route. Each edge's lanes hold from its start to its
+/// end; in the junction after it, only those of them that lead on: a lane that ends (an
+/// acceleration lane) ends where SUMO's lane does, not at the next edge.
 fn drivable_spans(
     edges: &[String],
     counts: &[i32],
     offsets: &[i32],
     links: &[Vec<Vec<String>>],
     starts: &[(String, f64)],
+    ends: &[f64],
 ) -> Vec<LaneSpan> {
     let n = edges.len();
     let lanes = counts[n - 1];
-    let mut drivable: Vec<(i32, i32)> = vec![(0, lanes - 1); n];
+    // Per edge: the drivable frame lanes on the edge, and in the junction after it.
+    let mut drivable: Vec<((i32, i32), (i32, i32))> = vec![((0, lanes - 1), (0, lanes - 1)); n];
     let mut next: Vec<String> = (0..lanes).map(|k| format!("{}_{k}", edges[n - 1])).collect();
+    let range = |keep: &[i32], i: usize| match (keep.first(), keep.last()) {
+        (Some(&lo), Some(&hi)) => (lo, hi),
+        _ => (0, counts[i] - 1),
+    };
     for i in (0..n.saturating_sub(1)).rev() {
-        let keep: Vec<i32> = (0..counts[i])
-            .zip(&links[i])
-            .filter(|(_, succ)| succ.is_empty() || succ.iter().any(|l| next.contains(l)))
-            .map(|(j, _)| j)
-            .collect();
-        let (lo, hi) = match (keep.first(), keep.last()) {
-            (Some(&lo), Some(&hi)) => (lo, hi),
-            _ => (0, counts[i] - 1),
-        };
-        drivable[i] = (lo - offsets[i], hi - offsets[i]);
+        let leads_on = |succ: &Vec<String>| succ.iter().any(|l| next.contains(l));
+        let on_edge: Vec<i32> = (0..counts[i]).zip(&links[i]).filter(|(_, s)| s.is_empty() || leads_on(s)).map(|(j, _)| j).collect();
+        let through: Vec<i32> = (0..counts[i]).zip(&links[i]).filter(|(_, s)| leads_on(s)).map(|(j, _)| j).collect();
+        let ((lo, hi), (tlo, thi)) = (range(&on_edge, i), range(&through, i));
+        drivable[i] = ((lo - offsets[i], hi - offsets[i]), (tlo - offsets[i], thi - offsets[i]));
         next = (lo..=hi).map(|j| format!("{}_{j}", edges[i])).collect();
     }
     let mut spans: Vec<LaneSpan> = Vec::new();
-    for (i, &(lowest, highest)) in drivable.iter().enumerate() {
+    let mut push = |from_x: f64, to_x: f64, (lowest, highest): (i32, i32)| match spans.last_mut() {
+        _ if (lowest, highest) == (0, lanes - 1) || to_x <= from_x => {}
+        Some(s) if s.to_x == from_x && (s.lowest, s.highest) == (lowest, highest) => s.to_x = to_x,
+        _ => spans.push(LaneSpan { from_x, to_x, lowest, highest }),
+    };
+    for (i, &(on_edge, junction)) in drivable.iter().enumerate() {
         let from_x = if i == 0 { -UNBOUNDED_M } else { starts[i].1 };
-        let to_x = starts.get(i + 1).map_or(UNBOUNDED_M, |(_, x)| *x);
-        match spans.last_mut() {
-            _ if (lowest, highest) == (0, lanes - 1) => {}
-            Some(s) if s.to_x == from_x && (s.lowest, s.highest) == (lowest, highest) => s.to_x = to_x,
-            _ => spans.push(LaneSpan { from_x, to_x, lowest, highest }),
+        match starts.get(i + 1) {
+            Some(&(_, next_start)) => {
+                let end = ends[i].min(next_start);
+                push(from_x, end, on_edge);
+                push(end, next_start, junction);
+            }
+            None => push(from_x, UNBOUNDED_M, on_edge),
         }
     }
     spans
@@ -330,7 +345,32 @@ fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
 
 #[cfg(test)]
 mod tests {
-    use super::RoadEdges;
+    use super::{LaneSpan, RoadEdges, UNBOUNDED_M, drivable_spans};
+
+    /// ramp3's route `ramp` by hand: the ramp (one lane, frame -1) 0-438 m, a junction, the
+    /// acceleration edge (four lanes, frame -1..2) 441-801 m, whose lane 0 ends, a junction,
+    /// e1 (three lanes) from 810 m. Lane -1 is drivable to 801 m, where the acceleration
+    /// lane ends, not to 810 m, where e1 starts.
+    #[test]
+    fn an_ending_lane_ends_at_its_edge_not_at_the_next_edge() {
+        let edges: Vec<String> = ["ramp", "acc", "e1"].map(String::from).into();
+        let lanes = |e: &str, ks: &[i32]| ks.iter().map(|k| format!("{e}_{k}")).collect::<Vec<_>>();
+        let links = vec![
+            vec![lanes("acc", &[0])],
+            vec![vec![], lanes("e1", &[0]), lanes("e1", &[1]), lanes("e1", &[2])],
+            vec![vec![], vec![], vec![]],
+        ];
+        let starts = vec![("ramp".to_string(), 0.0), ("acc".to_string(), 441.4), ("e1".to_string(), 810.0)];
+        let ends = vec![438.1, 801.2, 2506.0];
+        let spans = drivable_spans(&edges, &[1, 4, 3], &[1, 1, 0], &links, &starts, &ends);
+        assert_eq!(
+            spans,
+            vec![
+                LaneSpan { from_x: -UNBOUNDED_M, to_x: 441.4, lowest: -1, highest: -1 },
+                LaneSpan { from_x: 441.4, to_x: 801.2, lowest: -1, highest: 2 },
+            ]
+        );
+    }
 
     #[test]
     fn junctions_are_named_by_what_precedes_the_internal_index() {
