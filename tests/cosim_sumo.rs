@@ -499,3 +499,24 @@ fn cars_on_a_bridge_and_the_opposite_carriageway_are_not_neighbours() {
     }
     assert!(near > 100, "off-road cars within 100 m of the ego in {near} vehicle-steps only");
 }
+
+/// `flow-dense.toml` (hard traffic, issue 21): the motorway near capacity with four in five
+/// drivers aggressive. The drivers the ego meets in three runs are mostly aggressive
+/// ones, where `flow.toml`'s half-and-half traffic gives about half.
+#[test]
+fn the_dense_motorway_fills_with_aggressive_drivers() {
+    let _g = lock();
+    let share = |name: &str| {
+        let kinds: Vec<bool> = (0..3)
+            .flat_map(|seed| {
+                let r = go(load(name, &[]), EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, false).record;
+                r.beliefs.values().filter_map(|b| r.level0_truth(&b.kind)).collect::<Vec<_>>()
+            })
+            .collect();
+        assert!(kinds.len() >= 20, "{name}: only {} drivers seen", kinds.len());
+        kinds.iter().filter(|&&aggressive| aggressive).count() as f64 / kinds.len() as f64
+    };
+    let (dense, plain) = (share("flow-dense.toml"), share("flow.toml"));
+    eprintln!("aggressive share of the drivers seen: {dense:.2} in flow-dense, {plain:.2} in flow");
+    assert!(dense >= 0.65 && plain <= 0.65 && dense > plain, "aggressive share: flow-dense {dense:.2}, flow {plain:.2}");
+}

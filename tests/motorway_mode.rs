@@ -30,7 +30,7 @@ fn load(name: &str, overrides: &[(&str, &str)]) -> LoadedScenario {
 
 #[test]
 fn flow_scenarios_default_to_the_motorway_mode_and_paper_scenarios_to_the_paper_form() {
-    for name in ["flow.toml", "flow-curved.toml"] {
+    for name in ["flow.toml", "flow-curved.toml", "flow-dense.toml"] {
         let s = load(name, &[]).scenario;
         assert!(s.core.safety.safe_distance_ahead && s.core.safety.cut_in && s.core.safety.lateral_reaction, "{name}");
         assert_eq!(s.core.safety.cut_in_grading_m, 2.5, "{name}");

@@ -97,7 +97,8 @@ pub enum UpdateRule {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BeliefConfig {
-    /// `Delta_P`: added to the winning level before renormalising.
+    /// `Delta_P`: added to the winning level before renormalising (the paper's rule); 0
+    /// keeps every belief at `prior_p0` (the frozen-belief ablation).
     pub delta_p: f64,
     /// Distance between actions.
     pub distance: ActionDistance,

@@ -287,7 +287,8 @@ impl CoreConfig {
         c.within("reward.collision_scale_length", r.collision_scale_length, 1.0, 10.0, "")?;
         c.within("reward.collision_scale_width", r.collision_scale_width, 1.0, 10.0, "")?;
 
-        c.positive_up_to("belief.delta_p", self.belief.delta_p, 10.0, "")?;
+        // 0 keeps every belief at the prior (the frozen-belief ablation).
+        c.within("belief.delta_p", self.belief.delta_p, 0.0, 10.0, "")?;
         c.positive_up_to("belief.noise", self.belief.noise, 10.0, "")?;
         c.positive_up_to("belief.p_min", self.belief.p_min, 0.25, "")?;
         c.positive_up_to("belief.prior_p0", self.belief.prior_p0, 1.0, "")?;

@@ -255,6 +255,19 @@ mod tests {
         BeliefConfig { update: UpdateRule::Likelihood, noise, outlier, p_min, ..BeliefConfig::default() }
     }
 
+    /// `delta_p = 0` (the frozen-belief ablation): P0 stays at 0.5 whichever level wins,
+    /// however often.
+    #[test]
+    fn a_zero_delta_p_keeps_the_belief_at_the_prior() {
+        let mut b = Belief { p0: 0.5 };
+        for winner in [Level::Level0, Level::Level0, Level::Level1, Level::Level0] {
+            b = b.reinforced(winner, 0.0);
+            assert_eq!(b.p0, 0.5);
+        }
+        // The paper's 0.5 for comparison: (0.5 + 0.5) / (0.5 + 0.5 + 0.5).
+        assert!((Belief { p0: 0.5 }.reinforced(Level::Level0, 0.5).p0 - 2.0 / 3.0).abs() < 1e-12);
+    }
+
     #[test]
     fn the_worked_example_of_the_design() {
         let mut b = Belief::default();
