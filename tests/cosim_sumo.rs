@@ -9,7 +9,7 @@ use std::sync::{Mutex, MutexGuard};
 
 use lanegame::cosim::EgoStrategy;
 use lanegame::experiment::run::{Backend, RunOutput, RunRequest, run, scenario_digest};
-use lanegame::experiment::{LoadedScenario, RunStatus};
+use lanegame::experiment::{LoadedScenario, RunRecord, RunStatus};
 use lanegame::game::Level;
 use lanegame::model::ActionKind;
 use lanegame::planner::Strategy;
@@ -43,6 +43,17 @@ fn go(scenario: LoadedScenario, strategy: EgoStrategy, seed: u64, backend: Backe
         gui: None,
     };
     run(&req).unwrap()
+}
+
+/// The records of adaptive SUMO runs of a scenario file, with overrides, on seeds `0..seeds`.
+fn adaptive_records(scenario: &Path, overrides: &[(&str, &str)], seeds: u64) -> Vec<RunRecord> {
+    let o: Vec<(String, String)> = overrides.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    (0..seeds)
+        .map(|seed| {
+            let loaded = LoadedScenario::load_with(scenario, &o).unwrap();
+            go(loaded, EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, false).record
+        })
+        .collect()
 }
 
 /// On the straight, the realistic and the curved network the adaptive ego changes lane
@@ -154,12 +165,9 @@ fn a_level1_plan_keeping_the_safe_distance_tells_the_levels_apart_in_sumo_traffi
 fn the_flow_defaults_classify_sumo_drivers_and_the_paper_belief_does_not() {
     let _g = lock();
     let auc = |scenario: &Path| {
-        let scored: Vec<_> = (0..4)
-            .flat_map(|seed| {
-                let loaded = LoadedScenario::load_with(scenario, &[("flow.density_veh_h_lane".into(), "1200".into())]).unwrap();
-                let out = go(loaded, EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, false);
-                lanegame::report::neighbour_scores(&out.record)
-            })
+        let scored: Vec<_> = adaptive_records(scenario, &[("flow.density_veh_h_lane", "1200")], 4)
+            .iter()
+            .flat_map(lanegame::report::neighbour_scores)
             .collect();
         lanegame::report::stats::auc(&scored).expect("both kinds of driver were scored")
     };
@@ -507,12 +515,8 @@ fn cars_on_a_bridge_and_the_opposite_carriageway_are_not_neighbours() {
 fn the_dense_motorway_fills_with_aggressive_drivers() {
     let _g = lock();
     let share = |name: &str| {
-        let kinds: Vec<bool> = (0..3)
-            .flat_map(|seed| {
-                let r = go(load(name, &[]), EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, false).record;
-                r.beliefs.values().filter_map(|b| r.level0_truth(&b.kind)).collect::<Vec<_>>()
-            })
-            .collect();
+        let records = adaptive_records(&scenario_path(name), &[], 3);
+        let kinds: Vec<bool> = records.iter().flat_map(|r| r.beliefs.values().filter_map(|b| r.level0_truth(&b.kind))).collect();
         assert!(kinds.len() >= 20, "{name}: only {} drivers seen", kinds.len());
         kinds.iter().filter(|&&aggressive| aggressive).count() as f64 / kinds.len() as f64
     };
