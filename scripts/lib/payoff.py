@@ -120,6 +120,7 @@ def main():
             sides.append(load(folders, strategy or default))
         lines.append(row(label, *sides))
     text = "\n".join(lines) + "\n"
+    os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
     tmp = out + ".tmp"
     with open(tmp, "w") as f:
         f.write(text)

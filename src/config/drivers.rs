@@ -155,6 +155,16 @@ pub struct DisturbanceConfig {
     /// Which neighbours `driver_y_m` applies to (default: all, the paper's).
     #[serde(skip_serializing_if = "is_zero")]
     pub driver_lateral: DriverLateral,
+    /// The smallest `P0` that scales adaptive's driver part, which is
+    /// `W_m (+) clamp(P0, driver_p0_min, driver_p0_max) W_d`: 0, the paper's. Both at the
+    /// prior's `P0`: the boxes stay the prior's while the belief still weighs the predictions
+    /// (docs/choices.md, "Adaptive's boxes held within bounds").
+    #[serde(skip_serializing_if = "is_zero")]
+    pub driver_p0_min: f64,
+    /// The largest `P0` that scales adaptive's driver part: 1, the paper's; at the prior's
+    /// `P0` the classification can shrink a box below the prior's but never grow it past.
+    #[serde(skip_serializing_if = "is_one")]
+    pub driver_p0_max: f64,
 }
 
 /// Which neighbours the driver-level part of the disturbance reaches across the road for.
@@ -175,7 +185,15 @@ pub enum DriverLateral {
 impl Default for DisturbanceConfig {
     fn default() -> Self {
         // W_d = (l_car / 1.5, w_car / 3) for the 5 m x 2 m car.
-        Self { model_x_m: 0.1, model_y_m: 0.05, driver_x_m: 5.0 / 1.5, driver_y_m: 2.0 / 3.0, driver_lateral: DriverLateral::Always }
+        Self {
+            model_x_m: 0.1,
+            model_y_m: 0.05,
+            driver_x_m: 5.0 / 1.5,
+            driver_y_m: 2.0 / 3.0,
+            driver_lateral: DriverLateral::Always,
+            driver_p0_min: 0.0,
+            driver_p0_max: 1.0,
+        }
     }
 }
 
@@ -184,6 +202,12 @@ impl DisturbanceConfig {
     #[must_use]
     pub fn model(&self) -> Vec2 {
         Vec2::new(self.model_x_m, self.model_y_m)
+    }
+
+    /// The `P0` that scales adaptive's driver part for a belief of `p0`.
+    #[must_use]
+    pub fn driver_p0(&self, p0: f64) -> f64 {
+        p0.clamp(self.driver_p0_min, self.driver_p0_max)
     }
 
     /// `W_d` half-extents.

@@ -303,6 +303,8 @@ impl CoreConfig {
         ] {
             c.within(f, x, 0.0, 50.0, "m")?;
         }
+        c.within("disturbance.driver_p0_min", d.driver_p0_min, 0.0, 1.0, "")?;
+        c.within("disturbance.driver_p0_max", d.driver_p0_max, d.driver_p0_min, 1.0, "")?;
         self.safety.validate(&c)
     }
 
@@ -393,7 +395,8 @@ mod tests {
                 && !json.contains("outlier")
                 && !json.contains("prediction")
                 && !json.contains("fallback")
-                && !json.contains("driver_lateral"),
+                && !json.contains("driver_lateral")
+                && !json.contains("driver_p0_"),
             "{json}"
         );
         let mut c = CoreConfig::default();
@@ -461,6 +464,10 @@ mod tests {
                 .contains("unknown variant `ahead`, expected one of `none`, `level1`, `both`")
         );
         assert!(err("[disturbance]\nmodel_y_m = -1.0\n").contains("`disturbance.model_y_m`"));
+        let e = err("[disturbance]\ndriver_p0_max = 1.5\n");
+        assert!(e.contains("`disturbance.driver_p0_max`") && e.contains("[0, 1]") && !e.contains('\n'), "{e}");
+        let e = err("[disturbance]\ndriver_p0_min = 0.6\ndriver_p0_max = 0.5\n");
+        assert!(e.contains("`disturbance.driver_p0_max`: 0.5 is out of range, expected a number in [0.6, 1]"), "{e}");
     }
 
     #[test]

@@ -21,7 +21,8 @@ use crate::model::{ActionKind, VehicleState};
 pub enum Strategy {
     /// No disturbance: `{0}`.
     Nominal,
-    /// `W_m (+) P0_i W_d`: the driver-level part shrinks as the belief in level-0 falls.
+    /// `W_m (+) P0_i W_d`: the driver-level part shrinks as the belief in level-0 falls
+    /// (`P0_i` held within bounds, [`DisturbanceConfig::driver_p0`]).
     Adaptive,
     /// `W_m (+) W_d` for everyone.
     Robust,
@@ -38,7 +39,7 @@ impl Strategy {
     pub fn box_per_step(self, d: &DisturbanceConfig, belief: &Belief, may_move_across: Option<bool>) -> Vec2 {
         match self {
             Strategy::Nominal => Vec2::zeros(),
-            Strategy::Adaptive => d.model() + d.driver_of(may_move_across) * belief.p0,
+            Strategy::Adaptive => d.model() + d.driver_of(may_move_across) * d.driver_p0(belief.p0),
             Strategy::Robust => d.model() + d.driver_of(may_move_across),
         }
     }

@@ -53,6 +53,29 @@ fn disturbance_boxes_nest_by_strategy() {
 }
 
 #[test]
+fn adaptive_boxes_follow_the_belief_only_within_the_driver_p0_bounds() {
+    let capped = DisturbanceConfig { driver_p0_max: 0.5, ..DisturbanceConfig::default() };
+    let box_x = |d: &DisturbanceConfig, s: Strategy, p0: f64| s.box_per_step(d, &Belief { p0 }, None).x;
+    // Above the cap adaptive's box is the cap's: 0.1 + 0.5 * 5 / 1.5 = 1.7667 m along the road.
+    for p0 in [0.5, 0.9, 1.0] {
+        assert!((box_x(&capped, Strategy::Adaptive, p0) - (0.1 + 0.5 * 5.0 / 1.5)).abs() < 1e-12, "P0 = {p0}");
+    }
+    // Below it the belief's, as without the cap: 0.1 + 0.2 * 5 / 1.5 = 0.7667 m.
+    assert!((box_x(&capped, Strategy::Adaptive, 0.2) - (0.1 + 0.2 * 5.0 / 1.5)).abs() < 1e-12);
+    assert_eq!(box_x(&capped, Strategy::Adaptive, 0.2), box_x(&DisturbanceConfig::default(), Strategy::Adaptive, 0.2));
+    // Across the road likewise: 0.05 + 0.5 * 2 / 3.
+    assert!((Strategy::Adaptive.box_per_step(&capped, &Belief { p0: 1.0 }, None).y - (0.05 + 0.5 * 2.0 / 3.0)).abs() < 1e-12);
+    // Robust and nominal keep their boxes.
+    assert_eq!(box_x(&capped, Strategy::Robust, 0.2), 0.1 + 5.0 / 1.5);
+    assert_eq!(box_x(&capped, Strategy::Nominal, 1.0), 0.0);
+    // With the floor at the cap too, every belief gets the prior's box.
+    let held = DisturbanceConfig { driver_p0_min: 0.5, ..capped };
+    for p0 in [0.0, 0.2, 0.5, 1.0] {
+        assert_eq!(box_x(&held, Strategy::Adaptive, p0), box_x(&capped, Strategy::Adaptive, 0.5), "P0 = {p0}");
+    }
+}
+
+#[test]
 fn signalled_lateral_disturbance_spares_only_neighbours_with_their_signal_off() {
     let always = DisturbanceConfig::default();
     let signalled = DisturbanceConfig { driver_lateral: DriverLateral::Signalled, ..always.clone() };
