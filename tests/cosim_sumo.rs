@@ -219,6 +219,38 @@ fn the_driver_box_reaches_across_the_road_only_for_sumo_drivers_that_signal_or_m
     assert!(on.iter().chain(&off).all(|y| (y - model - driver).abs() < 1e-12));
 }
 
+/// `core.disturbance.driver_p0_min` / `driver_p0_max` bound the `P0` that scales adaptive's
+/// boxes in a real run: capped at 0.5, a driver held for aggressive gets the prior's box
+/// (0.1 + 0.5 * 5 / 1.5 m along the road) and one held for cautious a smaller one, its
+/// belief's; held at 0.5 from both sides, every driver gets the prior's box.
+#[test]
+fn adaptive_boxes_follow_the_belief_only_within_the_driver_p0_bounds_in_sumo() {
+    let _g = lock();
+    let prior_box = 0.1 + 0.5 * 5.0 / 1.5;
+    // (P0, box along the road) of every forecast of an adaptive run of flow.toml at 1200.
+    let boxes = |bounds: &[(&str, &str)]| {
+        let mut overrides = vec![("flow.density_veh_h_lane", "1200")];
+        overrides.extend_from_slice(bounds);
+        let out = go(load("flow.toml", &overrides), EgoStrategy::Planner(Strategy::Adaptive), 0, Backend::Sumo, true);
+        let mut seen = vec![];
+        for row in out.trace.iter().filter(|r| r.decision.is_some()) {
+            for f in &row.decision.as_ref().unwrap().forecasts {
+                let n = row.neighbours.iter().find(|n| n.id == f.id).expect("a forecast is of a sensed neighbour");
+                seen.push((n.p0, f.box_m.0));
+            }
+        }
+        seen
+    };
+    let capped = boxes(&[("core.disturbance.driver_p0_max", "0.5")]);
+    let (above, below): (Vec<_>, Vec<_>) = capped.iter().partition(|(p0, _)| *p0 >= 0.5);
+    assert!(above.len() > 10 && below.len() > 10, "{} forecasts at P0 >= 0.5, {} below", above.len(), below.len());
+    assert!(above.iter().all(|(_, x)| (x - prior_box).abs() < 1e-9), "{above:?}");
+    assert!(below.iter().all(|(p0, x)| (x - (0.1 + p0 * 5.0 / 1.5)).abs() < 1e-9 && *x < prior_box), "{below:?}");
+    let held = boxes(&[("core.disturbance.driver_p0_min", "0.5"), ("core.disturbance.driver_p0_max", "0.5")]);
+    assert!(held.iter().any(|(p0, _)| *p0 < 0.4) && held.iter().any(|(p0, _)| *p0 > 0.6), "the belief still moves");
+    assert!(held.iter().all(|(_, x)| (x - prior_box).abs() < 1e-9), "{held:?}");
+}
+
 /// The road frame of each bundled network, built from SUMO's lane shapes, puts every
 /// lane's centre line at its lane centre and maps poses there and back to within
 /// centimetres; on ramp3 also along the route from the on-ramp, whose one lane is frame
