@@ -2,6 +2,12 @@
 """Where the two collision judges disagree: every contact the geometric judge counts and SUMO's
 does not, in the given runs, with the two bodies' headings to the road and whether the same
 bodies would still overlap turned along the road (lane-aligned, as SUMO's own check sees them).
+From SUMO's own FCD output of the same run (`--sumo-outputs`): the lanes SUMO has the two
+cars on; whether SUMO's drawn shapes (front bumper, angle, length, width) overlap, so that the
+geometric judge can be held against SUMO's shapes and not only the frame's; and whether the
+bodies the cars' own models keep overlap: a SUMO driver's from its front bumper back along its
+lane (the sublane model moves a car sideways without turning it; the drawn angle is that of
+its motion), an ego driven by the planner turned by its heading (its bicycle model's).
 
 Each (scenario, strategy, seed) is run again with a trace (into a temporary folder) by the
 lanegame binary, deterministic as the sweep's run was.
@@ -15,6 +21,7 @@ Or the seeds of a sweep's records, those with a geometric contact SUMO did not c
 """
 import argparse
 import glob
+import xml.etree.ElementTree as ET
 import json
 import math
 import os
@@ -26,22 +33,91 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def disagreeing(records):
-    """(scenario file, strategy, seed) of every record with a geometric ego contact SUMO missed."""
+    """(scenario file, strategy, seed, its `--set` arguments) of every record with a geometric
+    ego contact SUMO missed (a sweep's grid values are the record's parameters)."""
     runs = []
     for path in sorted(glob.glob(os.path.join(records, "*.json"))):
         with open(path, encoding="utf-8") as f:
             r = json.load(f)
         o = r.get("outcome") or {}
         if o.get("collided_geometry") and not o.get("collided"):
-            runs.append((r["scenario"]["file"], r["strategy"], r["seed"]))
+            sets = [a for k, v in sorted(r.get("parameters", {}).items()) for a in ("--set", f"{k}={json.dumps(v)}")]
+            runs.append((r["scenario"]["file"], r["strategy"], r["seed"], sets))
     return runs
 
 
-def contacts(binary, scenario, strategy, seed, folder):
+def corners(x_front, y_front, angle_deg, length, width):
+    """The four corners of a SUMO car drawn as SUMO draws it: `angle` clockwise from north,
+    the body behind its front bumper."""
+    a = math.radians(angle_deg)
+    fx, fy = math.sin(a), math.cos(a)  # unit heading
+    lx, ly = -fy, fx  # unit left
+    cx, cy = x_front - fx * length / 2, y_front - fy * length / 2
+    return [(cx + sx * fx * length / 2 + sy * lx * width / 2, cy + sx * fy * length / 2 + sy * ly * width / 2)
+            for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
+
+
+def overlap(p, q):
+    """Whether two convex polygons overlap (separating axis test)."""
+    for poly in (p, q):
+        for i in range(len(poly)):
+            (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % len(poly)]
+            nx, ny = y1 - y2, x2 - x1
+            a = [nx * x + ny * y for x, y in p]
+            b = [nx * x + ny * y for x, y in q]
+            if max(a) <= min(b) or max(b) <= min(a):
+                return False
+    return True
+
+
+def lane_angle(net, lane, x, y):
+    """SUMO's angle (clockwise from north) of the lane's segment nearest to (x, y)."""
+    shape = net.getLane(lane).getShape()
+    def dist(a, b):
+        (x1, y1), (x2, y2) = a, b
+        dx, dy = x2 - x1, y2 - y1
+        k = max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / (dx * dx + dy * dy or 1.0)))
+        return math.hypot(x1 + k * dx - x, y1 + k * dy - y)
+    (x1, y1), (x2, y2) = min(zip(shape, shape[1:]), key=lambda seg: dist(*seg))
+    return math.degrees(math.atan2(x2 - x1, y2 - y1))
+
+
+def net_of(outputs):
+    """SUMO's network of a run, named in the header of its collision output."""
+    import sumolib
+    head = open(os.path.join(outputs, "collisions.xml"), encoding="utf-8").read(20000)
+    name = head.split('<net-file value="', 1)[1].split('"', 1)[0]
+    return sumolib.net.readNet(os.path.join(ROOT, name), withInternal=True)
+
+
+def sumo_view(fcd, net, t, ids, sizes, turned):
+    """From SUMO's FCD output at time `t`: each car's lane, and whether their drawn shapes and
+    the bodies of their models (lane-aligned, but for the ids in `turned`) overlap."""
+    stamp = f"{t:.2f}"
+    cars = {}
+    for _, el in ET.iterparse(fcd):
+        if el.tag == "timestep":
+            if el.get("time") == stamp:
+                cars = {v.get("id"): v for v in el if v.get("id") in ids}
+                break
+            el.clear()
+    if len(cars) < 2:
+        return None
+    xy = {i: (float(cars[i].get("x")), float(cars[i].get("y"))) for i in ids}
+    drawn = [corners(*xy[i], float(cars[i].get("angle")), *sizes[i]) for i in ids]
+    aligned = [corners(*xy[i], float(cars[i].get("angle")) if i in turned else lane_angle(net, cars[i].get("lane"), *xy[i]), *sizes[i])
+               for i in ids]
+    return [cars[i].get("lane") for i in ids], overlap(*drawn), overlap(*aligned)
+
+
+def contacts(binary, scenario, strategy, seed, sets, folder):
     """The geometric ego contacts of one traced run, with the states at the contact step."""
     record = os.path.join(folder, f"{strategy}-{seed}.json")
-    args = [binary, "run", "--scenario", scenario, "--strategy", strategy, "--seed", str(seed), "--trace", "--quiet", "--record", record]
+    args = [binary, "run", "--scenario", scenario, "--strategy", strategy, "--seed", str(seed), *sets, "--trace", "--quiet",
+            "--record", record, "--sumo-outputs"]
     subprocess.run(args, check=True, capture_output=True)
+    outputs = record.replace(".json", ".sumo")
+    fcd, net = os.path.join(outputs, "fcd.xml"), net_of(outputs)
     with open(record, encoding="utf-8") as f:
         r = json.load(f)
     with open(record.replace(".json", ".trace.jsonl"), encoding="utf-8") as f:
@@ -54,13 +130,15 @@ def contacts(binary, scenario, strategy, seed, folder):
         row = next((x for x in rows if abs(x["time_s"] - c["time_s"]) < 0.05), None)
         seen = [n for n in (row or {}).get("neighbours", []) if n["id"] == other]
         if not seen:
-            yield seed, c["time_s"], other, None
+            yield seed, c["time_s"], other, None, None
             continue
         n, e = seen[0], row["ego"]
         st = n["state"]
         along = (length + n["length_m"]) / 2 - abs(st["x"] - e["x"])
         across = (width + n["width_m"]) / 2 - abs(st["y"] - e["y"])
-        yield seed, c["time_s"], other, (math.degrees(e["psi"]), e["v"], math.degrees(st["psi"]), st["v"], along, across)
+        sizes = {"ego": (length, width), other: (n["length_m"], n["width_m"])}
+        yield (seed, c["time_s"], other, (math.degrees(e["psi"]), e["v"], math.degrees(st["psi"]), st["v"], along, across),
+               sumo_view(fcd, net, c["time_s"], ["ego", other], sizes, [] if strategy == "sumo" else ["ego"]))
 
 
 def main():
@@ -71,24 +149,33 @@ def main():
     p.add_argument("--records", help="a sweep's runs folder: its runs with a contact only the geometric judge counted")
     p.add_argument("--lanegame", default=os.path.join(ROOT, "target", "release", "lanegame"))
     a = p.parse_args()
-    runs = disagreeing(a.records) if a.records else [(a.scenario, a.strategy, s) for s in a.seeds]
+    runs = disagreeing(a.records) if a.records else [(a.scenario, a.strategy, s, []) for s in a.seeds]
     if not runs or any(r[0] is None for r in runs):
         p.error("give --records, or --scenario with --seeds")
-    print("| seed | t s | other | ego: heading deg, speed m/s | other: heading deg, speed m/s | lane-aligned overlap along / across m | lane-aligned |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
-    apart = total = 0
+    print("| strategy | seed | t s | other | ego: heading deg, speed m/s | other: heading deg, speed m/s | lane-aligned overlap along / across m "
+          "| lane-aligned | SUMO's lanes: ego / other | SUMO's drawn shapes | the models' bodies |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    apart = total = drawn = model = same_edge = 0
     with tempfile.TemporaryDirectory() as folder:
-        for scenario, strategy, seed in runs:
-            for s, t, other, v in contacts(a.lanegame, scenario, strategy, seed, folder):
+        for scenario, strategy, seed, sets in runs:
+            for s, t, other, v, view in contacts(a.lanegame, scenario, strategy, seed, sets, folder):
                 total += 1
                 if v is None:
-                    print(f"| {s} | {t:.1f} | {other} | not in the trace at the contact step | | | |")
+                    print(f"| {strategy} | {s} | {t:.1f} | {other} | not in the trace at the contact step | | | | | | |")
                     continue
                 eh, ev, oh, ov, along, across = v
-                overlap = along > 0 and across > 0
-                apart += not overlap
-                print(f"| {s} | {t:.1f} | {other} | {eh:.1f}, {ev:.2f} | {oh:.1f}, {ov:.2f} | {along:.2f} / {across:.2f} | {'overlap' if overlap else 'apart'} |")
-    print(f"\n{total} contacts; turned along the road, {apart} of them apart")
+                aligned = along > 0 and across > 0
+                apart += not aligned
+                lanes, shapes, bodies = view if view else (["?", "?"], None, None)
+                drawn += bool(shapes)
+                model += bool(bodies)
+                same_edge += aligned and lanes[0].rsplit("_", 1)[0] == lanes[1].rsplit("_", 1)[0]
+                print(f"| {strategy} | {s} | {t:.1f} | {other} | {eh:.1f}, {ev:.2f} | {oh:.1f}, {ov:.2f} | {along:.2f} / {across:.2f} "
+                      f"| {'overlap' if aligned else 'apart'} | {lanes[0]} / {lanes[1]} | {'overlap' if shapes else 'apart' if view else '?'} "
+                      f"| {'overlap' if bodies else 'apart' if view else '?'} |")
+    print(f"\n{total} contacts; turned along the road, {apart} of them apart; SUMO's drawn shapes overlap in {drawn}, "
+          f"the models' bodies in {model}; of the {total - apart} that overlap turned along the road, {same_edge} "
+          f"have both cars on one edge by SUMO")
     return 0
 
 
