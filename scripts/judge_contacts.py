@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Where the two collision judges disagree: every contact the geometric judge counts and SUMO's
 does not, in the given runs, with the two bodies' headings to the road and whether the same
-bodies would still overlap turned along the road (lane-aligned, as SUMO's own check sees them).
+bodies would still overlap turned along the road about their centres (in the frame).
 From SUMO's own FCD output of the same run (`--sumo-outputs`): the lanes SUMO has the two
 cars on; whether SUMO's drawn shapes (front bumper, angle, length, width) overlap, so that the
 geometric judge can be held against SUMO's shapes and not only the frame's; and whether the
@@ -15,7 +15,8 @@ lanegame binary, deterministic as the sweep's run was.
     scripts/judge_contacts.py --scenario sumo_nets/scenarios/flow-onramp.toml --strategy sumo \\
         --seeds 6001 6003 6005
 
-Or the seeds of a sweep's records, those with a geometric contact SUMO did not count:
+(with the project's Python, `.venv/bin/python`, which has SUMO's sumolib). Or the seeds of a
+sweep's records, those with a geometric contact SUMO did not count:
 
     scripts/judge_contacts.py --records out/experiments/flow-defaults/onramp-sumo/runs
 """
@@ -84,7 +85,10 @@ def lane_angle(net, lane, x, y):
 
 def net_of(outputs):
     """SUMO's network of a run, named in the header of its collision output."""
-    import sumolib
+    try:
+        import sumolib
+    except ImportError:
+        sys.exit("judge_contacts.py: needs sumolib (installed with eclipse-sumo by scripts/setup.sh): run it with .venv/bin/python")
     head = open(os.path.join(outputs, "collisions.xml"), encoding="utf-8").read(20000)
     name = head.split('<net-file value="', 1)[1].split('"', 1)[0]
     return sumolib.net.readNet(os.path.join(ROOT, name), withInternal=True)
