@@ -47,6 +47,31 @@ fn staged_overlaps_are_in_the_collision_list_and_near_misses_are_not() {
     assert_eq!(pair, ["lead", "side"].into());
 }
 
+/// Why SUMO's judge misses contacts the bodies make (results/hard-traffic/judges.md): SUMO holds
+/// a car placed by `moveToXY` on the lane its centre is in and checks collisions lane by lane,
+/// so two bodies that overlap by 0.3 m across the line between lanes 1 and 2 are a collision
+/// when both centres are in lane 1 and none when one centre is in lane 2.
+#[test]
+fn sumo_counts_an_overlap_across_a_lane_line_only_when_both_centres_share_a_lane() {
+    let _guard = sumo_lock();
+    let mut sumo = start_bare("highway3");
+    add_remote(&mut sumo, "lead", at(1, 300.0, 0.0));
+    add_remote(&mut sumo, "side", at(2, 400.0, 0.0));
+    let place = |sumo: &mut Sumo, lead_y: f64, side_y: f64| {
+        sumo.move_to_xy("lead", Pose { x_m: 300.0, y_m: lead_y, angle_deg: 90.0 }).unwrap();
+        sumo.move_to_xy("side", Pose { x_m: 300.0, y_m: side_y, angle_deg: 90.0 }).unwrap();
+        sumo.step().unwrap();
+        sumo.step().unwrap();
+        let lanes = (lane_of(&sumo.vehicle("lead").unwrap()).index, lane_of(&sumo.vehicle("side").unwrap()).index);
+        (lanes, sumo.collisions().unwrap().len())
+    };
+    // Lane 1's centre is at y = 0, the line to lane 2 at y = 2; the cars are 2 m wide.
+    // Centres 1.7 m apart either way: 0.3 m of overlap across the road.
+    assert_eq!(place(&mut sumo, 0.5, 2.2), ((1, 2), 0), "centres in lanes 1 and 2: not counted");
+    assert_eq!(place(&mut sumo, 0.0, 1.7), ((1, 1), 1), "both centres in lane 1: counted");
+    assert_eq!(place(&mut sumo, 0.5, 2.7), ((1, 2), 0), "apart");
+}
+
 #[test]
 fn context_subscription_returns_exactly_the_vehicles_within_the_radius() {
     let _guard = sumo_lock();
