@@ -94,24 +94,29 @@ def net_of(outputs):
     return sumolib.net.readNet(os.path.join(ROOT, name), withInternal=True)
 
 
-def sumo_view(fcd, net, t, ids, sizes, turned):
-    """From SUMO's FCD output at time `t`: each car's lane, and whether their drawn shapes and
-    the bodies of their models (lane-aligned, but for the ids in `turned`) overlap."""
-    stamp = f"{t:.2f}"
-    cars = {}
+def fcd_steps(fcd, times):
+    """SUMO's FCD output at the given times, in one pass: time stamp -> vehicle id -> attributes."""
+    wanted, steps = {f"{t:.2f}" for t in times}, {}
     for _, el in ET.iterparse(fcd):
         if el.tag == "timestep":
-            if el.get("time") == stamp:
-                cars = {v.get("id"): v for v in el if v.get("id") in ids}
-                break
+            if el.get("time") in wanted:
+                steps[el.get("time")] = {v.get("id"): dict(v.attrib) for v in el}
+                if len(steps) == len(wanted):
+                    break
             el.clear()
-    if len(cars) < 2:
+    return steps
+
+
+def sumo_view(cars, net, ids, sizes, turned):
+    """From SUMO's FCD step `cars`: each car's lane, and whether their drawn shapes and the
+    bodies of their models (lane-aligned, but for the ids in `turned`) overlap."""
+    if any(i not in cars for i in ids):
         return None
-    xy = {i: (float(cars[i].get("x")), float(cars[i].get("y"))) for i in ids}
-    drawn = [corners(*xy[i], float(cars[i].get("angle")), *sizes[i]) for i in ids]
-    aligned = [corners(*xy[i], float(cars[i].get("angle")) if i in turned else lane_angle(net, cars[i].get("lane"), *xy[i]), *sizes[i])
+    xy = {i: (float(cars[i]["x"]), float(cars[i]["y"])) for i in ids}
+    drawn = [corners(*xy[i], float(cars[i]["angle"]), *sizes[i]) for i in ids]
+    aligned = [corners(*xy[i], float(cars[i]["angle"]) if i in turned else lane_angle(net, cars[i]["lane"], *xy[i]), *sizes[i])
                for i in ids]
-    return [cars[i].get("lane") for i in ids], overlap(*drawn), overlap(*aligned)
+    return [cars[i]["lane"] for i in ids], overlap(*drawn), overlap(*aligned)
 
 
 def contacts(binary, scenario, strategy, seed, sets, folder):
@@ -127,9 +132,9 @@ def contacts(binary, scenario, strategy, seed, sets, folder):
     with open(record.replace(".json", ".trace.jsonl"), encoding="utf-8") as f:
         rows = [json.loads(line) for line in f]
     length, width = r["config"]["vehicle"]["length_m"], r["config"]["vehicle"]["width_m"]
-    for c in r["outcome"]["collisions"]:
-        if c["source"] != "geometry" or "ego" not in (c["a"], c["b"]):
-            continue
+    geometric = [c for c in r["outcome"]["collisions"] if c["source"] == "geometry" and "ego" in (c["a"], c["b"])]
+    steps = fcd_steps(fcd, [c["time_s"] for c in geometric])
+    for c in geometric:
         other = c["b"] if c["a"] == "ego" else c["a"]
         row = next((x for x in rows if abs(x["time_s"] - c["time_s"]) < 0.05), None)
         seen = [n for n in (row or {}).get("neighbours", []) if n["id"] == other]
@@ -142,7 +147,7 @@ def contacts(binary, scenario, strategy, seed, sets, folder):
         across = (width + n["width_m"]) / 2 - abs(st["y"] - e["y"])
         sizes = {"ego": (length, width), other: (n["length_m"], n["width_m"])}
         yield (seed, c["time_s"], other, (math.degrees(e["psi"]), e["v"], math.degrees(st["psi"]), st["v"], along, across),
-               sumo_view(fcd, net, c["time_s"], ["ego", other], sizes, [] if strategy == "sumo" else ["ego"]))
+               sumo_view(steps.get(f"{c['time_s']:.2f}", {}), net, ["ego", other], sizes, [] if strategy == "sumo" else ["ego"]))
 
 
 def main():

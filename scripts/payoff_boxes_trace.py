@@ -18,6 +18,9 @@ from pathlib import Path
 
 from payoff_trace import ROOT, ego_at, rows, run_traced, starts_across
 
+sys.path.insert(0, str(ROOT / "scripts/lib"))
+from payoff import load  # noqa: E402  (the records as scripts/lib/payoff.py reads them)
+
 SHARES = ("0.2", "0.5", "0.8")
 VARIANTS = (("capped", ["--set", "core.disturbance.driver_p0_max=0.5"]),
             ("held", ["--set", "core.disturbance.driver_p0_min=0.5", "--set", "core.disturbance.driver_p0_max=0.5"]))
@@ -26,14 +29,10 @@ CONTROLS = 5
 
 def merged(folder):
     """Seed -> whether adaptive changed lane, from one sweep's records."""
-    out = {}
-    for path in sorted(folder.glob("runs/*.json")):
-        rec = json.load(open(path))
-        if rec["strategy"] == "adaptive" and rec["status"] == "completed":
-            out[rec["seed"]] = rec["outcome"]["lane_change"] is not None
-    if not out:
+    runs = load(str(folder / "runs"), "adaptive")
+    if not runs:
         sys.exit(f"payoff_boxes_trace: no records in {folder}/runs: run scripts/experiments.sh payoff-boxes first")
-    return out
+    return {seed: run["lc"] is not None for seed, run in runs.items()}
 
 
 def main():
