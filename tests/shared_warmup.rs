@@ -41,9 +41,14 @@ fn runs_share_a_warmup_exactly_when_their_traffic_is_the_same() {
 
 /// `compare` of a short flow run with `extra` arguments into `out`.
 fn compare(out: &Path, extra: &[&str]) -> std::process::Output {
+    compare_for(out, 8.0, extra)
+}
+
+/// The same with runs of `duration_s` after the warm-up.
+fn compare_for(out: &Path, duration_s: f64, extra: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_lanegame"))
         .args(["compare", "--scenario", scenario("flow.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2"])
-        .args(["--set", "flow.warmup_s=40", "--set", "duration_s=8"])
+        .args(["--set", "flow.warmup_s=40", "--set", &format!("duration_s={duration_s}")])
         .args(extra)
         .output()
         .unwrap()
@@ -124,8 +129,9 @@ fn runs_from_a_shared_warmup_equal_runs_from_their_own_also_when_killed_and_resu
 fn a_run_of_a_shared_warmup_that_fails_gets_its_failed_record() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("failing");
-    // Each run stops itself at the limit, after the group's warm-up.
-    let o = compare(&out, &["--strategies", "nominal,adaptive", "--seeds", "1", "--run-timeout", "0.2"]);
+    // Each run stops itself at the limit, after the group's warm-up: 60 s of driving take well
+    // over 0.2 s of wall time (8 s of it did not always).
+    let o = compare_for(&out, 60.0, &["--strategies", "nominal,adaptive", "--seeds", "1", "--run-timeout", "0.2"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     let runs = records(&out.join("runs"));
