@@ -11,7 +11,9 @@ use lanegame::cosim::EgoStrategy;
 use lanegame::experiment::run::{Backend, RunOutput, RunRequest, run, scenario_digest};
 use lanegame::experiment::{LoadedScenario, RunRecord, RunStatus};
 use lanegame::game::Level;
+use lanegame::geometry::intersects_obb_obb;
 use lanegame::model::ActionKind;
+use lanegame::model::VehicleDims;
 use lanegame::planner::Strategy;
 use lanegame::sim::CollisionSource;
 
@@ -555,4 +557,31 @@ fn the_dense_motorway_fills_with_aggressive_drivers() {
     let (dense, plain) = (share("flow-dense.toml"), share("flow.toml"));
     eprintln!("aggressive share of the drivers seen: {dense:.2} in flow-dense, {plain:.2} in flow");
     assert!(dense >= 0.65 && plain <= 0.65 && dense > plain, "aggressive share: flow-dense {dense:.2}, flow {plain:.2}");
+}
+
+/// The geometric judge checks the bodies the cars' own models keep (issue 21, item 5). On
+/// the merge with SUMO's model driving the ego (seed 6001), SUMO drivers creeping sideways
+/// into the next lane are drawn turned by 20-25 degrees, and their rectangles turned so
+/// (about the centre the drawn angle gives) overlap the ego's; SUMO keeps their bodies along
+/// their lanes from their front bumpers, and so does the judge: neither judge counts a contact.
+#[test]
+fn a_sumo_driver_turned_by_its_drawn_angle_is_no_geometric_contact() {
+    let _g = lock();
+    let scenario = load("flow-onramp.toml", &[]);
+    let ego_dims = scenario.scenario.core.dims();
+    let out = go(scenario, EgoStrategy::Sumo, 6001, Backend::Sumo, true);
+    let drawn_overlaps: Vec<(f64, &str)> = out
+        .trace
+        .iter()
+        .flat_map(|row| {
+            let ego = row.ego.body(&ego_dims);
+            row.neighbours
+                .iter()
+                .filter(move |n| intersects_obb_obb(&ego, &n.state.body(&VehicleDims::with_size(n.length_m, n.width_m))))
+                .map(move |n| (row.time_s, n.id.as_str()))
+        })
+        .collect();
+    assert!(!drawn_overlaps.is_empty(), "no drawn rectangles overlapped: the case is gone");
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(!o.collided && !o.collided_geometry, "contacts counted: {:?} (drawn overlaps {drawn_overlaps:?})", o.collisions);
 }

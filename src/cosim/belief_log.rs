@@ -92,7 +92,14 @@ mod tests {
     const DIMS: VehicleDims = VehicleDims { length: 5.0, width: 2.0, l_r: 2.5, l_f: 2.5 };
 
     fn obs(id: &str, x: f64, y: f64) -> Observed {
-        Observed { id: id.into(), state: VehicleState::new(x, y, 0.0, 30.0), dims: DIMS, kind: "cautious".into(), signalling: None }
+        Observed {
+            id: id.into(),
+            state: VehicleState::new(x, y, 0.0, 30.0),
+            dims: DIMS,
+            kind: "cautious".into(),
+            signalling: None,
+            model_body: None,
+        }
     }
 
     fn update(compared: bool) -> BeliefUpdate {

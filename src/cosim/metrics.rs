@@ -198,6 +198,7 @@ mod tests {
             dims,
             kind: "t".into(),
             signalling: None,
+            model_body: None,
         };
         let mut acc = MeasureAccumulator::default();
         // Leader 15 m ahead (10 m bumper gap), closing at 5 m/s: TTC 2 s. A car beside

@@ -610,12 +610,13 @@ impl<'a> Session<'a> {
         let ego_obs = Observed { state: self.ego, ..ego_obs.clone() };
         self.measures.observe(&self.road, &ego_obs, neighbours, self.dt);
         self.watch.observe(now, &self.ego);
-        let body = self.ego.body(&self.dims);
-        if self.off_road_at_s.is_none() && self.road.is_off_road(&body) {
+        if self.off_road_at_s.is_none() && self.road.is_off_road(&self.ego.body(&self.dims)) {
             self.off_road_at_s = Some(now);
         }
+        // The geometric judge: each car's body as its own model keeps it (`Observed::body`).
+        let body = ego_obs.body();
         for n in neighbours {
-            if intersects_obb_obb(&body, &n.state.body(&n.dims)) {
+            if intersects_obb_obb(&body, &n.body()) {
                 self.record_collision(Collision {
                     time_s: now,
                     a: self.setup.ego_id.clone(),

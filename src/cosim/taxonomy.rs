@@ -391,7 +391,7 @@ mod tests {
     }
 
     fn obs(id: &str, x: f64, y: f64, psi: f64, v: f64) -> Observed {
-        Observed { id: id.into(), state: VehicleState::new(x, y, psi, v), dims: DIMS, kind: "t".into(), signalling: None }
+        Observed { id: id.into(), state: VehicleState::new(x, y, psi, v), dims: DIMS, kind: "t".into(), signalling: None, model_body: None }
     }
 
     fn rel(ego: (f64, f64, f64, f64), other: (f64, f64, f64, f64)) -> Relation {

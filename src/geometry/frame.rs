@@ -89,6 +89,23 @@ pub fn sharp_corner(points: &[Vec2]) -> Option<(Vec2, f64)> {
     None
 }
 
+/// The heading (rad, counter-clockwise from +x) of the segment of the polyline `points`
+/// nearest to `p`, the first of equally near ones; `None` with fewer than two distinct points.
+#[must_use]
+pub fn heading_near(points: &[Vec2], p: Vec2) -> Option<f64> {
+    let distance = |a: Vec2, b: Vec2| {
+        let ab = b - a;
+        let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+        (a + ab * t - p).norm()
+    };
+    points
+        .windows(2)
+        .filter(|w| (w[1] - w[0]).norm() > 1e-9)
+        .map(|w| (distance(w[0], w[1]), w[1] - w[0]))
+        .min_by(|x, y| x.0.total_cmp(&y.0))
+        .map(|(_, ab)| ab.y.atan2(ab.x))
+}
+
 impl RoadFrame {
     /// A frame along `points` (at least two, consecutive duplicates dropped); points
     /// farther than `reach` metres from the reference are outside it.
@@ -261,6 +278,19 @@ impl RoadFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A lane of a straight and a 45-degree bend: the heading is the nearest segment's, on
+    /// either side of the line and past its ends; a point alone has none.
+    #[test]
+    fn the_heading_near_a_point_is_that_of_the_nearest_segment() {
+        let lane = [Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(200.0, 100.0)];
+        let quarter = std::f64::consts::FRAC_PI_4;
+        assert_eq!(heading_near(&lane, Vec2::new(40.0, 1.6)), Some(0.0));
+        assert_eq!(heading_near(&lane, Vec2::new(-5.0, -1.0)), Some(0.0));
+        assert!((heading_near(&lane, Vec2::new(150.0, 52.0)).unwrap() - quarter).abs() < 1e-12);
+        assert!((heading_near(&lane, Vec2::new(230.0, 120.0)).unwrap() - quarter).abs() < 1e-12);
+        assert_eq!(heading_near(&[Vec2::new(1.0, 1.0), Vec2::new(1.0, 1.0)], Vec2::zeros()), None);
+    }
 
     /// A bridge across a straight and a bend is found where it crosses; a road alongside, one
     /// that ends short of the reference and one that only touches it are not crossings.

@@ -89,7 +89,14 @@ impl Simulator for KinematicWorld {
     }
 
     fn sense(&mut self) -> Result<Sensing> {
-        let ego = Observed { id: self.ego_id.clone(), state: self.ego.state, dims: self.ego.dims, kind: "ego".into(), signalling: None };
+        let ego = Observed {
+            id: self.ego_id.clone(),
+            state: self.ego.state,
+            dims: self.ego.dims,
+            kind: "ego".into(),
+            signalling: None,
+            model_body: None,
+        };
         let mut neighbours: Vec<Observed> = self
             .drivers
             .drivers
@@ -104,6 +111,7 @@ impl Simulator for KinematicWorld {
                     Level::Level1 => "level1".into(),
                 },
                 signalling: None,
+                model_body: None,
             })
             .collect();
         neighbours.sort_by(|a, b| a.id.cmp(&b.id));

@@ -15,7 +15,7 @@ pub mod view;
 use serde::{Deserialize, Serialize};
 
 use crate::Result;
-use crate::geometry::Road;
+use crate::geometry::{Obb, Road};
 use crate::model::{VehicleDims, VehicleState};
 
 /// Where a vehicle starts: distance along the road, lane, speed.
@@ -52,6 +52,19 @@ pub struct Observed {
     /// Whether its turn signal is on: a SUMO driver's blinker; `None` where the simulator
     /// does not say (the kinematic backend, remote-controlled drivers, the ego).
     pub signalling: Option<bool>,
+    /// The body its simulator's own model keeps, where that is not the one its state gives:
+    /// a SUMO driver's runs from its front bumper back along its lane, while its heading is
+    /// that of its motion (the angle SUMO draws). `None`: [`VehicleState::body`].
+    pub model_body: Option<Obb>,
+}
+
+impl Observed {
+    /// The body the geometric collision judge checks: the model's ([`Observed::model_body`])
+    /// or else the state's.
+    #[must_use]
+    pub fn body(&self) -> Obb {
+        self.model_body.unwrap_or_else(|| self.state.body(&self.dims))
+    }
 }
 
 /// The ego's sensors: all round to `radius_m`, and (beyond the paper) a forward long-range
@@ -227,7 +240,26 @@ mod tests {
             dims: VehicleDims { length: 5.0, width: 2.0, l_r: 2.5, l_f: 2.5 },
             kind: "x".into(),
             signalling: None,
+            model_body: None,
         }
+    }
+
+    /// A SUMO driver moving left at 20 degrees, drawn turned about its front bumper, swings its
+    /// rear into the lane it leaves, over a car standing there; the body its model keeps, from
+    /// the same front bumper back along the lane, stays in its own lane. The judge checks that.
+    #[test]
+    fn the_judged_body_is_the_model_body_where_there_is_one() {
+        let dims = VehicleDims::with_size(5.0, 2.0);
+        let h = 20f64.to_radians();
+        let centre = crate::geometry::Vec2::new(10.0 - 2.5 * h.cos(), 5.0 - 2.5 * h.sin());
+        let drawn = Observed { state: VehicleState::new(centre.x, centre.y, h, 2.0), dims, ..car("b", 0.0, 0.0) };
+        let aligned = Obb::new(crate::geometry::Vec2::new(7.5, 5.0), 0.0, 2.5, 1.0);
+        let modelled = Observed { model_body: Some(aligned), ..drawn.clone() };
+        let standing = VehicleState::new(3.5, 1.75, 0.0, 0.0).body(&dims);
+        assert_eq!(drawn.body(), drawn.state.body(&dims));
+        assert!(crate::geometry::intersects_obb_obb(&standing, &drawn.body()));
+        assert_eq!(modelled.body(), aligned);
+        assert!(!crate::geometry::intersects_obb_obb(&standing, &modelled.body()));
     }
 
     #[test]

@@ -24,7 +24,7 @@ pub mod warmup;
 pub use checks::check_setup;
 use checks::{check_starts, check_types};
 pub use flows::{flow_route_file, flow_routes, speed_limit_mps};
-pub use route::{RoadEdges, RouteGeometry, crossing_edges, road_edges, route_geometry, route_profile};
+pub use route::{LaneShapes, RoadEdges, RouteGeometry, crossing_edges, road_edges, route_geometry, route_profile};
 pub use setup::{FlowTraffic, GuiSetup, SafeInsertion, SumoDriverStart, SumoSetup, no_speed_limit};
 
 use super::levelk::{EgoAsSeen, LevelKDrivers};
@@ -32,7 +32,7 @@ use super::sumo::{Collision as SumoCollision, Context, Departure, Pose, StartOpt
 use super::view::{PLAN_COLOUR, SceneView, action_colour, p0_colour};
 use super::{Collision, CollisionSource, EgoPresence, Observed, Sensing, Sensors, Simulator, StepReport};
 use crate::game::Level;
-use crate::geometry::{Road, RoadFrame, Vec2, WorldPose};
+use crate::geometry::{Obb, Road, RoadFrame, Vec2, WorldPose};
 use crate::model::{VehicleDims, VehicleState};
 use crate::{Error, Result};
 
@@ -103,6 +103,7 @@ pub struct SumoWorld {
     context: Context,
     sensors: Sensors,
     road_edges: RoadEdges,
+    lane_shapes: LaneShapes,
     speed_limit_mps: Option<f64>,
     arrived: bool,
     time_s: f64,
@@ -128,6 +129,7 @@ impl SumoWorld {
         let geometry = route_geometry(&sumo, &setup.route)?;
         let route_edges: Vec<String> = geometry.edges.iter().map(|(e, _)| e.clone()).collect();
         let road_edges = road_edges(&sumo, &route_edges, setup.sensors.reach_m())?;
+        let lane_shapes = LaneShapes::read(&sumo, &road_edges)?;
         let profile = route_profile(&sumo, &setup.route)?;
         let speed_limit_mps = setup.speed_limit_between.map(|span| setup.limit_between(&profile, span)).transpose()?;
         let setup = match speed_limit_mps {
@@ -165,6 +167,7 @@ impl SumoWorld {
             context: Context::default(),
             sensors: setup.sensors,
             road_edges,
+            lane_shapes,
             speed_limit_mps,
             arrived: false,
             time_s: sumo.time_s()?,
@@ -308,7 +311,7 @@ impl SumoWorld {
         let mut in_lane: Vec<(f64, f64, f64)> = Vec::new();
         for id in self.sumo.vehicle_ids()? {
             let r = self.sumo.vehicle(&id)?;
-            if let Some(o) = self.observe(&r, String::new()).filter(|_| self.on_road(&r)) {
+            if let Some(o) = self.observe(&r, String::new(), false).filter(|_| self.on_road(&r)) {
                 let inside = match &flow.safe_insertion {
                     Some(safe) => (o.state.y - centre).abs() < 0.5 * (o.dims.width + self.ego_dims.width) + safe.rules.lateral_margin_m,
                     None => self.road.lane_at(o.state.x, o.state.y) == lane,
@@ -370,7 +373,7 @@ impl SumoWorld {
         self.context = self.sumo.context(&self.ego_id)?;
         if !self.ego_remote {
             if let Some(ego) = self.context.ego.clone() {
-                if let Some(o) = self.observe(&ego, "ego".into()) {
+                if let Some(o) = self.observe(&ego, "ego".into(), true) {
                     self.ego_now = o.state;
                 }
             }
@@ -378,14 +381,29 @@ impl SumoWorld {
         Ok(())
     }
 
-    /// A SUMO reading in the road frame; `None` off the frame.
-    fn observe(&self, r: &VehicleReading, kind: String) -> Option<Observed> {
+    /// A SUMO reading in the road frame; `None` off the frame. A car SUMO drives
+    /// (`sumo_driven`) keeps its model's body too ([`Observed::model_body`]).
+    fn observe(&self, r: &VehicleReading, kind: String, sumo_driven: bool) -> Option<Observed> {
         let heading = (90.0 - r.angle_deg).to_radians();
         let dir = Vec2::new(heading.cos(), heading.sin());
         let centre = Vec2::new(r.x_m, r.y_m) - dir * (0.5 * r.length_m);
         let (f, psi, v) = self.frame.pose_to_frame(&WorldPose { position: centre, heading, speed: r.speed_mps })?;
         let state = VehicleState::new(f.s - self.origin_m, f.d + 0.5 * self.road.lane_width, psi, v);
-        Some(Observed { id: r.id.clone(), state, dims: VehicleDims::with_size(r.length_m, r.width_m), kind, signalling: None })
+        let dims = VehicleDims::with_size(r.length_m, r.width_m);
+        let model_body = if sumo_driven { self.lane_aligned_body(r, &dims) } else { None };
+        Some(Observed { id: r.id.clone(), state, dims, kind, signalling: None, model_body })
+    }
+
+    /// The body SUMO's model keeps for a car it drives, in the road frame: from its front
+    /// bumper back along its lane there (SUMO moves a car sideways without turning its body;
+    /// the angle it reports is that of the motion). `None` off the frame or off the road.
+    fn lane_aligned_body(&self, r: &VehicleReading, dims: &VehicleDims) -> Option<Obb> {
+        let front = Vec2::new(r.x_m, r.y_m);
+        let heading = self.lane_shapes.heading_near(&r.lane.as_ref()?.lane_id, front)?;
+        let (f, psi, _) = self.frame.pose_to_frame(&WorldPose { position: front, heading, speed: 0.0 })?;
+        let half = 0.5 * dims.length;
+        let centre = Vec2::new(f.s - self.origin_m - half * psi.cos(), f.d + 0.5 * self.road.lane_width - half * psi.sin());
+        Some(Obb::new(centre, psi, half, 0.5 * dims.width))
     }
 
     /// Whether a vehicle is on the ego's road ([`RoadEdges`]); one moved off the network
@@ -410,7 +428,7 @@ impl SumoWorld {
             None => r.type_id.clone(),
         };
         let signalling = level.is_none().then(|| r.turn_signal_on());
-        self.observe(r, kind).map(|o| Observed { signalling, ..o })
+        self.observe(r, kind, level.is_none()).map(|o| Observed { signalling, ..o })
     }
 
     /// Close SUMO now (also done on drop).
@@ -561,7 +579,7 @@ impl Simulator for SumoWorld {
     }
 
     fn sense(&mut self) -> Result<Sensing> {
-        let ego = self.context.ego.as_ref().and_then(|r| self.observe(r, "ego".into()));
+        let ego = self.context.ego.as_ref().and_then(|r| self.observe(r, "ego".into(), !self.ego_remote));
         let neighbours = self.context.neighbours.iter().filter_map(|r| self.observe_neighbour(r)).collect();
         let neighbours = match &ego {
             Some(e) => self.sensors.select(&e.state, &self.road, neighbours),

@@ -94,6 +94,32 @@ pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<R
     Ok(road)
 }
 
+/// The centre lines of the lanes on the ego's road, internal ones too, by lane id: which
+/// way a lane runs where a SUMO driver is on it.
+#[derive(Debug, Clone, Default)]
+pub struct LaneShapes(std::collections::HashMap<String, Vec<Vec2>>);
+
+impl LaneShapes {
+    /// Read the shape of every lane whose edge is on `road`.
+    pub fn read(sumo: &Sumo, road: &RoadEdges) -> Result<Self> {
+        let mut shapes = std::collections::HashMap::new();
+        for lane in sumo.lane_ids(true)? {
+            if road.contains(&sumo.lane_edge(&lane)?) {
+                let shape = sumo.lane_shape(&lane)?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+                shapes.insert(lane, shape);
+            }
+        }
+        Ok(Self(shapes))
+    }
+
+    /// The world heading (rad) of lane `lane` at its point nearest to `p`; `None` for a lane
+    /// that is not on the road.
+    #[must_use]
+    pub fn heading_near(&self, lane: &str, p: Vec2) -> Option<f64> {
+        crate::geometry::heading_near(self.0.get(lane)?, p)
+    }
+}
+
 /// The normal edges that cross the route's reference line without being on its road
 /// (`road`): a bridge over it, a road under it, a crossing without a junction. Each with the
 /// frame distance of its first crossing, nearest the route's start first.
