@@ -83,7 +83,7 @@ impl Planner {
                     .ok_or_else(|| PyValueError::new_err(format!("neighbours[{i}]: key `id` is missing")))?
                     .str()?
                     .to_string();
-                Ok(Observed { id, state, dims, kind: String::new(), signalling })
+                Ok(Observed { id, state, dims, kind: String::new(), signalling, model_body: None })
             })
             .collect::<PyResult<_>>()?;
         // In id order, as the loop senses them (the decision sums over them in this order).
