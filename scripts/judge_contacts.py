@@ -7,7 +7,10 @@ cars on; whether SUMO's drawn shapes (front bumper, angle, length, width) overla
 geometric judge can be held against SUMO's shapes and not only the frame's; and whether the
 bodies the cars' own models keep overlap: a SUMO driver's from its front bumper back along its
 lane (the sublane model moves a car sideways without turning it; the drawn angle is that of
-its motion), an ego driven by the planner turned by its heading (its bicycle model's).
+its motion), an ego driven by the planner turned by its heading (its bicycle model's). Since
+commit c1e6c77 these are the bodies the geometric judge checks, so that column holds the judge
+against SUMO's own output (the lane shapes by sumolib, the positions from the FCD): every
+contact listed should overlap there.
 
 Each (scenario, strategy, seed) is run again with a trace (into a temporary folder) by the
 lanegame binary, deterministic as the sweep's run was.
