@@ -161,9 +161,12 @@ def main():
     p.add_argument("--records", help="a sweep's runs folder: its runs with a contact only the geometric judge counted")
     p.add_argument("--lanegame", default=os.path.join(ROOT, "target", "release", "lanegame"))
     a = p.parse_args()
-    runs = disagreeing(a.records) if a.records else [(a.scenario, a.strategy, s, []) for s in a.seeds]
-    if not runs or any(r[0] is None for r in runs):
+    if not a.records and not (a.scenario and a.seeds):
         p.error("give --records, or --scenario with --seeds")
+    runs = disagreeing(a.records) if a.records else [(a.scenario, a.strategy, s, []) for s in a.seeds]
+    if not runs:
+        print(f"no run in {a.records} has a contact that only the geometric judge counted")
+        return
     print("| strategy | seed | t s | other | ego: heading deg, speed m/s | other: heading deg, speed m/s | lane-aligned overlap along / across m "
           "| lane-aligned | SUMO's lanes: ego / other | SUMO's drawn shapes | the models' bodies |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
