@@ -8,8 +8,10 @@ For each folder of run records (or folders pooled, comma-separated): the AUC of 
 `lanegame report` scores them) with a 95 % interval (Hanley and McNeil 1982), accuracy at
 P0 = 0.5, the interval again with whole runs resampled (bootstrap, 1000 rounds: the
 neighbours of one run are not independent), updates per neighbour by type, the AUC of the number of updates alone, and the AUC
-of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then).
-Records with a per-comparison log (trace seeds) add the share of comparisons won by level-0
+of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then),
+and the AUC by how long a neighbour was in range (under 10 s, 10-30 s, longer).
+Records with a per-comparison log (trace seeds) add the AUC over the neighbours most of whose
+comparisons found them in a queue (a leader under 10 m ahead) and over the others, the share of comparisons won by level-0
 per type and situation, and the AUC over the neighbours that were the follower in the ego's
 new lane when it changed lane (0-80 m behind it within 3 s after the change: the situation
 in which SUMO's types differ as the levels do, results/sumo-response) against the AUC over
@@ -28,6 +30,10 @@ DELAYS_S = [0, 2, 5, 10, 20]
 # The follower in the ego's new lane: behind the ego by at most this much (m), within this
 # long after the change (s).
 FOLLOWER_WITHIN_M, FOLLOWER_AFTER_S = 80.0, 3.0
+# The strata of the time a neighbour was in range (s, from / to; None: no upper end), and the
+# leader gap under which a comparison found the neighbour in a queue (m).
+IN_RANGE_S = [(0, 10), (10, 30), (30, None)]
+QUEUE_GAP_M = 10.0
 # Resamples of the run-clustered bootstrap interval.
 BOOTSTRAP_ROUNDS = 1000
 
@@ -176,6 +182,26 @@ def followers(label, hs):
     return [f"| {label} | {cells[0]} | {cells[1]} |"]
 
 
+def strata(label, hs):
+    """AUC by how long the ego had the neighbour in range (from its first to its last sighting)
+    and, in runs with a per-comparison log, by whether most of its comparisons found it in a
+    queue (a leader less than QUEUE_GAP_M ahead of it)."""
+    scored = [h for h in hs if h["updates"] > 0]
+    groups = [(f"in range {lo:g}-{hi:g} s" if hi else f"in range {lo:g} s or more",
+               [h for h in scored if lo <= h["last_seen_s"] - h["first_seen_s"] < (hi or math.inf)]) for lo, hi in IN_RANGE_S]
+    logged = [h for h in scored if h.get("log")]
+    if logged:
+        queued = lambda h: 2 * sum(1 for r in h["log"] if r["leader_gap_m"] is not None and r["leader_gap_m"] < QUEUE_GAP_M) > len(h["log"])
+        groups.append(("mostly in a queue", [h for h in logged if queued(h)]))
+        groups.append(("mostly not", [h for h in logged if not queued(h)]))
+    cells = []
+    for what, group in groups:
+        a, se = auc([(h["final_p0"], h["kind"] == "aggressive") for h in group])
+        n = (sum(h["kind"] == "aggressive" for h in group), sum(h["kind"] == "cautious" for h in group))
+        cells.append(f"| {label} | {what} | {n[0]} / {n[1]} | {fmt(a, se)} |")
+    return cells
+
+
 def fit_residuals(ds, sigma=0.2, eps=0.1, rounds=100):
     """EM fit of (1 - eps) half-normal(sigma) + eps uniform[0, 1] to distances ds in [0, 1]."""
     for _ in range(rounds):
@@ -205,6 +231,7 @@ def main():
     sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
     res = ["| runs | comparisons | RMS | half-normal sigma | outlier share eps |", "| --- | --- | --- | --- | --- |"]
     fol = ["| runs | the follower in the ego's new lane: AUC (aggressive / cautious) | the other scored neighbours |", "| --- | --- | --- |"]
+    strat = ["| runs | scored neighbours | aggressive / cautious | AUC final P0 [95 % CI] |", "| --- | --- | --- | --- |"]
     for spec in folders:
         folders, _, label = spec.partition(":")
         hs = [h for folder in folders.split(",") for h in load(folder)]
@@ -213,10 +240,13 @@ def main():
         delay.append(delay_row)
         sit += situations(label or folder, hs)
         fol += followers(label or folder, hs)
+        strat += strata(label or folder, hs)
         res += residuals(label or folder, hs)
     text = "\n".join(["# The classifier of SUMO drivers", "", *lines, "", "AUC of P0 at a time after its first change (neighbours still in range then):", "", *delay, ""])
+    text += "\n".join(["", "AUC by how long the neighbour was in range, and (runs with a per-comparison log) by whether most of its comparisons found it "
+                       f"in a queue (its leader less than {QUEUE_GAP_M:g} m ahead):", "", *strat, ""])
     if len(sit) > 2:
-        text += "\n".join(["Share of comparisons won by level-0 (runs with a per-comparison log, i.e. trace seeds):", "", *sit, ""])
+        text += "\n".join(["", "Share of comparisons won by level-0 (runs with a per-comparison log, i.e. trace seeds):", "", *sit, ""])
     if len(fol) > 2:
         text += "\n".join(["", "AUC over the neighbours that were the follower in the ego's new lane when it changed lane, and over the others (runs with a per-comparison log):", "", *fol, ""])
     if len(res) > 2:
