@@ -11,7 +11,7 @@ neighbours of one run are not independent), updates per neighbour by type, the A
 of P0 at 0, 2, 5, 10 and 20 s after the first change of P0 (neighbours still in range then),
 and the AUC by how long a neighbour was in range (under 10 s, 10-30 s, longer).
 Records with a per-comparison log (trace seeds) add the AUC over the neighbours most of whose
-comparisons found them in a queue (a leader under 10 m ahead) and over the others, the share of comparisons won by level-0
+comparisons found them in a queue (a leader under 10 m ahead) and over the others, the residuals by those situations too, the share of comparisons won by level-0
 per type and situation, and the AUC over the neighbours that were the follower in the ego's
 new lane when it changed lane (0-80 m behind it within 3 s after the change: the situation
 in which SUMO's types differ as the levels do, results/sumo-response) against the AUC over
@@ -34,6 +34,8 @@ FOLLOWER_WITHIN_M, FOLLOWER_AFTER_S = 80.0, 3.0
 # leader gap under which a comparison found the neighbour in a queue (m).
 IN_RANGE_S = [(0, 10), (10, 30), (30, None)]
 QUEUE_GAP_M = 10.0
+# Along the road, the ego this near a neighbour (m) counts as beside it (residuals by situation).
+NEAR_EGO_M = 20.0
 # Resamples of the run-clustered bootstrap interval.
 BOOTSTRAP_ROUNDS = 1000
 
@@ -215,13 +217,21 @@ def fit_residuals(ds, sigma=0.2, eps=0.1, rounds=100):
 
 
 def residuals(label, hs):
-    """RMS and the fitted model of the residuals where the two levels' predictions agree (logged runs only)."""
-    ds = [r["d0"] for h in hs for r in h.get("log", []) if r["predicted"]["level0"] == r["predicted"]["level1"] and r["d0"] <= 1]
-    if not ds:
-        return []
-    sigma, eps = fit_residuals(ds)
-    rms = math.sqrt(sum(d * d for d in ds) / len(ds))
-    return [f"| {label} | {len(ds)} | {rms:.3f} | {sigma:.3f} | {eps:.3f} |"]
+    """RMS and the fitted model of the residuals where the two levels' predictions agree, in all
+    such comparisons and by situation: the neighbour in a queue (a leader under QUEUE_GAP_M
+    ahead) or not, the ego within NEAR_EGO_M of it along the road or farther (logged runs only)."""
+    agreed = [r for h in hs for r in h.get("log", []) if r["predicted"]["level0"] == r["predicted"]["level1"] and r["d0"] <= 1]
+    queued = lambda r: r["leader_gap_m"] is not None and r["leader_gap_m"] < QUEUE_GAP_M
+    near = lambda r: abs(r["ego_dx_m"]) < NEAR_EGO_M
+    out = []
+    for what, keep in (("all", lambda r: True), ("in a queue", queued), ("not in a queue", lambda r: not queued(r)),
+                       (f"ego within {NEAR_EGO_M:g} m", near), ("ego farther", lambda r: not near(r))):
+        ds = [r["d0"] for r in agreed if keep(r)]
+        if ds:
+            sigma, eps = fit_residuals(ds)
+            rms = math.sqrt(sum(d * d for d in ds) / len(ds))
+            out.append(f"| {label} | {what} | {len(ds)} | {rms:.3f} | {sigma:.3f} | {eps:.3f} |")
+    return out
 
 
 def main():
@@ -229,7 +239,7 @@ def main():
     lines = ["| runs | scored aggressive / cautious | AUC final P0 [95 % CI] | 95 % CI, runs resampled | accuracy at 0.5 | updates per neighbour, aggressive / cautious | AUC of the update count alone |", "| --- | --- | --- | --- | --- | --- | --- |"]
     delay = ["| runs | " + " | ".join(f"{d} s" for d in DELAYS_S) + " |", "| --- |" + " --- |" * len(DELAYS_S)]
     sit = ["| runs | comparisons where | aggressive: level-0 wins | cautious: level-0 wins |", "| --- | --- | --- | --- |"]
-    res = ["| runs | comparisons | RMS | half-normal sigma | outlier share eps |", "| --- | --- | --- | --- | --- |"]
+    res = ["| runs | comparisons where | comparisons | RMS | half-normal sigma | outlier share eps |", "| --- | --- | --- | --- | --- | --- |"]
     fol = ["| runs | the follower in the ego's new lane: AUC (aggressive / cautious) | the other scored neighbours |", "| --- | --- | --- |"]
     strat = ["| runs | scored neighbours | aggressive / cautious | AUC final P0 [95 % CI] |", "| --- | --- | --- | --- |"]
     for spec in folders:
