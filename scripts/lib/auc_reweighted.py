@@ -32,8 +32,9 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__.strip().splitlines()[4])
     drivers, target = scored(sys.argv[1]), scored(sys.argv[2])
-    if not drivers or not target:
-        sys.exit("auc_reweighted.py: no scored drivers in one of the folders")
+    for folder, found in ((sys.argv[1], drivers), (sys.argv[2], target)):
+        if not found:
+            sys.exit(f"auc_reweighted.py: {folder}: no completed run records with scored drivers")
     shares = [sum(1 for d in target if d[2] == k) / len(target) for k in range(len(IN_RANGE_S))]
     strata = [[d[:2] for d in drivers if d[2] == k] for k in range(len(IN_RANGE_S))]
     if any(share and not group for share, group in zip(shares, strata)):
