@@ -5,9 +5,10 @@ bodies would still overlap turned along the road about their centres (in the fra
 From SUMO's own FCD output of the same run (`--sumo-outputs`): the lanes SUMO has the two
 cars on; whether SUMO's drawn shapes (front bumper, angle, length, width) overlap, so that the
 geometric judge can be held against SUMO's shapes and not only the frame's; and whether the
-bodies the cars' own models keep overlap: a SUMO driver's from its front bumper back along its
-lane (the sublane model moves a car sideways without turning it; the drawn angle is that of
-its motion), an ego driven by the planner turned by its heading (its bicycle model's). Since
+bodies the cars' own models keep overlap: a SUMO driver's behind its front bumper along the
+chord from its back position on its lanes to its front, as SUMO angles a car not moving
+sideways (the sublane model moves a car sideways without turning it; the drawn angle adds that
+of its motion), an ego driven by the planner turned by its heading (its bicycle model's). Since
 commit c1e6c77 these are the bodies the geometric judge checks, so that column holds the judge
 against SUMO's own output (the lane shapes by sumolib, the positions from the FCD): every
 contact listed should overlap there.
@@ -74,16 +75,59 @@ def overlap(p, q):
     return True
 
 
-def lane_angle(net, lane, x, y):
-    """SUMO's angle (clockwise from north) of the lane's segment nearest to (x, y)."""
-    shape = net.getLane(lane).getShape()
-    def dist(a, b):
-        (x1, y1), (x2, y2) = a, b
-        dx, dy = x2 - x1, y2 - y1
-        k = max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / (dx * dx + dy * dy or 1.0)))
-        return math.hypot(x1 + k * dx - x, y1 + k * dy - y)
-    (x1, y1), (x2, y2) = min(zip(shape, shape[1:]), key=lambda seg: dist(*seg))
-    return math.degrees(math.atan2(x2 - x1, y2 - y1))
+def point_along(shape, offset):
+    """The point `offset` metres along a lane's shape, on its first segment's line before it and
+    its last one's past its end."""
+    segs = [(p, q) for p, q in zip(shape, shape[1:]) if math.dist(p, q) > 1e-9]
+    def on(seg, k):
+        (x1, y1), (x2, y2) = seg
+        n = math.dist(seg[0], seg[1])
+        return x1 + (x2 - x1) * k / n, y1 + (y2 - y1) * k / n
+    if offset <= 0:
+        return on(segs[0], offset)
+    for seg in segs:
+        n = math.dist(*seg)
+        if offset <= n:
+            return on(seg, offset)
+        offset -= n
+    return on(segs[-1], math.dist(*segs[-1]) + offset)
+
+
+def lanes_before(net):
+    """lane id -> the lanes leading into it (an internal lane where the connection has one)."""
+    before = {}
+    for edge in net.getEdges(withInternal=True):
+        for lane in edge.getLanes():
+            for c in lane.getOutgoing():
+                via, to = c.getViaLaneID(), c.getToLane().getID()
+                for a, b in ((lane.getID(), via), (via, to)) if via else ((lane.getID(), to),):
+                    if a not in before.setdefault(b, []):
+                        before[b].append(a)
+    return before
+
+
+def points_at(net, before, lane, pos, depth=4):
+    """The points at lane position `pos` (SUMO's metres) of `lane`: one, or for a position before
+    its start one on each way back through the lanes before it."""
+    l = net.getLane(lane)
+    shape = l.getShape()
+    scale = sum(math.dist(p, q) for p, q in zip(shape, shape[1:])) / l.getLength()
+    ways = before.get(lane, []) if pos < 0 and depth > 0 else []
+    if not ways:
+        return [point_along(shape, pos * scale)]
+    return [p for b in ways for p in points_at(net, before, b, net.getLane(b).getLength() + pos, depth - 1)]
+
+
+def body_angle(net, before, lane, pos, length, drawn):
+    """SUMO's angle (clockwise from north) of a car not moving sideways with its front at `pos` on
+    `lane`: the chord from its back position (on the lanes before where it spans two) to its
+    front; where ways merge behind it, the one nearest the drawn angle."""
+    l = net.getLane(lane)
+    shape = l.getShape()
+    scale = sum(math.dist(p, q) for p, q in zip(shape, shape[1:])) / l.getLength()
+    fx, fy = point_along(shape, pos * scale)
+    angles = [math.degrees(math.atan2(fx - bx, fy - by)) for bx, by in points_at(net, before, lane, pos - length)]
+    return min(angles, key=lambda a: abs((a - drawn + 180) % 360 - 180))
 
 
 def net_of(outputs):
@@ -112,13 +156,16 @@ def fcd_steps(fcd, times):
 
 def sumo_view(cars, net, ids, sizes, turned):
     """From SUMO's FCD step `cars`: each car's lane, and whether their drawn shapes and the
-    bodies of their models (lane-aligned, but for the ids in `turned`) overlap."""
+    bodies of their models (along their lanes, but for the ids in `turned`) overlap."""
     if any(i not in cars for i in ids):
         return None
     xy = {i: (float(cars[i]["x"]), float(cars[i]["y"])) for i in ids}
     drawn = [corners(*xy[i], float(cars[i]["angle"]), *sizes[i]) for i in ids]
-    aligned = [corners(*xy[i], float(cars[i]["angle"]) if i in turned else lane_angle(net, cars[i]["lane"], *xy[i]), *sizes[i])
-               for i in ids]
+    before = lanes_before(net)
+    def angle(i):
+        c = cars[i]
+        return float(c["angle"]) if i in turned else body_angle(net, before, c["lane"], float(c["pos"]), sizes[i][0], float(c["angle"]))
+    aligned = [corners(*xy[i], angle(i), *sizes[i]) for i in ids]
     return [cars[i]["lane"] for i in ids], overlap(*drawn), overlap(*aligned)
 
 

@@ -259,3 +259,36 @@ fn inspect_gives_a_route_the_length_the_scenario_check_uses() {
     let checked = number_before(&err, " m long from its start");
     assert!((checked - inspected).abs() < 0.05, "inspect: {inspected} m, the check: {checked} m ({err})");
 }
+
+/// Seed 8: a 12 m truck of the off-ramp (`offramp.18`) stands with its front 2.8 m onto the
+/// ramp's lane, where that lane bends away from the main road, and its back on the lane before,
+/// as the ego passes beside it. SUMO angles its body along the chord from back to front
+/// (-11.5 degrees) and the two are apart; the ramp's heading at the front bumper (-29
+/// degrees) would swing its back onto the ego's lane. The geometric judge takes the chord
+/// through the lanes before, and counts no contact (SUMO counts none either).
+#[test]
+fn a_car_spanning_a_bend_into_the_next_lane_is_judged_along_its_chord() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("game-ramp.toml");
+    std::fs::write(&file, scenario_text(&game_ramp()).replace("duration_s = 20.0", "duration_s = 125.0")).unwrap();
+    let record = dir.path().join("sumo.json");
+    let args = ["run", "--scenario", file.to_str().unwrap(), "--strategy", "sumo", "--seed", "8", "--quiet", "--trace"];
+    let out = lanegame(&[&args[..], &["--record", record.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let trace = std::fs::read_to_string(record.with_extension("trace.jsonl")).unwrap();
+    let beside = trace.lines().map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()).any(|row| {
+        let (ex, ey) = (row["ego"]["x"].as_f64().unwrap(), row["ego"]["y"].as_f64().unwrap());
+        row["neighbours"].as_array().unwrap().iter().any(|n| {
+            let s = &n["state"];
+            n["id"] == "offramp.18"
+                && s["v"].as_f64().unwrap() < 0.1
+                && s["psi"].as_f64().unwrap() < -0.15
+                && (s["x"].as_f64().unwrap() - ex).abs() < 8.0
+                && (s["y"].as_f64().unwrap() - ey).abs() < 6.0
+        })
+    });
+    assert!(beside, "the truck no longer stands turned beside the ego: the case is gone");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let o = &r["outcome"];
+    assert_eq!((o["collided"].as_bool(), o["collided_geometry"].as_bool()), (Some(false), Some(false)), "{}", o["collisions"]);
+}

@@ -89,21 +89,26 @@ pub fn sharp_corner(points: &[Vec2]) -> Option<(Vec2, f64)> {
     None
 }
 
-/// The heading (rad, counter-clockwise from +x) of the segment of the polyline `points`
-/// nearest to `p`, the first of equally near ones; `None` with fewer than two distinct points.
+/// The point `offset` metres along the polyline `points` from its first point, on the line
+/// of its first segment before it (a negative `offset`) and of its last one past its end;
+/// `None` with fewer than two distinct points.
 #[must_use]
-pub fn heading_near(points: &[Vec2], p: Vec2) -> Option<f64> {
-    let distance = |a: Vec2, b: Vec2| {
-        let ab = b - a;
-        let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-        (a + ab * t - p).norm()
-    };
-    points
-        .windows(2)
-        .filter(|w| (w[1] - w[0]).norm() > 1e-9)
-        .map(|w| (distance(w[0], w[1]), w[1] - w[0]))
-        .min_by(|x, y| x.0.total_cmp(&y.0))
-        .map(|(_, ab)| ab.y.atan2(ab.x))
+pub fn point_along(points: &[Vec2], offset: f64) -> Option<Vec2> {
+    let mut segments = points.windows(2).map(|w| (w[0], w[1])).filter(|(a, b)| (b - a).norm() > 1e-9);
+    let first = segments.next()?;
+    if offset <= 0.0 {
+        return Some(first.0 + (first.1 - first.0).normalize() * offset);
+    }
+    let (mut left, mut last) = (offset, first);
+    for (a, b) in std::iter::once(first).chain(segments) {
+        let length = (b - a).norm();
+        if left <= length {
+            return Some(a + (b - a) * (left / length));
+        }
+        left -= length;
+        last = (a, b);
+    }
+    Some(last.1 + (last.1 - last.0).normalize() * left)
 }
 
 impl RoadFrame {
@@ -279,17 +284,18 @@ impl RoadFrame {
 mod tests {
     use super::*;
 
-    /// A lane of a straight and a 45-degree bend: the heading is the nearest segment's, on
-    /// either side of the line and past its ends; a point alone has none.
+    /// A lane of a straight and a 45-degree bend: points along it, before its start and past
+    /// its end on its end segments' lines; a point alone has none.
     #[test]
-    fn the_heading_near_a_point_is_that_of_the_nearest_segment() {
+    fn a_point_along_a_lane_is_on_it_or_on_its_end_segments_lines() {
         let lane = [Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(100.0, 0.0), Vec2::new(200.0, 100.0)];
-        let quarter = std::f64::consts::FRAC_PI_4;
-        assert_eq!(heading_near(&lane, Vec2::new(40.0, 1.6)), Some(0.0));
-        assert_eq!(heading_near(&lane, Vec2::new(-5.0, -1.0)), Some(0.0));
-        assert!((heading_near(&lane, Vec2::new(150.0, 52.0)).unwrap() - quarter).abs() < 1e-12);
-        assert!((heading_near(&lane, Vec2::new(230.0, 120.0)).unwrap() - quarter).abs() < 1e-12);
-        assert_eq!(heading_near(&[Vec2::new(1.0, 1.0), Vec2::new(1.0, 1.0)], Vec2::zeros()), None);
+        let diagonal = 100.0 * std::f64::consts::SQRT_2;
+        let near = |a: Option<Vec2>, x: f64, y: f64| (a.unwrap() - Vec2::new(x, y)).norm() < 1e-9;
+        assert!(near(point_along(&lane, 40.0), 40.0, 0.0));
+        assert!(near(point_along(&lane, -5.0), -5.0, 0.0));
+        assert!(near(point_along(&lane, 100.0 + 0.5 * diagonal), 150.0, 50.0));
+        assert!(near(point_along(&lane, 100.0 + 2.0 * diagonal), 300.0, 200.0));
+        assert_eq!(point_along(&[Vec2::new(1.0, 1.0), Vec2::new(1.0, 1.0)], 0.0), None);
     }
 
     /// A bridge across a straight and a bend is found where it crosses; a road alongside, one

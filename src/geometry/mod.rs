@@ -6,7 +6,7 @@ mod frame;
 mod obb;
 mod road;
 
-pub use frame::{FramePoint, RoadFrame, WorldPose, heading_near, sharp_corner};
+pub use frame::{FramePoint, RoadFrame, WorldPose, point_along, sharp_corner};
 pub use obb::{Aabb, Obb, distance_obb_obb, intersects_obb_grown, intersects_obb_obb};
 pub use road::{LaneSpan, Road, UNBOUNDED_M};
 

@@ -394,13 +394,15 @@ impl SumoWorld {
         Some(Observed { id: r.id.clone(), state, dims, kind, signalling: None, model_body })
     }
 
-    /// The body SUMO's model keeps for a car it drives, in the road frame: from its front
-    /// bumper back along its lane there (SUMO moves a car sideways without turning its body;
-    /// the angle it reports is that of the motion). `None` off the frame or off the road.
+    /// The body SUMO's model keeps for a car it drives, in the road frame: behind its front
+    /// bumper along the chord from its back position on its lanes to its front, as SUMO angles
+    /// a car ([`LaneShapes::body_heading`]; SUMO moves a car sideways without turning its body,
+    /// the angle it reports adds that of the motion). `None` off the frame or off the road.
     fn lane_aligned_body(&self, r: &VehicleReading, dims: &VehicleDims) -> Option<Obb> {
-        let front = Vec2::new(r.x_m, r.y_m);
-        let heading = self.lane_shapes.heading_near(&r.lane.as_ref()?.lane_id, front)?;
-        let (f, psi, _) = self.frame.pose_to_frame(&WorldPose { position: front, heading, speed: 0.0 })?;
+        let lane = r.lane.as_ref()?;
+        let drawn = (90.0 - r.angle_deg).to_radians();
+        let heading = self.lane_shapes.body_heading(&lane.lane_id, lane.pos_m, dims.length, drawn)?;
+        let (f, psi, _) = self.frame.pose_to_frame(&WorldPose { position: Vec2::new(r.x_m, r.y_m), heading, speed: 0.0 })?;
         let half = 0.5 * dims.length;
         let centre = Vec2::new(f.s - self.origin_m - half * psi.cos(), f.d + 0.5 * self.road.lane_width - half * psi.sin());
         Some(Obb::new(centre, psi, half, 0.5 * dims.width))

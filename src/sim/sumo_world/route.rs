@@ -94,29 +94,94 @@ pub fn road_edges(sumo: &Sumo, route_edges: &[String], reach_m: f64) -> Result<R
     Ok(road)
 }
 
-/// The centre lines of the lanes on the ego's road, internal ones too, by lane id: which
-/// way a lane runs where a SUMO driver is on it.
+/// The centre lines of the lanes on the ego's road, internal ones too, by lane id, with their
+/// lengths and the lanes before them: where a SUMO driver's body lies along its lanes.
 #[derive(Debug, Clone, Default)]
-pub struct LaneShapes(std::collections::HashMap<String, Vec<Vec2>>);
+pub struct LaneShapes(std::collections::HashMap<String, LaneShape>);
+
+/// One lane of [`LaneShapes`].
+#[derive(Debug, Clone)]
+struct LaneShape {
+    points: Vec<Vec2>,
+    /// Metres of shape per metre of SUMO's lane position (a lane's length may differ from its
+    /// shape's).
+    scale: f64,
+    /// SUMO's length of the lane.
+    length: f64,
+    /// The lanes that lead into it (an internal lane, or a normal one where there is none).
+    before: Vec<String>,
+}
+
+/// How many lanes back a car's body is followed (internal junction lanes are short).
+const LANES_BACK: usize = 4;
 
 impl LaneShapes {
-    /// Read the shape of every lane whose edge is on `road`.
+    /// Read the shape, length and links of every lane whose edge is on `road` (a lane's id is
+    /// its edge's, `_` and its index).
     pub fn read(sumo: &Sumo, road: &RoadEdges) -> Result<Self> {
-        let mut shapes = std::collections::HashMap::new();
+        let mut shapes = Self::default();
+        let mut links = Vec::new();
         for lane in sumo.lane_ids(true)? {
-            if road.contains(&sumo.lane_edge(&lane)?) {
-                let shape = sumo.lane_shape(&lane)?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
-                shapes.insert(lane, shape);
+            if lane.rsplit_once('_').is_some_and(|(edge, _)| road.contains(edge)) {
+                let points = sumo.lane_shape(&lane)?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+                shapes.insert(&lane, points, sumo.lane_length_m(&lane)?);
+                links.extend(sumo.lane_links(&lane)?.into_iter().map(|(to, via)| (lane.clone(), if via.is_empty() { to } else { via })));
             }
         }
-        Ok(Self(shapes))
+        for (from, next) in links {
+            shapes.link(&from, &next);
+        }
+        Ok(shapes)
     }
 
-    /// The world heading (rad) of lane `lane` at its point nearest to `p`; `None` for a lane
-    /// that is not on the road.
+    /// Add lane `id` along `points`, SUMO's length of it `length`.
+    pub fn insert(&mut self, id: &str, points: Vec<Vec2>, length: f64) {
+        let drawn: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        let scale = if length > 0.0 { drawn / length } else { 1.0 };
+        self.0.insert(id.to_string(), LaneShape { points, scale, length, before: Vec::new() });
+    }
+
+    /// Record that lane `from` leads into lane `next` (ignored for a lane not added).
+    pub fn link(&mut self, from: &str, next: &str) {
+        if let Some(n) = self.0.get_mut(next) {
+            if !n.before.iter().any(|b| b == from) {
+                n.before.push(from.to_string());
+            }
+        }
+    }
+
+    /// The world heading (rad) SUMO gives a car of length `length` with its front at lane
+    /// position `pos` of lane `lane` and not moving sideways: the chord from its back position
+    /// to its front, the back followed onto the lanes before where the car spans two (and on
+    /// the line of the first segment before a lane nothing leads into). Where lanes merge
+    /// behind it, the way back is the one whose chord is nearest `drawn`, the angle SUMO
+    /// reports (the chord's, plus that of any sideways motion). `None` for a lane not on the
+    /// road.
     #[must_use]
-    pub fn heading_near(&self, lane: &str, p: Vec2) -> Option<f64> {
-        crate::geometry::heading_near(self.0.get(lane)?, p)
+    pub fn body_heading(&self, lane: &str, pos: f64, length: f64, drawn: f64) -> Option<f64> {
+        let l = self.0.get(lane)?;
+        let front = crate::geometry::point_along(&l.points, pos * l.scale)?;
+        let mut backs = Vec::new();
+        self.points_at(lane, pos - length, LANES_BACK, &mut backs);
+        backs
+            .into_iter()
+            .filter(|b| (front - b).norm() > 1e-9)
+            .map(|b| (front - b).y.atan2((front - b).x))
+            .min_by(|x, y| crate::model::wrap_angle(x - drawn).abs().total_cmp(&crate::model::wrap_angle(y - drawn).abs()))
+    }
+
+    /// The points at lane position `pos` of lane `lane` into `out`: one on the lane, or, for a
+    /// position before its start, one on each way back through the lanes before it.
+    fn points_at(&self, lane: &str, pos: f64, depth: usize, out: &mut Vec<Vec2>) {
+        let Some(l) = self.0.get(lane) else { return };
+        let ways: Vec<(&String, &LaneShape)> =
+            if pos < 0.0 && depth > 0 { l.before.iter().filter_map(|b| Some((b, self.0.get(b)?))).collect() } else { vec![] };
+        if ways.is_empty() {
+            out.extend(crate::geometry::point_along(&l.points, pos * l.scale));
+        }
+        for (id, b) in ways {
+            self.points_at(id, b.length + pos, depth - 1, out);
+        }
     }
 }
 
@@ -371,7 +436,8 @@ fn offset_line(centre: &[Vec2], left_m: f64) -> Result<Vec<Vec2>> {
 
 #[cfg(test)]
 mod tests {
-    use super::{LaneSpan, RoadEdges, UNBOUNDED_M, drivable_spans};
+    use super::{LaneShapes, LaneSpan, RoadEdges, UNBOUNDED_M, drivable_spans};
+    use crate::geometry::Vec2;
 
     /// ramp3's route `ramp` by hand: the ramp (one lane, frame -1) 0-438 m, a junction, the
     /// acceleration edge (four lanes, frame -1..2) 441-801 m, whose lane 0 ends, a junction,
@@ -404,5 +470,35 @@ mod tests {
         assert!(road.contains("a") && road.contains("b") && !road.contains("bridge"));
         assert!(road.contains(":cluster_1_2_0") && road.contains(":cluster_1_2_13"));
         assert!(!road.contains(":cluster_1_3_0") && !road.contains(":cluster_1") && !road.contains(":"));
+    }
+
+    /// An off-ramp by hand: the main lane `m_0` along +x to x = 100, a 4 m internal lane `:j_0_0`
+    /// on to (104, 0), the ramp `r_0` bending away at -30 degrees; and a second lane `s_0`
+    /// leading into the internal lane from the south-west. A 10 m truck with its front 2 m onto
+    /// the ramp has its back 4 m back on the main lane: SUMO's angle is the chord from (96, 0)
+    /// to its front, not the ramp's heading. Where two ways lead back, the one nearer the
+    /// drawn angle is taken; on the lane alone, the chord of the lane.
+    #[test]
+    fn a_body_spanning_two_lanes_lies_along_the_chord_from_its_back_on_the_lane_before() {
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let mut lanes = LaneShapes::default();
+        lanes.insert("m_0", vec![Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0)], 100.0);
+        lanes.insert(":j_0_0", vec![Vec2::new(100.0, 0.0), Vec2::new(104.0, 0.0)], 4.0);
+        lanes.insert("r_0", vec![Vec2::new(104.0, 0.0), Vec2::new(104.0 + 50.0 * c, -50.0 * s)], 50.0);
+        lanes.insert("s_0", vec![Vec2::new(100.0 - 20.0 * c, -20.0 * s), Vec2::new(100.0, 0.0)], 20.0);
+        lanes.link("m_0", ":j_0_0");
+        lanes.link(":j_0_0", "r_0");
+        let front = Vec2::new(104.0 + 2.0 * c, -2.0 * s);
+        let from = |back: Vec2| (front - back).y.atan2((front - back).x);
+        let straight = from(Vec2::new(96.0, 0.0));
+        assert!((lanes.body_heading("r_0", 2.0, 10.0, 0.0).unwrap() - straight).abs() < 1e-12);
+        assert!((straight - (-(2.0 * s).atan2(8.0 + 2.0 * c))).abs() < 1e-12, "by hand");
+        lanes.link("s_0", ":j_0_0");
+        let other = from(Vec2::new(100.0 - 4.0 * c, -4.0 * s));
+        assert!((lanes.body_heading("r_0", 2.0, 10.0, straight).unwrap() - straight).abs() < 1e-12);
+        assert!((lanes.body_heading("r_0", 2.0, 10.0, other).unwrap() - other).abs() < 1e-12);
+        assert!((lanes.body_heading("r_0", 30.0, 10.0, 0.0).unwrap() + 30f64.to_radians()).abs() < 1e-12);
+        assert!((lanes.body_heading("m_0", 50.0, 10.0, 1.0).unwrap()).abs() < 1e-12);
+        assert_eq!(lanes.body_heading("x_0", 5.0, 5.0, 0.0), None);
     }
 }
