@@ -487,6 +487,40 @@ fn braking_straightens_the_merging_ego_and_the_paper_braking_holds_its_heading()
     }
 }
 
+/// Growing steering on the merge (`core.actions.lateral_accel_steering`, a switch, off):
+/// seed 6010, where the ego meets lane 0's stop-and-go queue at the
+/// acceleration lane's end. With the paper's steering it brakes to a stand there and waits to
+/// the time limit (a car standing moves sideways not at all, and at walking pace only over
+/// some 50 m of road); with the angles growing below the limit it merges, on the road and
+/// without a contact, and while slow it steers by more than the paper's largest angle.
+#[test]
+fn growing_steering_lets_the_ego_merge_where_the_paper_steering_waits_at_the_lane_end() {
+    let _g = lock();
+    let paper = go(load("flow-onramp.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 6010, Backend::Sumo, true);
+    let o = paper.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_none(), "{o:?}");
+    let last = paper.trace.last().unwrap().ego;
+    assert!(last.v < 0.5 && last.y < 0.0 && last.x > 750.0, "not waiting at the lane end: {last:?}");
+    let grown = go(
+        load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", "true")]),
+        EgoStrategy::Planner(Strategy::Adaptive),
+        6010,
+        Backend::Sumo,
+        true,
+    );
+    let o = grown.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some_and(|lc| lc.x_m < 801.0), "{o:?}");
+    assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{o:?}");
+    let (cfg, slow) = (&grown.record.config, |v: f64| v > 1.0 && v < 10.0);
+    let steers = grown
+        .trace
+        .windows(2)
+        .filter(|w| slow(w[0].ego.v))
+        .map(|w| lanegame::model::infer_action(&w[0].ego, &w[1].ego, &cfg.dims(), w[1].time_s - w[0].time_s).steer.abs());
+    let widest = steers.fold(0.0, f64::max);
+    assert!(widest > 2.0 * cfg.actions.steer_max, "slow, it steered at most {widest} rad (paper's largest {})", cfg.actions.steer_max);
+}
+
 /// Only the road's traffic is traffic (issue 24): on `crossing3` the opposite carriageway
 /// runs 14 m to the left of the motorway and a bridge crosses it at x = 2000 m without a
 /// junction. Their cars come within the sensor's 100 m of the ego (SUMO's FCD output shows

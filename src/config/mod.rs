@@ -330,7 +330,7 @@ impl CoreConfig {
     /// The action set.
     #[must_use]
     pub fn action_set(&self) -> ActionSet {
-        ActionSet::new(&self.actions)
+        ActionSet::new(&self.actions).steering_for(&self.actions, self.reward.v_ref_kmh / 3.6)
     }
 }
 

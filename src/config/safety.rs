@@ -54,6 +54,13 @@ pub struct SafetyConfig {
     pub gap_seeking: bool,
     /// Time in which gap seeking aims to close the distance to the gap (s).
     pub gap_approach_s: f64,
+    /// While the ego is out of its target lane beside a gap there that admits it and has a
+    /// leader, its objective point moves with that gap, at the leader's speed (see
+    /// [`crate::game::gap`]), as a merging driver keeps the pace of the lane it merges into;
+    /// `false`: the paper's objective point, the look-ahead ahead of the ego, which keeps
+    /// it at its top speed beside a slower lane. Only the ego's own tree sees it.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub gap_speed: bool,
     /// Where a lane the ego's collision zone is in ends ahead (an acceleration lane, a lane
     /// before a drop: the road's [`crate::geometry::LaneSpan`]s), the ego's own tree sees a
     /// standing vehicle at the end, so that the collision zone, terminal braking and the rule ahead stop it
@@ -105,6 +112,7 @@ impl Default for SafetyConfig {
             cut_in_hard_brake_mps2: 0.0,
             gap_seeking: false,
             gap_approach_s: 4.0,
+            gap_speed: false,
             lane_ends: true,
             nominal_fallback: true,
             fallback_halvings: 0,

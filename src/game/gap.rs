@@ -27,12 +27,15 @@ pub struct Slot {
     pub x: f64,
     /// Speed of the gap: its leader's, or its follower's when it has no leader (m/s).
     pub v_x: f64,
+    /// Whether the gap has a leader (whose speed `v_x` is).
+    pub led: bool,
 }
 
 /// The nearest place in the target lane (vehicles `cars`, any order) where the ego, with
 /// its collision zone's half length `ego_half` and driving at the gap's speed, keeps both
 /// rules' distances (each rule's parameters are used whether it is switched on or not):
-/// `None` when the ego's own position `ego_x` is such a place, or no gap admits it.
+/// the ego's own position `ego_x` when that is such a place; `None` when no gap admits it
+/// or the lane is empty.
 #[must_use]
 pub fn nearest_slot(ego_x: f64, ego_half: f64, cars: &[LaneCar], rules: &SafeGaps) -> Option<Slot> {
     let (Some(ahead), Some(cut_in)) = (rules.ahead, rules.cut_in) else { return None };
@@ -50,10 +53,10 @@ pub fn nearest_slot(ego_x: f64, ego_half: f64, cars: &[LaneCar], rules: &SafeGap
         }
         let x = ego_x.clamp(lo, hi);
         if x == ego_x {
-            return None;
+            return Some(Slot { x, v_x: v, led: leader.is_some() });
         }
         if best.is_none_or(|b| (x - ego_x).abs() < (b.x - ego_x).abs()) {
-            best = Some(Slot { x, v_x: v });
+            best = Some(Slot { x, v_x: v, led: leader.is_some() });
         }
     }
     best
@@ -95,12 +98,15 @@ mod tests {
     }
 
     #[test]
-    fn an_empty_lane_or_a_position_inside_a_gap_needs_no_seeking() {
+    fn an_empty_lane_has_no_gap_and_a_position_inside_one_is_its_own_slot() {
         assert_eq!(nearest_slot(0.0, 2.5, &[], &rules()), None);
         // At 20 m/s each rule asks for 12 m: the gap between cars at -30 and 30 admits
         // the ego's centre in [-30 + 2.5 + 12 + 2.5, 30 - 2.5 - 12 - 2.5] = [-13, 13].
-        assert_eq!(nearest_slot(10.0, 2.5, &[car(30.0), car(-30.0)], &rules()), None);
-        assert_eq!(nearest_slot(13.0, 2.5, &[car(30.0), car(-30.0)], &rules()), None);
+        assert_eq!(nearest_slot(10.0, 2.5, &[car(30.0), car(-30.0)], &rules()), Some(Slot { x: 10.0, v_x: 20.0, led: true }));
+        assert_eq!(nearest_slot(13.0, 2.5, &[car(30.0), car(-30.0)], &rules()), Some(Slot { x: 13.0, v_x: 20.0, led: true }));
+        // Ahead of the front car the lane is open: the gap has no leader and moves at that
+        // car's speed.
+        assert_eq!(nearest_slot(60.0, 2.5, &[LaneCar { v_x: 12.0, ..car(30.0) }], &rules()), Some(Slot { x: 60.0, v_x: 12.0, led: false }));
     }
 
     #[test]
@@ -108,12 +114,12 @@ mod tests {
         // Cars at -40, 1 and 40: the gap behind the one beside admits [-23, -16], the
         // one ahead [18, 23]; the ego at 0 is 16 m from the first.
         let cars = [car(40.0), car(1.0), car(-40.0)];
-        assert_eq!(nearest_slot(0.0, 2.5, &cars, &rules()), Some(Slot { x: -16.0, v_x: 20.0 }));
+        assert_eq!(nearest_slot(0.0, 2.5, &cars, &rules()), Some(Slot { x: -16.0, v_x: 20.0, led: true }));
         // At 3 it is 15 m from the gap ahead.
-        assert_eq!(nearest_slot(3.0, 2.5, &cars, &rules()), Some(Slot { x: 18.0, v_x: 20.0 }));
+        assert_eq!(nearest_slot(3.0, 2.5, &cars, &rules()), Some(Slot { x: 18.0, v_x: 20.0, led: true }));
         // Behind the rearmost car the lane is open: its ahead rule puts the ego at most at
         // -40 - 2.5 - 12 - 2.5 = -57, nearer than -23 for an ego at -45.
-        assert_eq!(nearest_slot(-45.0, 2.5, &cars, &rules()), Some(Slot { x: -57.0, v_x: 20.0 }));
+        assert_eq!(nearest_slot(-45.0, 2.5, &cars, &rules()), Some(Slot { x: -57.0, v_x: 20.0, led: true }));
     }
 
     #[test]
@@ -121,7 +127,7 @@ mod tests {
         // Cars 30 m apart admit nothing ([-1 + 17, 29 - 17] is empty): the ego at 13 is
         // sent behind the rear one (to -18, not ahead of the front one to 46).
         let cars = [car(29.0), car(-1.0)];
-        assert_eq!(nearest_slot(13.0, 2.5, &cars, &rules()), Some(Slot { x: -18.0, v_x: 20.0 }));
+        assert_eq!(nearest_slot(13.0, 2.5, &cars, &rules()), Some(Slot { x: -18.0, v_x: 20.0, led: true }));
     }
 
     #[test]
@@ -129,19 +135,20 @@ mod tests {
         // A slow leader (10 m/s) ahead of a fast follower (30 m/s): at the gap's speed of
         // 10 m/s the ego needs 7 m ahead, and the follower 0.5 * 30 + (900 - 100) / 10 + 2 = 97 m.
         let cars = [LaneCar { x: 150.0, half_length: 2.5, v_x: 10.0 }, LaneCar { x: 0.0, half_length: 2.5, v_x: 30.0 }];
-        assert_eq!(nearest_slot(50.0, 2.5, &cars, &rules()), Some(Slot { x: 102.0, v_x: 10.0 }));
+        assert_eq!(nearest_slot(50.0, 2.5, &cars, &rules()), Some(Slot { x: 102.0, v_x: 10.0, led: true }));
     }
 
     #[test]
     fn either_rule_missing_turns_seeking_off() {
         let cars = [car(1.0)];
         assert_eq!(nearest_slot(0.0, 2.5, &cars, &SafeGaps { ahead: None, ..rules() }), None);
+        assert_eq!(nearest_slot(40.0, 2.5, &cars, &SafeGaps { ahead: None, ..rules() }), None);
         assert_eq!(nearest_slot(0.0, 2.5, &cars, &SafeGaps { cut_in: None, ..rules() }), None);
     }
 
     #[test]
     fn the_objective_point_travels_with_the_gap_and_closes_on_it() {
-        let slot = Slot { x: -16.0, v_x: 20.0 };
+        let slot = Slot { x: -16.0, v_x: 20.0, led: true };
         // 16 m behind, closed in 4 s: 4 m/s slower than the gap over a 1 s horizon.
         assert_eq!(slot.objective_x(0.0, 4.0, 1.0), 16.0);
     }

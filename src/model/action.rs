@@ -94,6 +94,13 @@ pub struct ActionSetConfig {
     /// across the road; docs/motorway-mode.md). Off by default; flow scenarios turn it on.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub braking_straightens: bool,
+    /// Below the reward's reference speed each steering angle grows so as to keep the
+    /// lateral acceleration it gives at that speed (`v^2 tan(steer) / wheelbase`), up to a
+    /// lock of [`STEER_LOCK`] (beyond the paper, whose angles are the same at every speed,
+    /// so that a car moves sideways over the same tens of metres of road at walking pace as
+    /// at speed; docs/motorway-mode.md). Off by default.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub lateral_accel_steering: bool,
 }
 
 impl Default for ActionSetConfig {
@@ -106,6 +113,7 @@ impl Default for ActionSetConfig {
             steer_nom: std::f64::consts::PI / 250.0,
             steer_max: std::f64::consts::PI / 180.0,
             braking_straightens: false,
+            lateral_accel_steering: false,
         }
     }
 }
@@ -116,10 +124,15 @@ pub struct ActionSet {
     actions: [Action; 9],
     braking_straightens: bool,
     lane_width: Option<f64>,
+    /// With `lateral_accel_steering`, the speed at which the angles are as configured (m/s).
+    steer_reference: Option<f64>,
 }
 
 /// The time in which straightening braking aims to close the offset from the lane's centre (s).
 pub const STRAIGHTEN_S: f64 = 2.0;
+
+/// The largest steering angle of `lateral_accel_steering` (rad; 34 degrees, a car's lock).
+pub const STEER_LOCK: f64 = 0.6;
 
 impl ActionSet {
     /// The action set for the given magnitudes.
@@ -139,7 +152,15 @@ impl ActionSet {
             ],
             braking_straightens: c.braking_straightens,
             lane_width: None,
+            steer_reference: None,
         }
+    }
+
+    /// The same actions with `lateral_accel_steering` as `c` has it, the angles holding at
+    /// `v_ref` (m/s; the reward's reference speed) and growing below it ([`ActionSet::at`]).
+    #[must_use]
+    pub fn steering_for(self, c: &ActionSetConfig, v_ref: f64) -> Self {
+        Self { steer_reference: (c.lateral_accel_steering && v_ref > 0.0).then_some(v_ref), ..self }
     }
 
     /// The action of a kind.
@@ -156,25 +177,31 @@ impl ActionSet {
     }
 
     /// The action of a kind applied at `state` for `dt` seconds: [`ActionSet::get`]'s, except
-    /// that with `braking_straightens` a braking action steers, within the set's largest
-    /// steering angle, for the heading that one step of the bicycle model
+    /// that with `lateral_accel_steering` ([`ActionSet::steering_for`]) a steering angle grows
+    /// below the reference speed `v0` to `atan(tan(steer) (v0 / v)^2)`, at most [`STEER_LOCK`],
+    /// and that with `braking_straightens` a braking action steers, within the set's largest
+    /// steering angle (so grown), for the heading that one step of the bicycle model
     /// ([`crate::model::step`]) should reach: along the road, or, on lanes of a known width
     /// ([`ActionSet::on_lanes`]), towards the centre of the lane the vehicle's centre is in,
     /// closing the offset in [`STRAIGHTEN_S`].
     #[must_use]
     #[inline]
     pub fn at(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
-        if !self.braking_straightens || !kind.brakes() || state.v <= 1e-6 {
+        let straightens = self.braking_straightens && kind.brakes() && state.v > 1e-6;
+        if !straightens && self.steer_reference.is_none_or(|v0| state.v >= v0) {
             return self.get(kind);
         }
-        self.straightening(kind, state, dims, dt)
+        self.adjusted(kind, state, dims, dt, straightens)
     }
 
-    /// A braking action of [`Self::at`] that straightens (apart, so that the plain case
-    /// inlines into the search).
+    /// An action of [`Self::at`] that straightens or whose steering grows (apart, so that the
+    /// plain case inlines into the search).
     #[inline(never)]
-    fn straightening(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
+    fn adjusted(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64, straightens: bool) -> Action {
         let a = self.get(kind);
+        if !straightens {
+            return Action::new(a.accel, self.grown(a.steer, state.v));
+        }
         let target = self.lane_width.map_or(0.0, |w| {
             let centre = ((state.y / w).floor() + 0.5) * w;
             ((centre - state.y) / (STRAIGHTEN_S * state.v)).clamp(-0.1, 0.1).asin()
@@ -182,8 +209,19 @@ impl ActionSet {
         // Invert the yaw update psi' = psi + v / l_r sin(beta) dt for psi' = target.
         let sin_beta = ((target - state.psi) * dims.l_r / (state.v * dt)).clamp(-1.0, 1.0);
         let steer = (sin_beta.asin().tan() * (dims.l_r + dims.l_f) / dims.l_r).atan();
-        let limit = self.max_steer();
+        let limit = self.grown(self.max_steer(), state.v);
         Action::new(a.accel, steer.clamp(-limit, limit))
+    }
+
+    /// Steering angle `steer` at speed `v` with `lateral_accel_steering` (unchanged without).
+    fn grown(&self, steer: f64, v: f64) -> f64 {
+        match self.steer_reference {
+            Some(v0) if v < v0 && steer != 0.0 => {
+                let gain = if v > 1e-6 { (v0 / v).powi(2) } else { f64::INFINITY };
+                steer.signum() * (steer.abs().tan() * gain).atan().min(STEER_LOCK)
+            }
+            _ => steer,
+        }
     }
 
     /// Every action with its kind, in order.
@@ -255,5 +293,39 @@ mod tests {
         assert_eq!(lanes.at(ActionKind::Decelerate, &VehicleState { y: 5.25, ..off_centre }, &dims, dt).steer, 0.0);
         let standing = VehicleState { v: 0.0, ..s };
         assert_eq!(straight.at(ActionKind::Decelerate, &standing, &dims, dt), straight.get(ActionKind::Decelerate));
+    }
+
+    /// Growing steering with the angles set for 30 m/s: at 15 m/s an angle gives the lateral
+    /// acceleration it gives at 30 when its tangent is four times as large; at 1 m/s the
+    /// 900-fold tangent passes the lock; from 30 m/s up, and for the actions that do not
+    /// steer, nothing changes; without the switch nothing changes anywhere.
+    #[test]
+    fn growing_steering_keeps_the_lateral_acceleration_of_the_reference_speed() {
+        let (dims, dt) = (VehicleDims::paper(), 0.5);
+        let c = ActionSetConfig { lateral_accel_steering: true, ..ActionSetConfig::default() };
+        let set = ActionSet::new(&c).steering_for(&c, 30.0);
+        let at = |kind: ActionKind, v: f64| set.at(kind, &VehicleState::new(0.0, 0.0, 0.0, v), &dims, dt);
+        let nom = c.steer_nom;
+        assert!((at(ActionKind::SlightLeft, 15.0).steer - (4.0 * nom.tan()).atan()).abs() < 1e-12);
+        assert!((at(ActionKind::SlightRight, 15.0).steer + (4.0 * nom.tan()).atan()).abs() < 1e-12);
+        let lateral = |steer: f64, v: f64| v * v * steer.tan() / (dims.l_r + dims.l_f);
+        assert!((lateral(at(ActionKind::LeftAccelerate, 15.0).steer, 15.0) - lateral(c.steer_max, 30.0)).abs() < 1e-9);
+        assert_eq!(at(ActionKind::LeftAccelerate, 1.0).steer, STEER_LOCK);
+        assert_eq!(at(ActionKind::RightAccelerate, 0.0).steer, -STEER_LOCK);
+        for v in [30.0, 35.0] {
+            assert_eq!(at(ActionKind::SlightLeft, v), set.get(ActionKind::SlightLeft));
+        }
+        for kind in [ActionKind::Maintain, ActionKind::Accelerate, ActionKind::Decelerate, ActionKind::MaxAccelerate] {
+            assert_eq!(at(kind, 10.0), set.get(kind));
+        }
+        let off = ActionSet::new(&ActionSetConfig::default()).steering_for(&ActionSetConfig::default(), 30.0);
+        assert_eq!(off.at(ActionKind::SlightLeft, &VehicleState::new(0.0, 0.0, 0.0, 5.0), &dims, dt), off.get(ActionKind::SlightLeft));
+        // Straightening brakes steer within the grown limit: at 5 m/s a heading of 0.2 rad
+        // is undone by more than the fixed 1-degree angle would allow.
+        let both = ActionSetConfig { braking_straightens: true, ..c.clone() };
+        let straight = ActionSet::new(&both).steering_for(&both, 30.0);
+        let steep = VehicleState::new(0.0, 0.0, -0.2, 5.0);
+        let a = straight.at(ActionKind::Decelerate, &steep, &dims, dt);
+        assert!(a.steer > c.steer_max && a.steer <= STEER_LOCK, "{a:?}");
     }
 }

@@ -243,16 +243,19 @@ impl Planner {
         Ok(self.decide_against(road, &self.seeking_gap(road, ego, neighbours), neighbours, forecasts))
     }
 
-    /// The ego with, when `safety.gap_seeking` is on and it is out of its target lane, its
-    /// objective point on the nearest gap there that admits it ([`gap::nearest_slot`]).
-    /// Only the ego's own tree sees it; the others' predictions keep the paper's objective.
+    /// The ego as its own tree sees it: while it is out of its target lane, with
+    /// `safety.gap_seeking` its objective point on the nearest gap there that admits it
+    /// ([`gap::nearest_slot`]), and with `safety.gap_speed`, where the gap it is beside
+    /// admits it and has a leader, its objective point moving with that gap (at the
+    /// leader's speed) instead of the paper's point ahead. The others' predictions keep the
+    /// paper's objective.
     #[must_use]
     pub fn seeking_gap(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Agent {
         let safety = &self.config.safety;
         // Lanes as the road has them at each car (an acceleration lane is -1, not lane 0).
         let target = i64::from(ego.objective.target_lane);
         let lane = |s: &VehicleState| road.lane_at(s.x, s.y);
-        if !safety.gap_seeking || lane(&ego.state) == target {
+        if !(safety.gap_seeking || safety.gap_speed) || lane(&ego.state) == target {
             return *ego;
         }
         let cars: Vec<LaneCar> = neighbours
@@ -261,14 +264,14 @@ impl Planner {
             .map(|n| LaneCar { x: n.agent.state.x, half_length: n.agent.zones.c_half.x, v_x: n.agent.state.v * n.agent.state.psi.cos() })
             .collect();
         let rules = safety.both_rules(self.model.actions.max_decel());
-        match gap::nearest_slot(ego.state.x, ego.zones.c_half.x, &cars, &rules) {
-            None => *ego,
-            Some(slot) => {
-                let horizon_s = self.model.dt * self.model.horizon as f64;
-                let x_ref = slot.objective_x(ego.state.x, safety.gap_approach_s, horizon_s);
-                Agent { objective: Objective { x_ref, ..ego.objective }, ..*ego }
-            }
+        let Some(slot) = gap::nearest_slot(ego.state.x, ego.zones.c_half.x, &cars, &rules) else { return *ego };
+        let beside = slot.x == ego.state.x;
+        if !((safety.gap_seeking && !beside) || (safety.gap_speed && beside && slot.led)) {
+            return *ego;
         }
+        let horizon_s = self.model.dt * self.model.horizon as f64;
+        let x_ref = slot.objective_x(ego.state.x, safety.gap_approach_s, horizon_s);
+        Agent { objective: Objective { x_ref, ..ego.objective }, ..*ego }
     }
 
     /// The ego's max-min decision against given forecasts.

@@ -431,6 +431,32 @@ fn gap_seeking_counts_an_acceleration_lane_as_out_of_the_target_lane() {
     assert_eq!(seeking.seeking_gap(&road, &merged, &others), merged);
 }
 
+/// Gap speed on an acceleration lane (lane -1) at 30 m/s beside an open gap of lane 0 whose
+/// leader, 120 m ahead, and follower, 60 m behind, drive at 10 m/s (at the gap's speed the
+/// rules ask 5 m + 2 m each way, so the ego's place admits it): the objective point moves
+/// with the gap, at 10 m/s over the 1 s horizon (x + 10), not the paper's 200 m ahead. Without a leader (the
+/// ego ahead of lane 0's cars), in lane 0, or with the switch off, the paper's point stays.
+#[test]
+fn gap_speed_paces_the_merging_ego_with_the_leader_of_the_gap_beside_it() {
+    let (cfg, _) = motorway();
+    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 300.0, lowest: -1, highest: 2 };
+    let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
+    let mut cfg = with_rules(cfg, true, true);
+    let ego = agent(&cfg, &road, 0.0, road.centre_of(-1), 30.0, 0);
+    let lane0 = |id: &str, x: f64, v: f64| neighbour(&cfg, &road, id, x, 0, v, 0.0);
+    let others = vec![lane0("leader", 120.0, 10.0), lane0("follower", -60.0, 10.0)];
+    let ahead_of_all = vec![lane0("behind", -60.0, 10.0)];
+    assert_eq!(Planner::new(cfg.clone()).seeking_gap(&road, &ego, &others), ego, "off: the paper's point");
+    cfg.safety.gap_speed = true;
+    let pacing = Planner::new(cfg.clone());
+    let paced = pacing.seeking_gap(&road, &ego, &others).objective;
+    assert!((paced.x_ref - 10.0).abs() < 1e-9, "{paced:?}");
+    assert_eq!(paced.v_ref, ego.objective.v_ref);
+    assert_eq!(pacing.seeking_gap(&road, &ego, &ahead_of_all), ego, "no leader: the paper's point");
+    let merged = agent(&cfg, &road, 0.0, road.centre_of(0), 30.0, 0);
+    assert_eq!(pacing.seeking_gap(&road, &merged, &others), merged, "in the target lane: the paper's point");
+}
+
 /// An acceleration lane (lane -1) that ends 60 m ahead of the ego at 25 m/s, with a car
 /// beside it in lane 0 at the same speed: with lane ends on, the end is a standing car and
 /// the rule ahead (which asks 12.5 + 25^2 / 12 + 2 = 66.6 m) brakes hard; with them off the
