@@ -32,6 +32,12 @@ def main():
     names = {s["name"] for s in data.get("sweep", [])}
     base = os.path.dirname(os.path.abspath(study))
 
+    def label(entry, where):
+        text = entry["label"]
+        if ":" in text:  # the scripts take "FOLDERS:LABEL" and split at the last colon
+            sys.exit(f"{study}: {where}: label {text!r} has a colon, expected a label without one")
+        return text
+
     def runs(name, where):
         if name not in names:
             sys.exit(f"{study}: {where}: `{name}` is not the name of a [[sweep]] of this file")
@@ -47,7 +53,7 @@ def main():
         for i, row in enumerate(c.get("rows", [])):
             dirs = [runs(n, f"summary.classifier.rows[{i}]") for n in row["sweeps"]]
             if all(dirs):
-                specs.append(",".join(dirs) + ":" + row["label"])
+                specs.append(",".join(dirs) + ":" + label(row, f"summary.classifier.rows[{i}]"))
         subprocess.run([sys.executable, os.path.join(HERE, "classifier.py"), os.path.join(base, c["out"]), *specs], check=True)
     if "payoff" in summary:
         p = summary["payoff"]
@@ -56,7 +62,7 @@ def main():
             a, b = (runs(pair[k], f"summary.payoff.pairs[{i}]") for k in ("first", "second"))
             if a and b:
                 strategy = pair.get("second_strategy")
-                specs.append(f"{a}|{b}" + (f"@{strategy}" if strategy else "") + ":" + pair["label"])
+                specs.append(f"{a}|{b}" + (f"@{strategy}" if strategy else "") + ":" + label(pair, f"summary.payoff.pairs[{i}]"))
         subprocess.run([sys.executable, os.path.join(HERE, "payoff.py"), os.path.join(base, p["out"]), *specs], check=True)
 
 
