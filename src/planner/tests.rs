@@ -406,16 +406,20 @@ fn gap_seeking_drops_the_ego_back_behind_a_car_beside_it() {
     assert_eq!(seeking.seeking_gap(&road, &ego, &others[1..]), ego);
 }
 
+/// The motorway with both rules and an acceleration lane (lane -1) from -500 to 300 m.
+fn merge() -> (CoreConfig, Road) {
+    let (cfg, _) = motorway();
+    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 300.0, lowest: -1, highest: 2 };
+    (with_rules(cfg, true, true), Road { spans: vec![span], ..Road::uniform(3, 3.5) })
+}
+
 /// Merging from an acceleration lane (lane -1) into lane 0 with a car beside the ego there:
 /// the ego is out of its target lane, so gap seeking moves its objective point back to the
 /// gap behind that car, as in lane 1 above (the lane is the road's at the ego, not the
 /// through lane nearest to it, which is the target lane itself).
 #[test]
 fn gap_seeking_counts_an_acceleration_lane_as_out_of_the_target_lane() {
-    let (cfg, _) = motorway();
-    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 300.0, lowest: -1, highest: 2 };
-    let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
-    let mut cfg = with_rules(cfg, true, true);
+    let (mut cfg, road) = merge();
     cfg.safety.gap_seeking = true;
     let ego = agent(&cfg, &road, 0.0, road.centre_of(-1), 30.0, 0);
     assert_eq!(road.lane_of(ego.state.y), 0, "the through lane nearest to the acceleration lane is the target");
@@ -434,14 +438,12 @@ fn gap_seeking_counts_an_acceleration_lane_as_out_of_the_target_lane() {
 /// Gap speed on an acceleration lane (lane -1) at 30 m/s beside an open gap of lane 0 whose
 /// leader, 120 m ahead, and follower, 60 m behind, drive at 10 m/s (at the gap's speed the
 /// rules ask 5 m + 2 m each way, so the ego's place admits it): the objective point moves
-/// with the gap, at 10 m/s over the 1 s horizon (x + 10), not the paper's 200 m ahead. Without a leader (the
-/// ego ahead of lane 0's cars), in lane 0, or with the switch off, the paper's point stays.
+/// with the gap, at 10 m/s over the 1 s horizon (x + 10), not the paper's 200 m ahead.
+/// Without a leader (the ego ahead of lane 0's cars), in lane 0, or with the switch off, the
+/// paper's point stays.
 #[test]
 fn gap_speed_paces_the_merging_ego_with_the_leader_of_the_gap_beside_it() {
-    let (cfg, _) = motorway();
-    let span = crate::geometry::LaneSpan { from_x: -500.0, to_x: 300.0, lowest: -1, highest: 2 };
-    let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
-    let mut cfg = with_rules(cfg, true, true);
+    let (mut cfg, road) = merge();
     let ego = agent(&cfg, &road, 0.0, road.centre_of(-1), 30.0, 0);
     let lane0 = |id: &str, x: f64, v: f64| neighbour(&cfg, &road, id, x, 0, v, 0.0);
     let others = vec![lane0("leader", 120.0, 10.0), lane0("follower", -60.0, 10.0)];
