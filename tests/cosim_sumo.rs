@@ -521,6 +521,34 @@ fn growing_steering_lets_the_ego_merge_where_the_paper_steering_waits_at_the_lan
     assert!(widest > 2.0 * cfg.actions.steer_max, "slow, it steered at most {widest} rad (paper's largest {})", cfg.actions.steer_max);
 }
 
+/// Growing steering on the added lanes only (`core.actions.lateral_accel_steering =
+/// "added_lanes"`): seed 10019, where with the angles growing everywhere the ego merges, meets
+/// lane 0's queue at the acceleration lane's end and, at walking pace, steers right by a grown
+/// angle from lane 0's centre until its side is over the line of the ended lane (off the road
+/// at 172 s). Grown only on the acceleration lane, it merges as early and stays on the road to
+/// the section's end without a contact; and once its centre is in lane 0 its steering is never
+/// larger than the paper's largest angle.
+#[test]
+fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
+    let _g = lock();
+    let ego = EgoStrategy::Planner(Strategy::Adaptive);
+    let with = |growth: &str| go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 10019, Backend::Sumo, true);
+    let everywhere = with("\"everywhere\"");
+    let o = everywhere.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && o.off_road_at_s.is_some(), "{o:?}");
+    let added = with("\"added_lanes\"");
+    let o = added.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some_and(|lc| lc.x_m < 801.0), "{o:?}");
+    assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none() && o.end == lanegame::cosim::EndReason::SectionEnd, "{o:?}");
+    let cfg = &added.record.config;
+    let in_lane_0 = added.trace.windows(2).filter(|w| w[0].decision.is_some() && w[0].ego.y > 0.0 && w[0].ego.v > 0.5);
+    let steers: Vec<f64> =
+        in_lane_0.map(|w| lanegame::model::infer_action(&w[0].ego, &w[1].ego, &cfg.dims(), w[1].time_s - w[0].time_s).steer.abs()).collect();
+    assert!(steers.len() > 20, "only {} decisions in lane 0", steers.len());
+    let widest = steers.iter().copied().fold(0.0, f64::max);
+    assert!(widest <= cfg.actions.steer_max + 1e-6, "in lane 0 it steered by {widest} rad (paper's largest {})", cfg.actions.steer_max);
+}
+
 /// Only the road's traffic is traffic (issue 24): on `crossing3` the opposite carriageway
 /// runs 14 m to the left of the motorway and a bridge crosses it at x = 2000 m without a
 /// junction. Their cars come within the sensor's 100 m of the ego (SUMO's FCD output shows

@@ -113,11 +113,11 @@ impl Model {
         }
     }
 
-    /// The model on `road`: straightening braking aims for its lanes' centres
-    /// ([`ActionSet::on_lanes`]).
+    /// The model on `road`: straightening braking aims for its lanes' centres and growing
+    /// steering knows its through lanes ([`ActionSet::on_road`]).
     #[must_use]
     pub fn on_road(&self, road: &crate::geometry::Road) -> Self {
-        Self { actions: self.actions.on_lanes(road.lane_width), ..*self }
+        Self { actions: self.actions.on_road(road), ..*self }
     }
 
     /// The fastest the vehicle can be over the horizon, starting at `v` (m/s).

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{VehicleDims, VehicleState};
+use crate::geometry::Road;
 
 /// An input pair: longitudinal acceleration (m/s^2) and front steering angle (rad, left positive).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -94,13 +95,63 @@ pub struct ActionSetConfig {
     /// across the road; docs/motorway-mode.md). Off by default; flow scenarios turn it on.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub braking_straightens: bool,
-    /// Below the reward's reference speed each steering angle grows so as to keep the
-    /// lateral acceleration it gives at that speed (`v^2 tan(steer) / wheelbase`), up to a
-    /// lock of [`STEER_LOCK`] (beyond the paper, whose angles are the same at every speed,
+    /// Where, below the reward's reference speed, each steering angle grows so as to keep
+    /// the lateral acceleration it gives at that speed (`v^2 tan(steer) / wheelbase`), up to
+    /// a lock of [`STEER_LOCK`] (beyond the paper, whose angles are the same at every speed,
     /// so that a car moves sideways over the same tens of metres of road at walking pace as
     /// at speed; docs/motorway-mode.md). Off by default.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub lateral_accel_steering: bool,
+    #[serde(skip_serializing_if = "SteeringGrowth::is_off")]
+    pub lateral_accel_steering: SteeringGrowth,
+}
+
+/// Where the steering angles of [`ActionSetConfig::lateral_accel_steering`] grow. In a
+/// configuration `false` and `true` stand for `"off"` and `"everywhere"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SteeringGrowth {
+    /// Nowhere: the paper's angles at every speed.
+    #[default]
+    Off,
+    /// On every lane.
+    Everywhere,
+    /// On the lanes beside the through lanes (an acceleration lane, an on-ramp: lanes a car
+    /// must leave before they end); on the through lanes the paper's angles.
+    AddedLanes,
+}
+
+impl SteeringGrowth {
+    /// The names a configuration may give, for error messages.
+    const EXPECTED: &'static str = "false, true, \"off\", \"everywhere\" or \"added_lanes\"";
+
+    /// Whether it is [`SteeringGrowth::Off`].
+    #[must_use]
+    pub fn is_off(&self) -> bool {
+        *self == Self::Off
+    }
+}
+
+impl<'de> Deserialize<'de> for SteeringGrowth {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Names;
+        impl serde::de::Visitor<'_> for Names {
+            type Value = SteeringGrowth;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(SteeringGrowth::EXPECTED)
+            }
+            fn visit_bool<E: serde::de::Error>(self, on: bool) -> Result<SteeringGrowth, E> {
+                Ok(if on { SteeringGrowth::Everywhere } else { SteeringGrowth::Off })
+            }
+            fn visit_str<E: serde::de::Error>(self, name: &str) -> Result<SteeringGrowth, E> {
+                match name {
+                    "off" => Ok(SteeringGrowth::Off),
+                    "everywhere" => Ok(SteeringGrowth::Everywhere),
+                    "added_lanes" => Ok(SteeringGrowth::AddedLanes),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(name), &SteeringGrowth::EXPECTED)),
+                }
+            }
+        }
+        d.deserialize_any(Names)
+    }
 }
 
 impl Default for ActionSetConfig {
@@ -113,7 +164,7 @@ impl Default for ActionSetConfig {
             steer_nom: std::f64::consts::PI / 250.0,
             steer_max: std::f64::consts::PI / 180.0,
             braking_straightens: false,
-            lateral_accel_steering: false,
+            lateral_accel_steering: SteeringGrowth::Off,
         }
     }
 }
@@ -124,8 +175,13 @@ pub struct ActionSet {
     actions: [Action; 9],
     braking_straightens: bool,
     lane_width: Option<f64>,
+    /// The lateral bands of the lanes beside the through lanes, right and left (empty where
+    /// there are none, or the road is not known: [`ActionSet::on_road`]).
+    added: [(f64, f64); 2],
     /// With `lateral_accel_steering`, the speed at which the angles are as configured (m/s).
     steer_reference: Option<f64>,
+    /// With `lateral_accel_steering`, where the angles grow.
+    growth: SteeringGrowth,
 }
 
 /// The time in which straightening braking aims to close the offset from the lane's centre (s).
@@ -152,7 +208,9 @@ impl ActionSet {
             ],
             braking_straightens: c.braking_straightens,
             lane_width: None,
+            added: [(0.0, 0.0); 2],
             steer_reference: None,
+            growth: SteeringGrowth::Off,
         }
     }
 
@@ -160,7 +218,8 @@ impl ActionSet {
     /// `v_ref` (m/s; the reward's reference speed) and growing below it ([`ActionSet::at`]).
     #[must_use]
     pub fn steering_for(self, c: &ActionSetConfig, v_ref: f64) -> Self {
-        Self { steer_reference: (c.lateral_accel_steering && v_ref > 0.0).then_some(v_ref), ..self }
+        let growth = if v_ref > 0.0 { c.lateral_accel_steering } else { SteeringGrowth::Off };
+        Self { steer_reference: (!growth.is_off()).then_some(v_ref), growth, ..self }
     }
 
     /// The action of a kind.
@@ -169,38 +228,50 @@ impl ActionSet {
         self.actions[kind.index()]
     }
 
-    /// The same actions on a road of lanes `lane_width` wide, where straightening braking
-    /// aims for the centre of the lane the vehicle's centre is in (see [`ActionSet::at`]).
+    /// The same actions on `road`, where straightening braking aims for the centre of the
+    /// lane the vehicle's centre is in and growing steering knows the lanes beside the
+    /// through lanes (see [`ActionSet::at`]).
     #[must_use]
-    pub fn on_lanes(self, lane_width: f64) -> Self {
-        Self { lane_width: Some(lane_width).filter(|w| *w > 0.0), ..self }
+    pub fn on_road(self, road: &Road) -> Self {
+        let w = road.lane_width;
+        let lowest = road.spans.iter().map(|s| s.lowest).min().unwrap_or(0).min(0);
+        let highest = road.spans.iter().map(|s| s.highest + 1).max().unwrap_or(0).max(road.lanes as i32);
+        let added = [(f64::from(lowest) * w, 0.0), (road.width(), f64::from(highest) * w)];
+        Self { lane_width: Some(w).filter(|w| *w > 0.0), added, ..self }
     }
 
     /// The action of a kind applied at `state` for `dt` seconds: [`ActionSet::get`]'s, except
     /// that with `lateral_accel_steering` ([`ActionSet::steering_for`]) a steering angle grows
-    /// below the reference speed `v0` to `atan(tan(steer) (v0 / v)^2)`, at most [`STEER_LOCK`],
-    /// and that with `braking_straightens` a braking action steers, within the set's largest
-    /// steering angle (so grown), for the heading that one step of the bicycle model
-    /// ([`crate::model::step`]) should reach: along the road, or, on lanes of a known width
-    /// ([`ActionSet::on_lanes`]), towards the centre of the lane the vehicle's centre is in,
-    /// closing the offset in [`STRAIGHTEN_S`].
+    /// below the reference speed `v0` to `atan(tan(steer) (v0 / v)^2)`, at most [`STEER_LOCK`]
+    /// (with [`SteeringGrowth::AddedLanes`] only where the vehicle's centre is on a lane beside
+    /// the through lanes of the road, [`ActionSet::on_road`]), and that with `braking_straightens` a
+    /// braking action steers, within the set's largest steering angle (so grown), for the
+    /// heading that one step of the bicycle model ([`crate::model::step`]) should reach: along
+    /// the road, or, on a known road, towards the centre of the lane the vehicle's centre is
+    /// in, closing the offset in [`STRAIGHTEN_S`].
     #[must_use]
     #[inline]
     pub fn at(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
         let straightens = self.braking_straightens && kind.brakes() && state.v > 1e-6;
-        if !straightens && self.steer_reference.is_none_or(|v0| state.v >= v0) {
+        let grows = self.steer_reference.is_some_and(|v0| state.v < v0);
+        if !straightens && !grows {
             return self.get(kind);
         }
         self.adjusted(kind, state, dims, dt, straightens)
     }
 
-    /// An action of [`Self::at`] that straightens or whose steering grows (apart, so that the
-    /// plain case inlines into the search).
+    /// An action of [`Self::at`] that straightens or whose steering may grow (apart, so that
+    /// the plain case inlines into the search).
     #[inline(never)]
     fn adjusted(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64, straightens: bool) -> Action {
         let a = self.get(kind);
+        let v0 = self.steer_reference.filter(|_| match self.growth {
+            SteeringGrowth::Off => false,
+            SteeringGrowth::Everywhere => true,
+            SteeringGrowth::AddedLanes => self.added.iter().any(|&(lo, hi)| lo <= state.y && state.y < hi),
+        });
         if !straightens {
-            return Action::new(a.accel, self.grown(a.steer, state.v));
+            return Action::new(a.accel, grown(v0, a.steer, state.v));
         }
         let target = self.lane_width.map_or(0.0, |w| {
             let centre = ((state.y / w).floor() + 0.5) * w;
@@ -209,19 +280,8 @@ impl ActionSet {
         // Invert the yaw update psi' = psi + v / l_r sin(beta) dt for psi' = target.
         let sin_beta = ((target - state.psi) * dims.l_r / (state.v * dt)).clamp(-1.0, 1.0);
         let steer = (sin_beta.asin().tan() * (dims.l_r + dims.l_f) / dims.l_r).atan();
-        let limit = self.grown(self.max_steer(), state.v);
+        let limit = grown(v0, self.max_steer(), state.v);
         Action::new(a.accel, steer.clamp(-limit, limit))
-    }
-
-    /// Steering angle `steer` at speed `v` with `lateral_accel_steering` (unchanged without).
-    fn grown(&self, steer: f64, v: f64) -> f64 {
-        match self.steer_reference {
-            Some(v0) if v < v0 && steer != 0.0 => {
-                let gain = if v > 1e-6 { (v0 / v).powi(2) } else { f64::INFINITY };
-                steer.signum() * (steer.abs().tan() * gain).atan().min(STEER_LOCK)
-            }
-            _ => steer,
-        }
     }
 
     /// Every action with its kind, in order.
@@ -245,6 +305,18 @@ impl ActionSet {
     #[must_use]
     pub fn max_steer(&self) -> f64 {
         self.actions.iter().map(|a| a.steer.abs()).fold(0.0, f64::max)
+    }
+}
+
+/// Steering angle `steer` at speed `v`, grown for the reference speed `v0` where there is one
+/// (`lateral_accel_steering`; unchanged without).
+fn grown(v0: Option<f64>, steer: f64, v: f64) -> f64 {
+    match v0 {
+        Some(v0) if v < v0 && steer != 0.0 => {
+            let gain = if v > 1e-6 { (v0 / v).powi(2) } else { f64::INFINITY };
+            steer.signum() * (steer.abs().tan() * gain).atan().min(STEER_LOCK)
+        }
+        _ => steer,
     }
 }
 
@@ -285,7 +357,7 @@ mod tests {
             assert_eq!(straight.at(kind, &s, &dims, dt), straight.get(kind));
         }
         // On 3.5 m lanes, 0.5 m left of lane 1's centre with no heading: it turns right.
-        let lanes = straight.on_lanes(3.5);
+        let lanes = straight.on_road(&Road::uniform(3, 3.5));
         let off_centre = VehicleState { y: 5.75, psi: 0.0, ..s };
         let a = lanes.at(ActionKind::Decelerate, &off_centre, &dims, dt);
         let psi = step(&off_centre, a, &dims, &limits, dt).psi;
@@ -302,7 +374,7 @@ mod tests {
     #[test]
     fn growing_steering_keeps_the_lateral_acceleration_of_the_reference_speed() {
         let (dims, dt) = (VehicleDims::paper(), 0.5);
-        let c = ActionSetConfig { lateral_accel_steering: true, ..ActionSetConfig::default() };
+        let c = ActionSetConfig { lateral_accel_steering: SteeringGrowth::Everywhere, ..ActionSetConfig::default() };
         let set = ActionSet::new(&c).steering_for(&c, 30.0);
         let at = |kind: ActionKind, v: f64| set.at(kind, &VehicleState::new(0.0, 0.0, 0.0, v), &dims, dt);
         let nom = c.steer_nom;
@@ -327,5 +399,46 @@ mod tests {
         let steep = VehicleState::new(0.0, 0.0, -0.2, 5.0);
         let a = straight.at(ActionKind::Decelerate, &steep, &dims, dt);
         assert!(a.steer > c.steer_max && a.steer <= STEER_LOCK, "{a:?}");
+    }
+
+    /// Growing steering on the added lanes only, on three through lanes of 3.5 m (from y = 0
+    /// to 10.5) with an acceleration lane (lane -1) for 300 m: at 15 m/s the angle grows
+    /// four-fold in tangent on the acceleration lane (y = -1.75, also where it has ended),
+    /// keeps the paper's value on lanes 0 and 2 (y = 1.75, 10.4), off the road (y = -4, 11)
+    /// and, with no road known, everywhere; a straightening brake on lane 0 keeps the paper's
+    /// 1-degree limit.
+    #[test]
+    fn steering_grows_on_the_added_lanes_only_where_asked() {
+        let (dims, dt) = (VehicleDims::paper(), 0.5);
+        let c = ActionSetConfig { lateral_accel_steering: SteeringGrowth::AddedLanes, braking_straightens: true, ..ActionSetConfig::default() };
+        let bare = ActionSet::new(&c).steering_for(&c, 30.0);
+        let span = crate::geometry::LaneSpan { from_x: 0.0, to_x: 300.0, lowest: -1, highest: 2 };
+        let set = bare.on_road(&Road { spans: vec![span], ..Road::uniform(3, 3.5) });
+        let at = |set: &ActionSet, kind: ActionKind, y: f64, psi: f64| set.at(kind, &VehicleState::new(0.0, y, psi, 15.0), &dims, dt);
+        let four_fold = (4.0 * c.steer_nom.tan()).atan();
+        assert!((at(&set, ActionKind::SlightLeft, -1.75, 0.0).steer - four_fold).abs() < 1e-12);
+        let past_the_end = VehicleState::new(400.0, -1.75, 0.0, 15.0);
+        assert!((set.at(ActionKind::SlightLeft, &past_the_end, &dims, dt).steer - four_fold).abs() < 1e-12);
+        for y in [1.75, 10.4, -4.0, 11.0] {
+            assert_eq!(at(&set, ActionKind::SlightLeft, y, 0.0), set.get(ActionKind::SlightLeft), "{y}");
+        }
+        assert_eq!(at(&bare, ActionKind::SlightLeft, -1.75, 0.0), bare.get(ActionKind::SlightLeft));
+        assert_eq!(at(&set, ActionKind::Decelerate, 1.75, -0.2).steer, c.steer_max);
+        assert!(at(&set, ActionKind::Decelerate, -1.75, -0.2).steer > c.steer_max);
+    }
+
+    /// A configuration names where the angles grow, `false` and `true` for off and everywhere;
+    /// anything else is refused with the names expected.
+    #[test]
+    fn steering_growth_reads_its_names_and_the_booleans() {
+        let read = |v: &str| toml::from_str::<ActionSetConfig>(&format!("lateral_accel_steering = {v}")).map(|c| c.lateral_accel_steering);
+        assert_eq!(read("false").unwrap(), SteeringGrowth::Off);
+        assert_eq!(read("true").unwrap(), SteeringGrowth::Everywhere);
+        assert_eq!(read("\"off\"").unwrap(), SteeringGrowth::Off);
+        assert_eq!(read("\"everywhere\"").unwrap(), SteeringGrowth::Everywhere);
+        assert_eq!(read("\"added_lanes\"").unwrap(), SteeringGrowth::AddedLanes);
+        let e = read("\"ramps\"").unwrap_err().to_string();
+        assert!(e.contains("\"ramps\"") && e.contains("\"added_lanes\""), "{e}");
+        assert!(read("1").is_err());
     }
 }

@@ -5,7 +5,7 @@
 
 mod action;
 
-pub use action::{Action, ActionKind, ActionSet, ActionSetConfig};
+pub use action::{Action, ActionKind, ActionSet, ActionSetConfig, SteeringGrowth};
 
 use serde::{Deserialize, Serialize};
 
