@@ -161,26 +161,35 @@ impl LaneShapes {
     pub fn body_heading(&self, lane: &str, pos: f64, length: f64, drawn: f64) -> Option<f64> {
         let l = self.0.get(lane)?;
         let front = crate::geometry::point_along(&l.points, pos * l.scale)?;
-        let mut backs = Vec::new();
-        self.points_at(lane, pos - length, LANES_BACK, &mut backs);
-        backs
-            .into_iter()
-            .filter(|b| (front - b).norm() > 1e-9)
-            .map(|b| (front - b).y.atan2((front - b).x))
-            .min_by(|x, y| crate::model::wrap_angle(x - drawn).abs().total_cmp(&crate::model::wrap_angle(y - drawn).abs()))
+        let off_drawn = |b: Vec2| {
+            let d = front - b;
+            (d.norm() > 1e-9).then(|| d.y.atan2(d.x)).map(|a| (crate::model::wrap_angle(a - drawn).abs(), a))
+        };
+        let mut best: Option<(f64, f64)> = None;
+        self.each_point_at(lane, pos - length, LANES_BACK, &mut |b| {
+            if let Some(c) = off_drawn(b).filter(|c| best.is_none_or(|m| c.0 < m.0)) {
+                best = Some(c);
+            }
+        });
+        best.map(|(_, a)| a)
     }
 
-    /// The points at lane position `pos` of lane `lane` into `out`: one on the lane, or, for a
-    /// position before its start, one on each way back through the lanes before it.
-    fn points_at(&self, lane: &str, pos: f64, depth: usize, out: &mut Vec<Vec2>) {
+    /// Each point at lane position `pos` of lane `lane`, to `f`: one on the lane, or, for a
+    /// position before its start, one on each way back through the lanes before it (at most
+    /// `depth` lanes back).
+    fn each_point_at<F: FnMut(Vec2)>(&self, lane: &str, pos: f64, depth: usize, f: &mut F) {
         let Some(l) = self.0.get(lane) else { return };
-        let ways: Vec<(&String, &LaneShape)> =
-            if pos < 0.0 && depth > 0 { l.before.iter().filter_map(|b| Some((b, self.0.get(b)?))).collect() } else { vec![] };
-        if ways.is_empty() {
-            out.extend(crate::geometry::point_along(&l.points, pos * l.scale));
+        let mut went_back = false;
+        if pos < 0.0 && depth > 0 {
+            for (id, b) in l.before.iter().filter_map(|b| Some((b, self.0.get(b)?))) {
+                went_back = true;
+                self.each_point_at(id, b.length + pos, depth - 1, f);
+            }
         }
-        for (id, b) in ways {
-            self.points_at(id, b.length + pos, depth - 1, out);
+        if !went_back {
+            if let Some(p) = crate::geometry::point_along(&l.points, pos * l.scale) {
+                f(p);
+            }
         }
     }
 }
