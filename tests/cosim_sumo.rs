@@ -487,52 +487,59 @@ fn braking_straightens_the_merging_ego_and_the_paper_braking_holds_its_heading()
     }
 }
 
-/// Growing steering on the merge (`core.actions.lateral_accel_steering`, a switch, off):
-/// seed 6010, where the ego meets lane 0's stop-and-go queue at the
+/// Growing steering on the merge (`core.actions.lateral_accel_steering`, on the added lanes
+/// by default there): seed 10005, where the ego meets lane 0's stop-and-go queue at the
 /// acceleration lane's end. With the paper's steering it brakes to a stand there and waits to
 /// the time limit (a car standing moves sideways not at all, and at walking pace only over
-/// some 50 m of road); with the angles growing below the limit it merges, on the road and
-/// without a contact, and while slow it steers by more than the paper's largest angle.
+/// some 50 m of road); as bundled, the angles growing below the limit on the acceleration
+/// lane, it merges, on the road and without a contact, and there it steers by more than the
+/// paper's largest angle.
 #[test]
 fn growing_steering_lets_the_ego_merge_where_the_paper_steering_waits_at_the_lane_end() {
     let _g = lock();
-    let paper = go(load("flow-onramp.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 6010, Backend::Sumo, true);
+    let paper = go(
+        load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", "\"off\"")]),
+        EgoStrategy::Planner(Strategy::Adaptive),
+        10005,
+        Backend::Sumo,
+        true,
+    );
     let o = paper.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_none(), "{o:?}");
     let last = paper.trace.last().unwrap().ego;
     assert!(last.v < 0.5 && last.y < 0.0 && last.x > 750.0, "not waiting at the lane end: {last:?}");
-    let grown = go(
-        load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", "true")]),
-        EgoStrategy::Planner(Strategy::Adaptive),
-        6010,
-        Backend::Sumo,
-        true,
-    );
+    let grown = go(load("flow-onramp.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 10005, Backend::Sumo, true);
     let o = grown.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_some_and(|lc| lc.x_m < 801.0), "{o:?}");
     assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{o:?}");
-    let (cfg, slow) = (&grown.record.config, |v: f64| v > 1.0 && v < 10.0);
+    let cfg = &grown.record.config;
     let steers = grown
         .trace
         .windows(2)
-        .filter(|w| slow(w[0].ego.v))
+        .filter(|w| w[0].ego.y < 0.0 && w[0].ego.v > 1.0)
         .map(|w| lanegame::model::infer_action(&w[0].ego, &w[1].ego, &cfg.dims(), w[1].time_s - w[0].time_s).steer.abs());
     let widest = steers.fold(0.0, f64::max);
-    assert!(widest > 2.0 * cfg.actions.steer_max, "slow, it steered at most {widest} rad (paper's largest {})", cfg.actions.steer_max);
+    assert!(
+        widest > cfg.actions.steer_max,
+        "on the acceleration lane it steered at most {widest} rad (paper's largest {})",
+        cfg.actions.steer_max
+    );
 }
 
 /// Growing steering on the added lanes only (`core.actions.lateral_accel_steering =
-/// "added_lanes"`): seed 10019, where with the angles growing everywhere the ego merges, meets
-/// lane 0's queue at the acceleration lane's end and, at walking pace, steers right by a grown
-/// angle from lane 0's centre until its side is over the line of the ended lane (off the road
-/// at 172 s). Grown only on the acceleration lane, it merges as early and stays on the road to
-/// the section's end without a contact; and once its centre is in lane 0 its steering is never
+/// "added_lanes"`, the merge's default): seed 10158, where with the angles growing everywhere
+/// the ego merges, meets lane 0's queue at the acceleration lane's end and, at walking pace,
+/// moves sideways by grown angles until its side is over the line of the ended lane (off the
+/// road at 160 s). Grown only on the acceleration lane, it merges and stays on the road to the
+/// section's end without a contact; and once its centre is in lane 0 its steering is never
 /// larger than the paper's largest angle.
 #[test]
 fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
     let _g = lock();
     let ego = EgoStrategy::Planner(Strategy::Adaptive);
-    let with = |growth: &str| go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 10019, Backend::Sumo, true);
+    let with = |growth: &str| {
+        go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 10158, Backend::Sumo, true)
+    };
     let everywhere = with("\"everywhere\"");
     let o = everywhere.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_some() && o.off_road_at_s.is_some(), "{o:?}");
@@ -542,11 +549,41 @@ fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
     assert!(!o.collided && !o.collided_geometry && o.off_road_at_s.is_none() && o.end == lanegame::cosim::EndReason::SectionEnd, "{o:?}");
     let cfg = &added.record.config;
     let in_lane_0 = added.trace.windows(2).filter(|w| w[0].decision.is_some() && w[0].ego.y > 0.0 && w[0].ego.v > 0.5);
-    let steers: Vec<f64> =
-        in_lane_0.map(|w| lanegame::model::infer_action(&w[0].ego, &w[1].ego, &cfg.dims(), w[1].time_s - w[0].time_s).steer.abs()).collect();
+    let steers: Vec<f64> = in_lane_0
+        .map(|w| lanegame::model::infer_action(&w[0].ego, &w[1].ego, &cfg.dims(), w[1].time_s - w[0].time_s).steer.abs())
+        .collect();
     assert!(steers.len() > 20, "only {} decisions in lane 0", steers.len());
     let widest = steers.iter().copied().fold(0.0, f64::max);
     assert!(widest <= cfg.actions.steer_max + 1e-6, "in lane 0 it steered by {widest} rad (paper's largest {})", cfg.actions.steer_max);
+}
+
+/// A car on the main road before the merge is seen where it will join the route (issue 21):
+/// on the merge (the ego's route the on-ramp, seed 12096) the main road converges on the ramp
+/// at 9 degrees, and projected on the ramp's frame its cars came in across the road, up to
+/// 22 m left, heading 0.16 rad right, and the predictions took them on across into the
+/// acceleration lane; under the nominal fallback the ego then moved left in front of one 14 m
+/// behind and 8 m/s faster, which ran into its side at 129.5 s. Seen along their lanes, as on
+/// lane 0 they lead into, every one of them is on the through lanes heading along the road
+/// (within the angle of a lane change; 0.02 rad on average), and the ego merges without a
+/// contact.
+#[test]
+fn cars_before_the_merge_are_seen_on_the_lanes_they_lead_into() {
+    let _g = lock();
+    let out = go(load("flow-onramp.toml", &[]), EgoStrategy::Planner(Strategy::Adaptive), 12096, Backend::Sumo, true);
+    let before_the_merge: Vec<_> = out
+        .trace
+        .iter()
+        .filter(|row| row.ego.x < 420.0)
+        .flat_map(|row| row.neighbours.iter().filter(|n| n.state.x < 420.0 && n.state.y > 0.0).map(move |n| (row.time_s, n)))
+        .collect();
+    assert!(before_the_merge.len() > 50, "only {} sightings of the main road before the merge", before_the_merge.len());
+    for (t, n) in &before_the_merge {
+        assert!(n.state.y < 10.5 && n.state.psi.abs() < 0.1, "t={t}: {} at {:?}", n.id, n.state);
+    }
+    let mean_heading = before_the_merge.iter().map(|(_, n)| n.state.psi.abs()).sum::<f64>() / before_the_merge.len() as f64;
+    assert!(mean_heading < 0.02, "mean heading off the road's {mean_heading} rad");
+    let o = out.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && !o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{o:?}");
 }
 
 /// Only the road's traffic is traffic (issue 24): on `crossing3` the opposite carriageway

@@ -410,7 +410,8 @@ mod tests {
     #[test]
     fn steering_grows_on_the_added_lanes_only_where_asked() {
         let (dims, dt) = (VehicleDims::paper(), 0.5);
-        let c = ActionSetConfig { lateral_accel_steering: SteeringGrowth::AddedLanes, braking_straightens: true, ..ActionSetConfig::default() };
+        let c =
+            ActionSetConfig { lateral_accel_steering: SteeringGrowth::AddedLanes, braking_straightens: true, ..ActionSetConfig::default() };
         let bare = ActionSet::new(&c).steering_for(&c, 30.0);
         let span = crate::geometry::LaneSpan { from_x: 0.0, to_x: 300.0, lowest: -1, highest: 2 };
         let set = bare.on_road(&Road { spans: vec![span], ..Road::uniform(3, 3.5) });

@@ -129,7 +129,7 @@ impl SumoWorld {
         let geometry = route_geometry(&sumo, &setup.route)?;
         let route_edges: Vec<String> = geometry.edges.iter().map(|(e, _)| e.clone()).collect();
         let road_edges = road_edges(&sumo, &route_edges, setup.sensors.reach_m())?;
-        let lane_shapes = LaneShapes::read(&sumo, &road_edges)?;
+        let lane_shapes = LaneShapes::read(&sumo, &road_edges, &route_edges)?;
         let profile = route_profile(&sumo, &setup.route)?;
         let speed_limit_mps = setup.speed_limit_between.map(|span| setup.limit_between(&profile, span)).transpose()?;
         let setup = match speed_limit_mps {
@@ -383,15 +383,42 @@ impl SumoWorld {
 
     /// A SUMO reading in the road frame; `None` off the frame. A car SUMO drives
     /// (`sumo_driven`) keeps its model's body too ([`Observed::model_body`]).
+    /// A car SUMO drives on a lane that leads into the route (a feeder: the road before a
+    /// merge, an on-ramp) is seen where it will join ([`Self::joining_state`]).
     fn observe(&self, r: &VehicleReading, kind: String, sumo_driven: bool) -> Option<Observed> {
+        let state = sumo_driven.then(|| self.joining_state(r)).flatten().or_else(|| self.frame_state(r))?;
+        let dims = VehicleDims::with_size(r.length_m, r.width_m);
+        let model_body = if sumo_driven { self.lane_aligned_body(r, &dims) } else { None };
+        Some(Observed { id: r.id.clone(), state, dims, kind, signalling: None, model_body })
+    }
+
+    /// A SUMO reading's pose projected on the road frame; `None` off the frame.
+    fn frame_state(&self, r: &VehicleReading) -> Option<VehicleState> {
         let heading = (90.0 - r.angle_deg).to_radians();
         let dir = Vec2::new(heading.cos(), heading.sin());
         let centre = Vec2::new(r.x_m, r.y_m) - dir * (0.5 * r.length_m);
         let (f, psi, v) = self.frame.pose_to_frame(&WorldPose { position: centre, heading, speed: r.speed_mps })?;
-        let state = VehicleState::new(f.s - self.origin_m, f.d + 0.5 * self.road.lane_width, psi, v);
-        let dims = VehicleDims::with_size(r.length_m, r.width_m);
-        let model_body = if sumo_driven { self.lane_aligned_body(r, &dims) } else { None };
-        Some(Observed { id: r.id.clone(), state, dims, kind, signalling: None, model_body })
+        Some(VehicleState::new(f.s - self.origin_m, f.d + 0.5 * self.road.lane_width, psi, v))
+    }
+
+    /// A car on a feeder lane before it joins the route, in the road frame as it will be on
+    /// the route's lane its lane leads into ([`LaneShapes::joining`]): its front as far behind
+    /// that lane's start as it is along its lanes, its offset from its lane's centre and its
+    /// heading off its lane's (the angle of its sideways motion) kept. Projected on the frame
+    /// instead, it would cross the road at the angle between the two roads, and the
+    /// predictions would take it on across, into the lane beside it (issue 21). `None` for
+    /// a car not on a feeder lane.
+    fn joining_state(&self, r: &VehicleReading) -> Option<VehicleState> {
+        let lane = r.lane.as_ref()?;
+        let (start, start_heading, ahead) = self.lane_shapes.joining(&lane.lane_id, lane.pos_m)?;
+        let drawn = (90.0 - r.angle_deg).to_radians();
+        let along = self.lane_shapes.body_heading(&lane.lane_id, lane.pos_m, r.length_m, drawn)?;
+        let (f, lane_psi, _) = self.frame.pose_to_frame(&WorldPose { position: start, heading: start_heading, speed: 0.0 })?;
+        let psi = crate::model::wrap_angle(lane_psi + drawn - along);
+        let (front_s, front_d) = (f.s - ahead, f.d + lane.lateral_m);
+        let half = 0.5 * r.length_m;
+        let (x, y) = (front_s - half * psi.cos(), front_d - half * psi.sin());
+        Some(VehicleState::new(x - self.origin_m, y + 0.5 * self.road.lane_width, psi, r.speed_mps / f.stretch))
     }
 
     /// The body SUMO's model keeps for a car it drives, in the road frame: behind its front

@@ -110,21 +110,29 @@ struct LaneShape {
     length: f64,
     /// The lanes that lead into it (an internal lane, or a normal one where there is none).
     before: Vec<String>,
+    /// The lanes it leads into.
+    next: Vec<String>,
+    /// Whether its edge is one of the route's.
+    on_route: bool,
 }
 
 /// How many lanes back a car's body is followed (internal junction lanes are short).
 const LANES_BACK: usize = 4;
 
+/// How many lanes ahead a car on a lane that leads into the route is followed to the route.
+const LANES_AHEAD: usize = 4;
+
 impl LaneShapes {
     /// Read the shape, length and links of every lane whose edge is on `road` (a lane's id is
-    /// its edge's, `_` and its index).
-    pub fn read(sumo: &Sumo, road: &RoadEdges) -> Result<Self> {
+    /// its edge's, `_` and its index), marking those of the route's edges `route_edges`.
+    pub fn read(sumo: &Sumo, road: &RoadEdges, route_edges: &[String]) -> Result<Self> {
         let mut shapes = Self::default();
         let mut links = Vec::new();
         for lane in sumo.lane_ids(true)? {
-            if lane.rsplit_once('_').is_some_and(|(edge, _)| road.contains(edge)) {
+            let Some((edge, _)) = lane.rsplit_once('_') else { continue };
+            if road.contains(edge) {
                 let points = sumo.lane_shape(&lane)?.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
-                shapes.insert(&lane, points, sumo.lane_length_m(&lane)?);
+                shapes.insert(&lane, points, sumo.lane_length_m(&lane)?, route_edges.iter().any(|e| e == edge));
                 links.extend(sumo.lane_links(&lane)?.into_iter().map(|(to, via)| (lane.clone(), if via.is_empty() { to } else { via })));
             }
         }
@@ -134,20 +142,66 @@ impl LaneShapes {
         Ok(shapes)
     }
 
-    /// Add lane `id` along `points`, SUMO's length of it `length`.
-    pub fn insert(&mut self, id: &str, points: Vec<Vec2>, length: f64) {
+    /// Add lane `id` along `points`, SUMO's length of it `length`, on one of the route's edges
+    /// or not.
+    pub fn insert(&mut self, id: &str, points: Vec<Vec2>, length: f64, on_route: bool) {
         let drawn: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
         let scale = if length > 0.0 { drawn / length } else { 1.0 };
-        self.0.insert(id.to_string(), LaneShape { points, scale, length, before: Vec::new() });
+        self.0.insert(id.to_string(), LaneShape { points, scale, length, before: Vec::new(), next: Vec::new(), on_route });
     }
 
-    /// Record that lane `from` leads into lane `next` (ignored for a lane not added).
+    /// Record that lane `from` leads into lane `next` (ignored unless both are added).
     pub fn link(&mut self, from: &str, next: &str) {
+        if !self.0.contains_key(from) {
+            return;
+        }
         if let Some(n) = self.0.get_mut(next) {
             if !n.before.iter().any(|b| b == from) {
                 n.before.push(from.to_string());
             }
+            let f = self.0.get_mut(from).expect("checked above");
+            if !f.next.iter().any(|n| n == next) {
+                f.next.push(next.to_string());
+            }
         }
+    }
+
+    /// Where a car with its front at lane position `pos` of lane `lane`, a normal lane of an
+    /// edge that leads into the route (the road before a merge, an on-ramp), will join the
+    /// route: the route's lane it leads into, where that lane starts (world point and heading
+    /// of its first segment) and how far ahead along the lanes between (m), the nearest where
+    /// there are several; the same on an internal lane after such a lane. `None` on the
+    /// route's lanes and the internal lanes between them, and for a lane that does not reach
+    /// the route within [`LANES_AHEAD`] lanes (an exit).
+    #[must_use]
+    pub fn joining(&self, lane: &str, pos: f64) -> Option<(Vec2, f64, f64)> {
+        let feeder = |id: &str, l: &LaneShape| !l.on_route && !id.starts_with(':');
+        let l = self.0.get(lane).filter(|l| {
+            feeder(lane, l) || (lane.starts_with(':') && l.before.iter().any(|b| self.0.get(b).is_some_and(|bl| feeder(b, bl))))
+        })?;
+        let (id, ahead) = self.route_lane_ahead(l, l.length - pos, LANES_AHEAD)?;
+        let points = &self.0.get(id)?.points;
+        let (a, b) = points.windows(2).map(|w| (w[0], w[1])).find(|(a, b)| (b - a).norm() > 1e-9)?;
+        Some((a, (b - a).y.atan2((b - a).x), ahead))
+    }
+
+    /// The nearest route lane after lane `l` within `depth` lanes, and the distance to its
+    /// start, `to_end` being the distance to the end of `l`.
+    fn route_lane_ahead<'a>(&'a self, l: &'a LaneShape, to_end: f64, depth: usize) -> Option<(&'a str, f64)> {
+        let mut best: Option<(&str, f64)> = None;
+        for (id, n) in l.next.iter().filter_map(|id| Some((id.as_str(), self.0.get(id)?))) {
+            let found = if n.on_route {
+                Some((id, to_end))
+            } else if depth > 1 {
+                self.route_lane_ahead(n, to_end + n.length, depth - 1)
+            } else {
+                None
+            };
+            if let Some(f) = found.filter(|f| best.is_none_or(|b| f.1 < b.1)) {
+                best = Some(f);
+            }
+        }
+        best
     }
 
     /// The world heading (rad) SUMO gives a car of length `length` with its front at lane
@@ -491,10 +545,10 @@ mod tests {
     fn a_body_spanning_two_lanes_lies_along_the_chord_from_its_back_on_the_lane_before() {
         let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
         let mut lanes = LaneShapes::default();
-        lanes.insert("m_0", vec![Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0)], 100.0);
-        lanes.insert(":j_0_0", vec![Vec2::new(100.0, 0.0), Vec2::new(104.0, 0.0)], 4.0);
-        lanes.insert("r_0", vec![Vec2::new(104.0, 0.0), Vec2::new(104.0 + 50.0 * c, -50.0 * s)], 50.0);
-        lanes.insert("s_0", vec![Vec2::new(100.0 - 20.0 * c, -20.0 * s), Vec2::new(100.0, 0.0)], 20.0);
+        lanes.insert("m_0", vec![Vec2::new(0.0, 0.0), Vec2::new(100.0, 0.0)], 100.0, true);
+        lanes.insert(":j_0_0", vec![Vec2::new(100.0, 0.0), Vec2::new(104.0, 0.0)], 4.0, false);
+        lanes.insert("r_0", vec![Vec2::new(104.0, 0.0), Vec2::new(104.0 + 50.0 * c, -50.0 * s)], 50.0, true);
+        lanes.insert("s_0", vec![Vec2::new(100.0 - 20.0 * c, -20.0 * s), Vec2::new(100.0, 0.0)], 20.0, false);
         lanes.link("m_0", ":j_0_0");
         lanes.link(":j_0_0", "r_0");
         let front = Vec2::new(104.0 + 2.0 * c, -2.0 * s);
@@ -509,5 +563,46 @@ mod tests {
         assert!((lanes.body_heading("r_0", 30.0, 10.0, 0.0).unwrap() + 30f64.to_radians()).abs() < 1e-12);
         assert!((lanes.body_heading("m_0", 50.0, 10.0, 1.0).unwrap()).abs() < 1e-12);
         assert_eq!(lanes.body_heading("x_0", 5.0, 5.0, 0.0), None);
+    }
+
+    /// A merge by hand: the route's acceleration lane `acc_1` from (104, 0) along +x, reached
+    /// from the main road's `f_0` (60 m, converging at 9 degrees from the left, ending at
+    /// (100, 0)) through the 4 m internal lane `:j_1_0`, and also through a 10 m one to the
+    /// route's `acc_2` (starting at (110, 3.5)); an exit lane `x_0` off the end of `f_0`
+    /// leads nowhere on the route; the route's `acc_1` leads on through the internal `:k_0_0`.
+    /// A car 20 m along `f_0` joins `acc_1`, the nearer, 40 + 4 m ahead, and one 1 m into
+    /// `:j_1_0` 3 m ahead; cars on the route's lanes, on the internal lanes between them and
+    /// on the exit join nothing.
+    #[test]
+    fn a_car_on_a_feeder_lane_joins_the_nearest_route_lane_ahead() {
+        let a = 9f64.to_radians();
+        let mut lanes = LaneShapes::default();
+        lanes.insert("f_0", vec![Vec2::new(100.0 - 60.0 * a.cos(), 60.0 * a.sin()), Vec2::new(100.0, 0.0)], 60.0, false);
+        lanes.insert(":j_1_0", vec![Vec2::new(100.0, 0.0), Vec2::new(104.0, 0.0)], 4.0, false);
+        lanes.insert(":j_2_0", vec![Vec2::new(100.0, 0.0), Vec2::new(110.0, 3.5)], 10.0, false);
+        lanes.insert("acc_1", vec![Vec2::new(104.0, 0.0), Vec2::new(404.0, 0.0)], 300.0, true);
+        lanes.insert("acc_2", vec![Vec2::new(110.0, 3.5), Vec2::new(404.0, 3.5)], 294.0, true);
+        lanes.insert("x_0", vec![Vec2::new(100.0, 0.0), Vec2::new(150.0, -30.0)], 58.3, false);
+        lanes.insert(":k_0_0", vec![Vec2::new(404.0, 0.0), Vec2::new(408.0, 0.0)], 4.0, false);
+        lanes.insert("e_0", vec![Vec2::new(408.0, 0.0), Vec2::new(900.0, 0.0)], 492.0, true);
+        let links = [
+            ("f_0", ":j_1_0"),
+            (":j_1_0", "acc_1"),
+            ("f_0", ":j_2_0"),
+            (":j_2_0", "acc_2"),
+            ("f_0", "x_0"),
+            ("acc_1", ":k_0_0"),
+            (":k_0_0", "e_0"),
+        ];
+        for (from, next) in links {
+            lanes.link(from, next);
+        }
+        let (start, heading, ahead) = lanes.joining("f_0", 20.0).expect("joins");
+        assert_eq!((start, heading), (Vec2::new(104.0, 0.0), 0.0));
+        assert!((ahead - 44.0).abs() < 1e-12, "{ahead}");
+        assert_eq!(lanes.joining(":j_1_0", 1.0), Some((Vec2::new(104.0, 0.0), 0.0, 3.0)));
+        for (lane, pos) in [("acc_1", 5.0), (":k_0_0", 1.0), ("x_0", 3.0), ("none_0", 1.0)] {
+            assert_eq!(lanes.joining(lane, pos), None, "{lane}");
+        }
     }
 }
