@@ -117,11 +117,16 @@ pub enum SteeringGrowth {
     /// On the lanes beside the through lanes (an acceleration lane, an on-ramp: lanes a car
     /// must leave before they end); on the through lanes the paper's angles.
     AddedLanes,
+    /// As [`SteeringGrowth::AddedLanes`], and on the through lanes an angle that turns the car
+    /// back towards the road's heading grows too, at most to the one that brings the heading
+    /// along the road in one step (so that a heading taken on the added lanes can be undone
+    /// at walking pace; never less than the paper's angle).
+    AddedLanesAndBack,
 }
 
 impl SteeringGrowth {
     /// The names a configuration may give, for error messages.
-    const EXPECTED: &'static str = "false, true, \"off\", \"everywhere\" or \"added_lanes\"";
+    const EXPECTED: &'static str = "false, true, \"off\", \"everywhere\", \"added_lanes\" or \"added_lanes_and_back\"";
 
     /// Whether it is [`SteeringGrowth::Off`].
     #[must_use]
@@ -146,6 +151,7 @@ impl<'de> Deserialize<'de> for SteeringGrowth {
                     "off" => Ok(SteeringGrowth::Off),
                     "everywhere" => Ok(SteeringGrowth::Everywhere),
                     "added_lanes" => Ok(SteeringGrowth::AddedLanes),
+                    "added_lanes_and_back" => Ok(SteeringGrowth::AddedLanesAndBack),
                     _ => Err(E::invalid_value(serde::de::Unexpected::Str(name), &SteeringGrowth::EXPECTED)),
                 }
             }
@@ -244,7 +250,9 @@ impl ActionSet {
     /// that with `lateral_accel_steering` ([`ActionSet::steering_for`]) a steering angle grows
     /// below the reference speed `v0` to `atan(tan(steer) (v0 / v)^2)`, at most [`STEER_LOCK`]
     /// (with [`SteeringGrowth::AddedLanes`] only where the vehicle's centre is on a lane beside
-    /// the through lanes of the road, [`ActionSet::on_road`]), and that with `braking_straightens` a
+    /// the through lanes of the road, [`ActionSet::on_road`]; with
+    /// [`SteeringGrowth::AddedLanesAndBack`] also elsewhere where the angle turns the heading
+    /// back towards the road's, by at most what one step needs to reach it), and that with `braking_straightens` a
     /// braking action steers, within the set's largest steering angle (so grown), for the
     /// heading that one step of the bicycle model ([`crate::model::step`]) should reach: along
     /// the road, or, on a known road, towards the centre of the lane the vehicle's centre is
@@ -265,22 +273,34 @@ impl ActionSet {
     #[inline(never)]
     fn adjusted(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64, straightens: bool) -> Action {
         let a = self.get(kind);
+        let on_added = || self.added.iter().any(|&(lo, hi)| lo <= state.y && state.y < hi);
         let v0 = self.steer_reference.filter(|_| match self.growth {
             SteeringGrowth::Off => false,
             SteeringGrowth::Everywhere => true,
-            SteeringGrowth::AddedLanes => self.added.iter().any(|&(lo, hi)| lo <= state.y && state.y < hi),
+            SteeringGrowth::AddedLanes | SteeringGrowth::AddedLanesAndBack => on_added(),
         });
+        // Growth back towards the road's heading where the angles do not grow otherwise.
+        let back = match (self.growth, v0) {
+            (SteeringGrowth::AddedLanesAndBack, None) => self.steer_reference,
+            _ => None,
+        };
+        // The angle, of the paper's `paper`, that an action steering the way `steer` does takes.
+        let angle = |steer: f64, paper: f64| match back {
+            Some(v_ref) if steer * state.psi < 0.0 => {
+                let to_road = heading_steer(0.0, state, dims, dt).abs();
+                steer.signum() * grown(Some(v_ref), paper, state.v).abs().min(to_road).max(paper.abs())
+            }
+            _ => grown(v0, paper, state.v),
+        };
         if !straightens {
-            return Action::new(a.accel, grown(v0, a.steer, state.v));
+            return Action::new(a.accel, angle(a.steer, a.steer));
         }
         let target = self.lane_width.map_or(0.0, |w| {
             let centre = ((state.y / w).floor() + 0.5) * w;
             ((centre - state.y) / (STRAIGHTEN_S * state.v)).clamp(-0.1, 0.1).asin()
         });
-        // Invert the yaw update psi' = psi + v / l_r sin(beta) dt for psi' = target.
-        let sin_beta = ((target - state.psi) * dims.l_r / (state.v * dt)).clamp(-1.0, 1.0);
-        let steer = (sin_beta.asin().tan() * (dims.l_r + dims.l_f) / dims.l_r).atan();
-        let limit = grown(v0, self.max_steer(), state.v);
+        let steer = heading_steer(target, state, dims, dt);
+        let limit = angle(steer, self.max_steer()).abs();
         Action::new(a.accel, steer.clamp(-limit, limit))
     }
 
@@ -306,6 +326,14 @@ impl ActionSet {
     pub fn max_steer(&self) -> f64 {
         self.actions.iter().map(|a| a.steer.abs()).fold(0.0, f64::max)
     }
+}
+
+/// The steering angle whose one step of the bicycle model ([`crate::model::step`]) turns the
+/// heading of `state` to `target` (inverting `psi' = psi + v / l_r sin(beta) dt`), up to a
+/// right angle.
+fn heading_steer(target: f64, state: &VehicleState, dims: &VehicleDims, dt: f64) -> f64 {
+    let sin_beta = ((target - state.psi) * dims.l_r / (state.v * dt)).clamp(-1.0, 1.0);
+    (sin_beta.asin().tan() * (dims.l_r + dims.l_f) / dims.l_r).atan()
 }
 
 /// Steering angle `steer` at speed `v`, grown for the reference speed `v0` where there is one
@@ -428,6 +456,42 @@ mod tests {
         assert!(at(&set, ActionKind::Decelerate, -1.75, -0.2).steer > c.steer_max);
     }
 
+    /// Growing steering on the added lanes and back towards the road's heading, on the road of
+    /// the test above at 3 m/s: in lane 0 (y = 1.75) with a heading of 0.05 rad to the left, the
+    /// right-steering actions grow past the paper's angles just enough that one step brings the
+    /// heading along the road; at 0.5 rad they stop at the lock; steering further left, or
+    /// with no heading, keeps the paper's angles; a straightening brake at lane 0's centre
+    /// undoes the heading in one step; on the acceleration lane it is `"added_lanes"`.
+    #[test]
+    fn steering_grows_back_towards_the_road_on_the_through_lanes() {
+        let (dims, limits, dt) = (VehicleDims::paper(), SpeedLimits { v_min: 0.0, v_max: 40.0 }, 0.5);
+        let config = |growth| ActionSetConfig { lateral_accel_steering: growth, braking_straightens: true, ..ActionSetConfig::default() };
+        let span = crate::geometry::LaneSpan { from_x: 0.0, to_x: 300.0, lowest: -1, highest: 2 };
+        let road = Road { spans: vec![span], ..Road::uniform(3, 3.5) };
+        let set = |growth| ActionSet::new(&config(growth)).steering_for(&config(growth), 30.0).on_road(&road);
+        let (back, added) = (set(SteeringGrowth::AddedLanesAndBack), set(SteeringGrowth::AddedLanes));
+        let left = VehicleState::new(0.0, 1.75, 0.05, 3.0);
+        for kind in [ActionKind::SlightRight, ActionKind::RightAccelerate, ActionKind::Decelerate, ActionKind::MaxDecelerate] {
+            let a = back.at(kind, &left, &dims, dt);
+            assert!(a.steer < -back.max_steer(), "{kind:?} {a:?}");
+            assert!(step(&left, a, &dims, &limits, dt).psi.abs() < 1e-12, "{kind:?}");
+            assert!(added.at(kind, &left, &dims, dt).steer >= -added.max_steer(), "{kind:?}");
+        }
+        let steep = VehicleState { psi: 0.5, ..left };
+        assert_eq!(back.at(ActionKind::SlightRight, &steep, &dims, dt).steer, -STEER_LOCK);
+        for kind in [ActionKind::SlightLeft, ActionKind::LeftAccelerate] {
+            assert_eq!(back.at(kind, &left, &dims, dt), back.get(kind), "{kind:?}");
+        }
+        let along = VehicleState { psi: 0.0, ..left };
+        assert_eq!(back.at(ActionKind::SlightRight, &along, &dims, dt), back.get(ActionKind::SlightRight));
+        for y in [-1.75, -3.0] {
+            for kind in ActionKind::ALL {
+                let s = VehicleState { y, ..left };
+                assert_eq!(back.at(kind, &s, &dims, dt), added.at(kind, &s, &dims, dt), "{kind:?} {y}");
+            }
+        }
+    }
+
     /// A configuration names where the angles grow, `false` and `true` for off and everywhere;
     /// anything else is refused with the names expected.
     #[test]
@@ -438,6 +502,7 @@ mod tests {
         assert_eq!(read("\"off\"").unwrap(), SteeringGrowth::Off);
         assert_eq!(read("\"everywhere\"").unwrap(), SteeringGrowth::Everywhere);
         assert_eq!(read("\"added_lanes\"").unwrap(), SteeringGrowth::AddedLanes);
+        assert_eq!(read("\"added_lanes_and_back\"").unwrap(), SteeringGrowth::AddedLanesAndBack);
         let e = read("\"ramps\"").unwrap_err().to_string();
         assert!(e.contains("\"ramps\"") && e.contains("\"added_lanes\""), "{e}");
         assert!(read("1").is_err());
