@@ -159,7 +159,11 @@ fn values_that_make_no_sense_are_refused() {
     refused(&run_set(&["sensor_radius_m=0"]), &["field `sensor_radius_m`", "[1, 1000] m"], &[]);
     refused(
         &run_set(&["core.actions.lateral_accel_steering=ramps"]),
-        &["field `core.actions.lateral_accel_steering`", "\"ramps\"", "expected false, true, \"off\", \"everywhere\" or \"added_lanes\""],
+        &[
+            "field `core.actions.lateral_accel_steering`",
+            "\"ramps\"",
+            "expected false, true, \"off\", \"everywhere\", \"added_lanes\" or \"added_lanes_and_back\"",
+        ],
         &[],
     );
     let crowd: Vec<String> = (0..33).map(|i| format!("{{ id = \"h{i}\", x_m = {}.0, lane = 0, speed_kmh = 70.0 }}", 10 * i)).collect();
