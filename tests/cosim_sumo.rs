@@ -557,6 +557,40 @@ fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
     assert!(widest <= cfg.actions.steer_max + 1e-6, "in lane 0 it steered by {widest} rad (paper's largest {})", cfg.actions.steer_max);
 }
 
+/// Growing steering back towards the road on the through lanes (`"added_lanes_and_back"`, a
+/// switch): seed 12166, where the ego reaches lane 0 slowly, with a heading of some 0.08 rad
+/// to the left taken with the angles grown on the acceleration lane. As bundled it then turns
+/// right with the paper's angles, which at walking pace hardly turn a car: 5 s later the
+/// heading is still above 0.04 rad, and its side creeps into lane 1, where a passing car
+/// touches it. Turning back, the heading is under 0.02 rad within 1 s, and nothing touches it.
+#[test]
+fn steering_grown_back_towards_the_road_undoes_the_merged_egos_heading_at_walking_pace() {
+    let _g = lock();
+    let ego = EgoStrategy::Planner(Strategy::Adaptive);
+    let with = |growth: &str| {
+        go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 12166, Backend::Sumo, true)
+    };
+    // The headings over `seconds` from the first step in lane 0 at walking pace with the
+    // merge's heading.
+    let headings = |run: &RunOutput, seconds: f64| -> Vec<f64> {
+        let rows = &run.trace;
+        let first =
+            rows.iter().position(|r| r.ego.y > 0.05 && r.ego.v < 6.0 && r.ego.psi > 0.05).expect("never in lane 0 slowly with a heading");
+        let t0 = rows[first].time_s;
+        rows[first..].iter().take_while(|r| r.time_s <= t0 + seconds + 1e-9).map(|r| r.ego.psi).collect()
+    };
+    let added = with("\"added_lanes\"");
+    let kept = headings(&added, 5.0);
+    assert!(kept.len() > 40 && kept.iter().all(|&psi| psi > 0.04), "{kept:?}");
+    let o = added.record.outcome.as_ref().unwrap();
+    assert!(o.collided, "{o:?}");
+    let back = with("\"added_lanes_and_back\"");
+    let undone = headings(&back, 1.0);
+    assert!(undone.iter().any(|&psi| psi.abs() < 0.02), "{undone:?}");
+    let o = back.record.outcome.as_ref().unwrap();
+    assert!(!o.collided && !o.collided_geometry, "{o:?}");
+}
+
 /// A car on the main road before the merge is seen where it will join the route (issue 21):
 /// on the merge (the ego's route the on-ramp, seed 12096) the main road converges on the ramp
 /// at 9 degrees, and projected on the ramp's frame its cars came in across the road, up to
