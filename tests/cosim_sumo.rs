@@ -526,6 +526,13 @@ fn growing_steering_lets_the_ego_merge_where_the_paper_steering_waits_at_the_lan
     );
 }
 
+/// Adaptive on the merge with its steering growing as `growth` says (a TOML value of
+/// `core.actions.lateral_accel_steering`), traced.
+fn merge_with_growth(growth: &str, seed: u64) -> RunOutput {
+    let scenario = load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]);
+    go(scenario, EgoStrategy::Planner(Strategy::Adaptive), seed, Backend::Sumo, true)
+}
+
 /// Growing steering on the added lanes only (`core.actions.lateral_accel_steering =
 /// "added_lanes"`, the merge's default): seed 10158, where with the angles growing everywhere
 /// the ego merges, meets lane 0's queue at the acceleration lane's end and, at walking pace,
@@ -536,10 +543,7 @@ fn growing_steering_lets_the_ego_merge_where_the_paper_steering_waits_at_the_lan
 #[test]
 fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
     let _g = lock();
-    let ego = EgoStrategy::Planner(Strategy::Adaptive);
-    let with = |growth: &str| {
-        go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 10158, Backend::Sumo, true)
-    };
+    let with = |growth: &str| merge_with_growth(growth, 10158);
     let everywhere = with("\"everywhere\"");
     let o = everywhere.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_some() && o.off_road_at_s.is_some(), "{o:?}");
@@ -566,10 +570,7 @@ fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
 #[test]
 fn steering_grown_back_towards_the_road_undoes_the_merged_egos_heading_at_walking_pace() {
     let _g = lock();
-    let ego = EgoStrategy::Planner(Strategy::Adaptive);
-    let with = |growth: &str| {
-        go(load("flow-onramp.toml", &[("core.actions.lateral_accel_steering", growth)]), ego.clone(), 12166, Backend::Sumo, true)
-    };
+    let with = |growth: &str| merge_with_growth(growth, 12166);
     // The headings over `seconds` from the first step in lane 0 at walking pace with the
     // merge's heading.
     let headings = |run: &RunOutput, seconds: f64| -> Vec<f64> {
