@@ -252,11 +252,11 @@ impl ActionSet {
     /// (with [`SteeringGrowth::AddedLanes`] only where the vehicle's centre is on a lane beside
     /// the through lanes of the road, [`ActionSet::on_road`]; with
     /// [`SteeringGrowth::AddedLanesAndBack`] also elsewhere where the angle turns the heading
-    /// back towards the road's, by at most what one step needs to reach it), and that with `braking_straightens` a
-    /// braking action steers, within the set's largest steering angle (so grown), for the
-    /// heading that one step of the bicycle model ([`crate::model::step`]) should reach: along
-    /// the road, or, on a known road, towards the centre of the lane the vehicle's centre is
-    /// in, closing the offset in [`STRAIGHTEN_S`].
+    /// back towards the road's, by at most what one step needs to reach it), and that with
+    /// `braking_straightens` a braking action steers, within the set's largest steering angle
+    /// (so grown), for the heading that one step of the bicycle model ([`crate::model::step`])
+    /// should reach: along the road, or, on a known road, towards the centre of the lane the
+    /// vehicle's centre is in, closing the offset in [`STRAIGHTEN_S`].
     #[must_use]
     #[inline]
     pub fn at(&self, kind: ActionKind, state: &VehicleState, dims: &VehicleDims, dt: f64) -> Action {
