@@ -92,6 +92,14 @@ pub struct SafetyConfig {
     /// ([`crate::planner::Planner::guard_allows`], docs/motorway-mode.md).
     #[serde(skip_serializing_if = "is_zero")]
     pub leader_guard: bool,
+    /// The follower guard (beyond the paper; 0: off): the ego's first action must not take
+    /// it towards the path of a vehicle behind it in a lane beside its own if it would enter
+    /// that path, within this many seconds, closer than the vehicle needs by the cut-in rule
+    /// (the hard one where `cut_in_hard_brake_mps2` sets it); the tree's horizon is shorter
+    /// than a lane change ([`crate::planner::Planner::follower_guard_allows`],
+    /// docs/motorway-mode.md).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub follower_guard_s: f64,
 }
 
 impl Default for SafetyConfig {
@@ -118,6 +126,7 @@ impl Default for SafetyConfig {
             fallback_halvings: 0,
             proper_response: false,
             leader_guard: false,
+            follower_guard_s: 0.0,
         }
     }
 }
@@ -148,7 +157,8 @@ impl SafetyConfig {
             self.fallback_halvings <= MAX_FALLBACK_HALVINGS,
             &format!("an integer in [0, {MAX_FALLBACK_HALVINGS}]"),
         )?;
-        c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")
+        c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")?;
+        c.check("safety.follower_guard_s", self.follower_guard_s, (0.0..=10.0).contains(&self.follower_guard_s), "0 (off) or a number in (0, 10] s")
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an

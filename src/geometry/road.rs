@@ -98,6 +98,17 @@ impl Road {
         ((y / self.lane_width).floor() as i64).clamp(lo, hi)
     }
 
+    /// The lane of any stretch of the road that a lateral position is in; positions off
+    /// every lane count as the nearest. Unlike [`Road::lane_at`] it does not hold the lane to
+    /// those drivable where the vehicle is: a car seen on a lane before that lane begins (one
+    /// joining from a lane that leads into the route) is in the lane it drives along.
+    #[must_use]
+    pub fn lane_across(&self, y: f64) -> i64 {
+        let lowest = self.spans.iter().map(|s| i64::from(s.lowest)).min().unwrap_or(0).min(0);
+        let highest = self.spans.iter().map(|s| i64::from(s.highest)).max().unwrap_or(0).max(i64::from(self.lanes) - 1);
+        ((y / self.lane_width).floor() as i64).clamp(lowest, highest)
+    }
+
     /// Where lane `lane`, drivable at `x`, ends ahead of `x`; `None` when it goes on to the
     /// end of the road or is not drivable at `x`.
     #[must_use]
@@ -181,6 +192,14 @@ mod tests {
             [-1, -1, -1, 1, 0]
         );
         assert_eq!(r.centre_of(-1), -1.75);
+        // Across the road, whatever is drivable where: lane 0 also before it begins at 500 m
+        // (a car joining from the main road), the acceleration lane after it ends, and the
+        // nearest lane of any stretch off the road.
+        assert_eq!(
+            [r.lane_across(1.75), r.lane_across(-1.75), r.lane_across(5.0), r.lane_across(-9.0), r.lane_across(20.0)],
+            [0, -1, 1, -1, 2]
+        );
+        assert_eq!([Road::uniform(3, 3.5).lane_across(-1.0), Road::uniform(3, 3.5).lane_across(9.0)], [0, 2]);
         // A 4 m x 2 m zone in the acceleration lane is on the road on the ramp and beside
         // the through lanes, off it once any part passes the lane's end at 800 m.
         let zone = |x: f64, y: f64| Obb::new(Vec2::new(x, y), 0.0, 2.0, 1.0);

@@ -169,8 +169,9 @@ pub struct Decision {
     /// The ego was short of the rule ahead as it is now, so its first action brakes
     /// (`safety.proper_response`, [`Planner::short_ahead_now`]).
     pub must_brake: bool,
-    /// The leader guard (`safety.leader_guard`) ruled out the first action the tree ranked
-    /// best ([`Planner::guard_allows`]).
+    /// A guard (`safety.leader_guard`, `safety.follower_guard_s`) ruled out the first
+    /// action the tree ranked best ([`Planner::guard_allows`],
+    /// [`Planner::follower_guard_allows`]).
     pub guarded: bool,
     /// The ego's own predicted trajectory under the chosen sequence.
     pub trajectory: Vec<crate::model::VehicleState>,
@@ -252,15 +253,15 @@ impl Planner {
     #[must_use]
     pub fn seeking_gap(&self, road: &Road, ego: &Agent, neighbours: &[Neighbour]) -> Agent {
         let safety = &self.config.safety;
-        // Lanes as the road has them at each car (an acceleration lane is -1, not lane 0).
+        // The ego's lane as the road has it where the ego is (an acceleration lane is -1, not
+        // lane 0); the others' by where they are across the road, also before their lane begins.
         let target = i64::from(ego.objective.target_lane);
-        let lane = |s: &VehicleState| road.lane_at(s.x, s.y);
-        if !(safety.gap_seeking || safety.gap_speed) || lane(&ego.state) == target {
+        if !(safety.gap_seeking || safety.gap_speed) || road.lane_at(ego.state.x, ego.state.y) == target {
             return *ego;
         }
         let cars: Vec<LaneCar> = neighbours
             .iter()
-            .filter(|n| lane(&n.agent.state) == target)
+            .filter(|n| road.lane_across(n.agent.state.y) == target)
             .map(|n| LaneCar { x: n.agent.state.x, half_length: n.agent.zones.c_half.x, v_x: n.agent.state.v * n.agent.state.psi.cos() })
             .collect();
         let rules = safety.both_rules(self.model.actions.max_decel());
@@ -282,7 +283,8 @@ impl Planner {
         let fallback = self.config.safety.nominal_fallback && !has_safe_plan(&leaves);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let must_brake = self.short_ahead_now(ego, neighbours);
-        let allowed = self.allowed_first_actions(ego, neighbours, must_brake);
+        let boxes: Vec<Vec2> = forecasts.iter().map(|f| f.box_per_step * box_scale).collect();
+        let allowed = self.allowed_first_actions(road, ego, neighbours, &boxes, must_brake);
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];
@@ -334,54 +336,6 @@ impl Planner {
         })
     }
 
-    /// Which first actions the ranking may choose from, in [`ActionKind::ALL`] order: with
-    /// `must_brake` only the braking ones, with `safety.leader_guard` only those that
-    /// [`Planner::guard_allows`]; when that leaves none, the hardest braking alone.
-    fn allowed_first_actions(&self, ego: &Agent, neighbours: &[Neighbour], must_brake: bool) -> [bool; 9] {
-        let guard = self.config.safety.leader_guard;
-        let allowed = ActionKind::ALL.map(|k| (!must_brake || k.brakes()) && (!guard || self.guard_allows(ego, neighbours, k)));
-        if allowed.contains(&true) {
-            return allowed;
-        }
-        ActionKind::ALL.map(|k| k == ActionKind::MaxDecelerate)
-    }
-
-    /// The leader guard (beyond the paper, `safety.leader_guard`): whether the ego, after
-    /// holding `kind` for one decision period, could still stop behind every vehicle now
-    /// ahead of it in its path (collision zones overlapping across the road within
-    /// `safety.lateral_margin_m`) if that vehicle braked from now as hard as the ego can,
-    /// the ego braking at its hardest from the end of the period: RSS's longitudinal rule
-    /// with the period as the response time and the action's own acceleration in it, and
-    /// the leader's braking that of Krauss's model (no harder than the follower's). It
-    /// looks at the vehicles as they are, with no prediction, so that the tree's
-    /// predictions (a level-0 leader taken to accelerate away) cannot talk the ego into
-    /// one; `min_gap_m` is kept on top.
-    #[must_use]
-    pub fn guard_allows(&self, ego: &Agent, neighbours: &[Neighbour], kind: ActionKind) -> bool {
-        let model = &self.model;
-        let brake = model.actions.max_decel();
-        if brake <= 0.0 {
-            return true;
-        }
-        let period = self.config.timing.decision_period_s;
-        let accel = model.actions.at(kind, &ego.state, &ego.dims, period).accel;
-        let (travelled, v_end) = travel(ego.state.v, accel, period, model.limits.v_max);
-        let cos = ego.state.psi.cos();
-        let ego_stops_m = cos * (travelled + v_end * v_end / (2.0 * brake));
-        let e = ego.zones.c_at(&ego.state).aabb();
-        let margin = self.config.safety.lateral_margin_m;
-        neighbours.iter().all(|n| {
-            let o = n.agent.zones.c_at(&n.agent.state).aabb();
-            let in_path = o.half.y + e.half.y + margin > (o.centre.y - e.centre.y).abs();
-            let gap = (o.centre.x - o.half.x) - (e.centre.x + e.half.x);
-            if !in_path || o.centre.x <= e.centre.x {
-                return true;
-            }
-            let v_x = (n.agent.state.v * n.agent.state.psi.cos()).max(0.0);
-            gap + v_x * v_x / (2.0 * brake) - ego_stops_m >= self.config.safety.min_gap_m
-        })
-    }
-
     /// The values of every sequence with the strategy's boxes, or, when no plan is safe in
     /// their worst case, with the boxes halved up to `safety.fallback_halvings` times until
     /// one is (the last try's values if none is); and the share of the boxes used.
@@ -429,7 +383,7 @@ impl Planner {
             .iter()
             .zip(neighbours)
             .flat_map(|(f, n)| {
-                let lane = road.lane_at(n.agent.state.x, n.agent.state.y);
+                let lane = road.lane_across(n.agent.state.y);
                 let (guarded, lane_y) = (!(settled && lane == ego_lane), road.centre_of(lane));
                 [
                     predicted_track(&n.agent.zones, &f.level0.trajectory, f.box_per_step * box_scale, f.belief.p0),
@@ -491,26 +445,11 @@ impl Planner {
     }
 }
 
-/// Distance covered and speed reached in `period` seconds from speed `v` at constant
-/// acceleration `accel`, the speed held within `[0, v_max]` (a speed already above `v_max`
-/// is not raised).
-fn travel(v: f64, accel: f64, period: f64, v_max: f64) -> (f64, f64) {
-    let v_end = v + accel * period;
-    if accel < 0.0 && v_end < 0.0 {
-        (v * v / (-2.0 * accel), 0.0)
-    } else if accel > 0.0 && v_end > v_max {
-        let t = ((v_max - v) / accel).max(0.0);
-        let top = v_max.max(v);
-        (v * t + 0.5 * accel * t * t + top * (period - t), top)
-    } else {
-        (v * period + 0.5 * accel * period * period, v_end)
-    }
-}
-
 /// True when some sequence neither collides nor leaves the road in the worst case.
 fn has_safe_plan(leaves: &[(Sequence, Values)]) -> bool {
     leaves.iter().any(|(_, v)| v.hazard_worst == 0.0)
 }
 
+mod guard;
 #[cfg(test)]
 mod tests;

@@ -2,6 +2,7 @@
 
 use proptest::prelude::{ProptestConfig, prop, prop_assert, prop_assert_eq, proptest};
 
+use super::guard::travel;
 use super::*;
 use crate::config::{DriverLateral, SafetyConfig};
 use crate::game::{Objective, ZoneShape};
@@ -586,4 +587,51 @@ fn travel_holds_the_speed_within_its_limits() {
     assert!(close(travel(30.0, 4.0, 0.5, 31.0), (7.5 + 0.125 + 7.75, 31.0)));
     // Already above v_max: not raised, not snapped down.
     assert!(close(travel(35.0, 4.0, 0.5, 31.0), (17.5, 35.0)));
+}
+
+/// The follower guard by hand: the ego at 20 m/s in the middle lane's centre, heading 0.02
+/// rad towards the left lane, a follower of the left lane at 28 m/s; both zones 5.5 m x 2.5
+/// m (the ego's box across the road 1.3047 m half-wide at its heading), 0.5 m of lateral
+/// margin. Holding `maintain`, the ego's zone is 0.4453 m from the follower's path now and
+/// 0.2453 m after the period (0.4 m/s across), so it enters 0.5 + 0.6132 = 1.1132 s from
+/// now, its rear then 22.26 - 2.77 = 19.49 m ahead of where its centre is now. The hard
+/// cut-in rule (0.5 s, 5.5 m/s^2 for the follower, 3 m/s^2 for the ego) asks 14 + 71.27 -
+/// 66.67 = 18.61 m, 20.61 m with the minimum gap; the follower covers 31.17 m by then, so its
+/// centre must be at most 19.49 - 20.61 - 2.75 - 31.17 = -35.04 m; with a disturbance box of
+/// 1 m per step, 2.23 m further back.
+#[test]
+fn the_follower_guard_rules_out_entering_a_followers_path_too_close_by_hand() {
+    let (cfg, road) = motorway();
+    let mut on = with_rules(cfg, true, true);
+    on.safety.cut_in_hard_brake_mps2 = 5.5;
+    on.safety.follower_guard_s = 4.0;
+    let planner = Planner::new(on.clone());
+    let mut ego = agent(&on, &road, 0.0, road.lane_centre(1), 20.0, 2);
+    ego.state.psi = 0.02;
+    let car = |x: f64, lane: u32| vec![neighbour(&on, &road, "f", x, lane, 28.0, 1.0)];
+    let allows = |scene: &[Neighbour], box_x: f64, k: ActionKind| {
+        planner.follower_guard_allows(&road, &ego, scene, &vec![Vec2::new(box_x, 0.0); scene.len()], k)
+    };
+    use ActionKind::*;
+    assert!(!allows(&car(-34.99, 2), 0.0, Maintain) && allows(&car(-35.09, 2), 0.0, Maintain));
+    assert!(!allows(&car(-37.22, 2), 1.0, Maintain) && allows(&car(-37.32, 2), 1.0, Maintain));
+    // Slower (braking with the heading held) enters as soon but further back: ruled out too.
+    assert!(!allows(&car(-35.09, 2), 0.0, MaxDecelerate));
+    // Cars it does not move towards, in its own lane, two lanes over or ahead do not count.
+    assert!(allows(&car(-20.0, 0), 0.0, Maintain) && allows(&car(-20.0, 1), 0.0, Maintain));
+    let far_ego = Agent { state: VehicleState { y: road.lane_centre(0), ..ego.state }, ..ego };
+    assert!(planner.follower_guard_allows(&road, &far_ego, &car(-20.0, 2), &[Vec2::zeros()], Maintain));
+    assert!(allows(&car(5.0, 2), 0.0, Maintain));
+    // Beyond the guard's look-ahead: a drift of 0.02 m/s across enters in more than 4 s.
+    let drifting = Agent { state: VehicleState { psi: 0.001, ..ego.state }, ..ego };
+    assert!(planner.follower_guard_allows(&road, &drifting, &car(-20.0, 2), &[Vec2::zeros()], Maintain));
+    // Off, the decision is the tree's; on, with the follower 25 m back, no first action
+    // that takes the ego on towards it is chosen, and the decision says the guard chose.
+    let scene = car(-25.0, 2);
+    let mut off = on.clone();
+    off.safety.follower_guard_s = 0.0;
+    let free = Planner::new(off).decide(Strategy::Nominal, &road, &ego, &scene).unwrap();
+    assert!(!allows(&scene, 0.0, free.action) && !free.guarded, "{:?}", free.sequence.kinds());
+    let d = planner.decide(Strategy::Nominal, &road, &ego, &scene).unwrap();
+    assert!(allows(&scene, 0.0, d.action) && d.guarded, "{:?}", d.sequence.kinds());
 }
