@@ -534,19 +534,21 @@ fn merge_with_growth(growth: &str, seed: u64) -> RunOutput {
 }
 
 /// Growing steering on the added lanes only (`core.actions.lateral_accel_steering =
-/// "added_lanes"`, the merge's default): seed 10158, where with the angles growing everywhere
-/// the ego merges, meets lane 0's queue at the acceleration lane's end and, at walking pace,
-/// moves sideways by grown angles until its side is over the line of the ended lane (off the
-/// road at 160 s). Grown only on the acceleration lane, it merges and stays on the road to the
-/// section's end without a contact; and once its centre is in lane 0 its steering is never
-/// larger than the paper's largest angle.
+/// "added_lanes"`, the merge's default): seed 10198, where with the angles growing everywhere
+/// the ego, slowed to walking pace at the acceleration lane's end, runs past the end, off the
+/// road. Grown only on the acceleration lane, it merges
+/// before the lane's end and stays on the road to the section's end without a contact, and
+/// once its centre is in lane 0 its steering is never larger than the paper's largest angle.
+/// (Over 200 seeds, 15 runs left the road with the growth everywhere against 1 with it on the
+/// added lanes only, results/merge-steering; on one seed the two runs differ in more than the
+/// steering, so this is the behaviour on that seed, not the cause.)
 #[test]
 fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
     let _g = lock();
-    let with = |growth: &str| merge_with_growth(growth, 10158);
+    let with = |growth: &str| merge_with_growth(growth, 10198);
     let everywhere = with("\"everywhere\"");
     let o = everywhere.record.outcome.as_ref().unwrap();
-    assert!(o.lane_change.is_some() && o.off_road_at_s.is_some(), "{o:?}");
+    assert!(o.off_road_at_s.is_some(), "{o:?}");
     let added = with("\"added_lanes\"");
     let o = added.record.outcome.as_ref().unwrap();
     assert!(o.lane_change.is_some_and(|lc| lc.x_m < 801.0), "{o:?}");
@@ -562,15 +564,17 @@ fn steering_grown_only_on_the_added_lanes_keeps_the_merged_ego_on_the_road() {
 }
 
 /// Growing steering back towards the road on the through lanes (`"added_lanes_and_back"`, a
-/// switch): seed 12166, where the ego reaches lane 0 slowly, with a heading of some 0.08 rad
-/// to the left taken with the angles grown on the acceleration lane. As bundled it then turns
-/// right with the paper's angles, which at walking pace hardly turn a car: 5 s later the
-/// heading is still above 0.04 rad, and its side creeps into lane 1, where a passing car
-/// touches it. Turning back, the heading is under 0.02 rad within 1 s, and nothing touches it.
+/// switch): seed 12064, where the ego reaches lane 0 slowly, with a heading of more than 0.05
+/// rad to the left taken with the angles grown on the acceleration lane. As bundled it then
+/// turns right with the paper's angles, which at walking pace hardly turn a car: 5 s later the
+/// heading is still above 0.04 rad. Turning back, the heading is under 0.02 rad within 1 s.
+/// (First traced on seed 12166, where the heading kept as bundled let the ego's side creep
+/// into lane 1 and a passing car touch it; since the neighbours' lanes are taken across the
+/// road, that run no longer reaches lane 0 so.)
 #[test]
 fn steering_grown_back_towards_the_road_undoes_the_merged_egos_heading_at_walking_pace() {
     let _g = lock();
-    let with = |growth: &str| merge_with_growth(growth, 12166);
+    let with = |growth: &str| merge_with_growth(growth, 12064);
     // The headings over `seconds` from the first step in lane 0 at walking pace with the
     // merge's heading.
     let headings = |run: &RunOutput, seconds: f64| -> Vec<f64> {
@@ -583,13 +587,37 @@ fn steering_grown_back_towards_the_road_undoes_the_merged_egos_heading_at_walkin
     let added = with("\"added_lanes\"");
     let kept = headings(&added, 5.0);
     assert!(kept.len() > 40 && kept.iter().all(|&psi| psi > 0.04), "{kept:?}");
-    let o = added.record.outcome.as_ref().unwrap();
-    assert!(o.collided, "{o:?}");
     let back = with("\"added_lanes_and_back\"");
     let undone = headings(&back, 1.0);
     assert!(undone.iter().any(|&psi| psi.abs() < 0.02), "{undone:?}");
     let o = back.record.outcome.as_ref().unwrap();
     assert!(!o.collided && !o.collided_geometry, "{o:?}");
+}
+
+/// The follower guard (`core.safety.follower_guard_s`, 4 s on the merge): seed 12149, where
+/// the ego reaches lane 0 at walking pace with a heading of some 0.05 rad to the left, which
+/// the paper's angles hardly undo at that speed. Without the guard it drifts on towards lane 1
+/// while a car there closes in at 20-27 m/s: the tree sees that car only once every plan is
+/// in its path, and it touches the ego's side at 152.3 s (SUMO's judge). With the guard the
+/// first actions that would take the ego into that car's path too close are ruled out (the
+/// decisions say `guarded`), the ego waits in lane 0 until the car has passed, and nothing
+/// touches it.
+#[test]
+fn the_follower_guard_keeps_the_merged_ego_out_of_the_path_of_a_closing_car_beside() {
+    let _g = lock();
+    let run = |guard: &str| {
+        let scenario = load("flow-onramp.toml", &[("core.safety.follower_guard_s", guard)]);
+        go(scenario, EgoStrategy::Planner(Strategy::Adaptive), 12149, Backend::Sumo, true)
+    };
+    let off = run("0.0");
+    let o = off.record.outcome.as_ref().unwrap();
+    assert!(o.collided && o.ego_collisions.iter().any(|c| c.other == "lane1.27"), "{o:?}");
+    let on = run("4.0");
+    let o = on.record.outcome.as_ref().unwrap();
+    assert!(o.lane_change.is_some() && !o.collided && !o.collided_geometry && o.off_road_at_s.is_none(), "{o:?}");
+    let guarded = on.trace.iter().filter(|r| r.decision.as_ref().is_some_and(|d| d.guarded)).count();
+    let guarded_off = off.trace.iter().filter(|r| r.decision.as_ref().is_some_and(|d| d.guarded)).count();
+    assert!(guarded > guarded_off + 10, "{guarded} guarded decisions with the follower guard, {guarded_off} without");
 }
 
 /// A car on the main road before the merge is seen where it will join the route (issue 21):
