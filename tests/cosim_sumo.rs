@@ -597,11 +597,10 @@ fn steering_grown_back_towards_the_road_undoes_the_merged_egos_heading_at_walkin
 /// The follower guard (`core.safety.follower_guard_s`, 4 s on the merge): seed 12149, where
 /// the ego reaches lane 0 at walking pace with a heading of some 0.05 rad to the left, which
 /// the paper's angles hardly undo at that speed. Without the guard it drifts on towards lane 1
-/// while a car there closes in at 20-27 m/s: the tree sees that car only once every plan is
-/// in its path, and it touches the ego's side at 152.3 s (SUMO's judge). With the guard the
-/// first actions that would take the ego into that car's path too close are ruled out (the
-/// decisions say `guarded`), the ego waits in lane 0 until the car has passed, and nothing
-/// touches it.
+/// while a car there comes up at 16-27 m/s, which touches the ego's side at 152.3 s (SUMO's
+/// judge). With the guard the first actions that would take the ego into that car's path too
+/// close are ruled out (the decisions say `guarded`), the ego waits in lane 0 until the car has
+/// passed, and nothing touches it.
 #[test]
 fn the_follower_guard_keeps_the_merged_ego_out_of_the_path_of_a_closing_car_beside() {
     let _g = lock();

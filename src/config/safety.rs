@@ -158,7 +158,12 @@ impl SafetyConfig {
             &format!("an integer in [0, {MAX_FALLBACK_HALVINGS}]"),
         )?;
         c.within("safety.gap_approach_s", self.gap_approach_s, 0.5, 60.0, "s")?;
-        c.check("safety.follower_guard_s", self.follower_guard_s, (0.0..=10.0).contains(&self.follower_guard_s), "0 (off) or a number in (0, 10] s")
+        c.check(
+            "safety.follower_guard_s",
+            self.follower_guard_s,
+            (0.0..=10.0).contains(&self.follower_guard_s),
+            "0 (off) or a number in (0, 10] s",
+        )
     }
 
     /// Both rules with this configuration's parameters, whether switched on or not, for an
