@@ -255,7 +255,7 @@ class Planner:
 
     def decide(self, time_s: float, ego: Mapping[str, Any], neighbours: Iterable[Mapping[str, Any]] = ()) -> Dict[str, Any]:
         """Decide at ``time_s``: the action's name (``action``), its ``acceleration`` (m/s^2)
-        and ``steering`` (rad), whether the leader guard overruled the tree (``guarded``),
+        and ``steering`` (rad), whether a guard (leader or follower) overruled the tree (``guarded``),
         the neighbours decided among, and the plan as a trace's decision holds it."""
         if not isinstance(ego, Mapping):
             raise ValueError(f"ego: expected a dict, not a {type(ego).__name__}")

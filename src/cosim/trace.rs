@@ -64,7 +64,8 @@ pub struct TraceDecision {
     /// The ego was short of the rule ahead as it was, so it braked (`safety.proper_response`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub must_brake: bool,
-    /// The leader guard ruled out the first action the tree ranked best (`safety.leader_guard`).
+    /// A guard ruled out the first action the tree ranked best (`safety.leader_guard`,
+    /// `safety.follower_guard_s`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub guarded: bool,
     /// Per neighbour: the disturbance box half-extents at the first prediction step
