@@ -104,9 +104,17 @@ impl Road {
     /// joining from a lane that leads into the route) is in the lane it drives along.
     #[must_use]
     pub fn lane_across(&self, y: f64) -> i64 {
+        let (lowest, highest) = self.lane_range();
+        ((y / self.lane_width).floor() as i64).clamp(lowest, highest)
+    }
+
+    /// The rightmost and leftmost lanes of any stretch of the road, the through lanes
+    /// among them.
+    #[must_use]
+    pub fn lane_range(&self) -> (i64, i64) {
         let lowest = self.spans.iter().map(|s| i64::from(s.lowest)).min().unwrap_or(0).min(0);
         let highest = self.spans.iter().map(|s| i64::from(s.highest)).max().unwrap_or(0).max(i64::from(self.lanes) - 1);
-        ((y / self.lane_width).floor() as i64).clamp(lowest, highest)
+        (lowest, highest)
     }
 
     /// Where lane `lane`, drivable at `x`, ends ahead of `x`; `None` when it goes on to the

@@ -240,9 +240,8 @@ impl ActionSet {
     #[must_use]
     pub fn on_road(self, road: &Road) -> Self {
         let w = road.lane_width;
-        let lowest = road.spans.iter().map(|s| s.lowest).min().unwrap_or(0).min(0);
-        let highest = road.spans.iter().map(|s| s.highest + 1).max().unwrap_or(0).max(road.lanes as i32);
-        let added = [(f64::from(lowest) * w, 0.0), (road.width(), f64::from(highest) * w)];
+        let (lowest, highest) = road.lane_range();
+        let added = [(lowest as f64 * w, 0.0), (road.width(), (highest + 1) as f64 * w)];
         Self { lane_width: Some(w).filter(|w| *w > 0.0), added, ..self }
     }
 

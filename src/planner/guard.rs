@@ -2,7 +2,7 @@
 //! as they are now, with no prediction, that rule first actions out before the ranking
 //! picks among the rest.
 
-use super::{Agent, Neighbour, Planner};
+use super::{Agent, Forecast, Neighbour, Planner};
 use crate::geometry::{Aabb, Road, Vec2};
 use crate::model::{ActionKind, step};
 
@@ -10,20 +10,22 @@ impl Planner {
     /// Which first actions the ranking may choose from, in [`ActionKind::ALL`] order: with
     /// `must_brake` only the braking ones, with `safety.leader_guard` only those that
     /// [`Planner::guard_allows`], and of these, with `safety.follower_guard_s`, only those
-    /// that [`Planner::follower_guard_allows`] for the neighbours' disturbance boxes `boxes`
-    /// (unless that leaves none); when nothing is left, the hardest braking alone.
+    /// that [`Planner::follower_guard_allows`] for the forecasts' disturbance boxes scaled by
+    /// the given share (unless that leaves none); when nothing is left, the hardest braking
+    /// alone.
     pub(super) fn allowed_first_actions(
         &self,
         road: &Road,
         ego: &Agent,
         neighbours: &[Neighbour],
-        boxes: &[Vec2],
+        (forecasts, box_scale): (&[Forecast], f64),
         must_brake: bool,
     ) -> [bool; 9] {
         let guard = self.config.safety.leader_guard;
         let ahead = ActionKind::ALL.map(|k| (!must_brake || k.brakes()) && (!guard || self.guard_allows(ego, neighbours, k)));
         if self.config.safety.follower_guard_s > 0.0 {
-            let both = ActionKind::ALL.map(|k| ahead[k.index()] && self.follower_guard_allows(road, ego, neighbours, boxes, k));
+            let boxes: Vec<Vec2> = forecasts.iter().map(|f| f.box_per_step * box_scale).collect();
+            let both = ActionKind::ALL.map(|k| ahead[k.index()] && self.follower_guard_allows(road, ego, neighbours, &boxes, k));
             if both.contains(&true) {
                 return both;
             }

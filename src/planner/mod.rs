@@ -283,8 +283,7 @@ impl Planner {
         let fallback = self.config.safety.nominal_fallback && !has_safe_plan(&leaves);
         let ranking = if fallback { Ranking::NominalFallback } else { Ranking::MaxMin };
         let must_brake = self.short_ahead_now(ego, neighbours);
-        let boxes: Vec<Vec2> = forecasts.iter().map(|f| f.box_per_step * box_scale).collect();
-        let allowed = self.allowed_first_actions(road, ego, neighbours, &boxes, must_brake);
+        let allowed = self.allowed_first_actions(road, ego, neighbours, (&forecasts, box_scale), must_brake);
         let mut best_per_first: [Option<(Sequence, Values)>; 9] = [None; 9];
         for (seq, v) in &leaves {
             let slot = &mut best_per_first[seq.first().index()];
