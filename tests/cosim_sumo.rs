@@ -619,6 +619,31 @@ fn the_follower_guard_keeps_the_merged_ego_out_of_the_path_of_a_closing_car_besi
     assert!(guarded > guarded_off + 10, "{guarded} guarded decisions with the follower guard, {guarded_off} without");
 }
 
+/// The acceleration lane's end judged by the car's exact shape (seed 12016): the ego reaches
+/// the end at walking pace across the line, its centre in lane 0 with a heading of some
+/// 0.06 rad to the left, the rear corner of its collision zone still over the acceleration
+/// lane. Judged by the zone's extent across the road over its whole length, any move on put
+/// that corner past the end, and the ego stood there to the time limit without merging; cut
+/// at the end, only the part behind it is over the lane, and the ego moves on past the end
+/// with that corner still over the lane and completes the merge on the road.
+#[test]
+fn an_ego_across_the_line_at_the_lane_end_moves_on_while_its_rear_corner_is_over_the_lane() {
+    let _g = lock();
+    let scenario = load("flow-onramp.toml", &[]);
+    let core = &scenario.scenario.core;
+    let zones = lanegame::game::ZoneShape::new(&core.dims(), &core.reward);
+    let out = go(scenario.clone(), EgoStrategy::Planner(Strategy::Adaptive), 12016, Backend::Sumo, true);
+    let o = out.record.outcome.as_ref().unwrap();
+    let end = o.road.spans.iter().map(|s| s.to_x).filter(|x| x.abs() < 1e300).fold(f64::MIN, f64::max);
+    assert!((end - 801.8).abs() < 0.1, "the acceleration lane ends at {end} m");
+    let across_the_end = out.trace.iter().filter(|r| {
+        let b = zones.c_at(&r.ego).aabb();
+        r.ego.y > 0.0 && b.centre.x + b.half.x > end && b.centre.y - b.half.y < 0.0
+    });
+    assert!(across_the_end.count() >= 3, "the ego never moved on past the end with its zone's corner over the lane");
+    assert!(o.lane_change.is_some() && o.off_road_at_s.is_none() && !o.collided && !o.collided_geometry, "{o:?}");
+}
+
 /// A car on the main road before the merge is seen where it will join the route (issue 21):
 /// on the merge (the ego's route the on-ramp, seed 12096) the main road converges on the ramp
 /// at 9 degrees, and projected on the ramp's frame its cars came in across the road, up to

@@ -133,8 +133,8 @@ impl Road {
         bounds.into_iter().find(|b| !has(*b))
     }
 
-    /// True when any part of the rectangle is off the drivable lanes of every stretch it
-    /// spans along the road (touching an edge is on it).
+    /// True when any part of the rectangle is off the drivable lanes of the stretch that
+    /// part is on (touching an edge is on it).
     #[inline]
     #[must_use]
     pub fn is_off_road(&self, zone: &Obb) -> bool {
@@ -146,22 +146,49 @@ impl Road {
         self.off_stretches(zone, lo, hi)
     }
 
-    /// [`Road::is_off_road`] with stretches: judged at the zone's ends along the road and
-    /// at every stretch boundary in between.
+    /// [`Road::is_off_road`] with stretches. A rectangle within one stretch is judged by its
+    /// extent across the road (`lo..hi`); one across stretch boundaries is cut at them and
+    /// each piece judged by its own extent against the lanes of its stretch, so that a
+    /// yawed car's rear corner over a lane does not count as over it past that lane's end.
     fn off_stretches(&self, zone: &Obb, lo: f64, hi: f64) -> bool {
         let rx = zone.radius_along(&super::Vec2::x());
         let (x0, x1) = (zone.centre.x - rx, zone.centre.x + rx);
         let w = self.lane_width;
-        let off = |(a, b): (i64, i64)| lo < a as f64 * w || hi > (b + 1) as f64 * w;
-        off(self.lanes_at(x0))
-            || off(self.lanes_at(x1))
-            || self
-                .spans
-                .iter()
-                .flat_map(|s| [s.from_x, s.to_x])
-                .filter(|b| x0 < *b && *b < x1)
-                .any(|b| off(self.lanes_at(b)) || off(self.lanes_at(b - 1e-9)))
+        let off = |(a, b): (i64, i64), (lo, hi): (f64, f64)| lo < a as f64 * w || hi > (b + 1) as f64 * w;
+        let mut cuts: Vec<f64> = self.spans.iter().flat_map(|s| [s.from_x, s.to_x]).filter(|b| x0 < *b && *b < x1).collect();
+        if cuts.is_empty() {
+            return off(self.lanes_at(x0), (lo, hi)) || off(self.lanes_at(x1), (lo, hi));
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let corners = zone.corners();
+        std::iter::once(x0)
+            .chain(cuts.iter().copied())
+            .zip(cuts.iter().copied().chain(std::iter::once(x1)))
+            .any(|(a, b)| off(self.lanes_at(0.5 * (a + b)), extent_within(&corners, a, b)))
     }
+}
+
+/// The extent across the road (lowest, highest y) of the convex polygon `corners` where
+/// `a <= x <= b`, for `a` and `b` within its extent along the road.
+fn extent_within(corners: &[super::Vec2; 4], a: f64, b: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut take = |y: f64| {
+        lo = lo.min(y);
+        hi = hi.max(y);
+    };
+    for (i, p) in corners.iter().enumerate() {
+        let q = corners[(i + 1) % corners.len()];
+        if a <= p.x && p.x <= b {
+            take(p.y);
+        }
+        for x in [a, b] {
+            if (p.x - x) * (q.x - x) < 0.0 {
+                take(p.y + (x - p.x) / (q.x - p.x) * (q.y - p.y));
+            }
+        }
+    }
+    (lo, hi)
 }
 
 #[cfg(test)]
@@ -219,6 +246,17 @@ mod tests {
         assert!(r.is_off_road(&zone(100.0, 1.75)));
         assert!(r.is_off_road(&zone(499.0, 1.75)));
         assert!(!r.is_off_road(&zone(502.0, 1.75)));
+        // A 4 m x 2 m zone in lane 0 yawed left (sin psi = 0.1), centre at y = 1 m: its right
+        // side crosses y = 0 at 0.0501 m ahead of its centre (rear-right corner at
+        // (-1.890, -0.195) from the centre's x, front-right at (2.090, 0.205)), so only the
+        // part behind that is over the acceleration lane. It is on the road until that part
+        // passes the lane's end (centre at 799.9499 m), not from when its front does (797.91 m).
+        let yawed = |x: f64| Obb::new(Vec2::new(x, 1.0), 0.1f64.asin(), 2.0, 1.0);
+        assert!(!r.is_off_road(&yawed(798.0)));
+        assert!(!r.is_off_road(&yawed(799.94)));
+        assert!(r.is_off_road(&yawed(799.96)));
+        // Beside the lane it is on the road; wholly past the end, its corner is off it.
+        assert!(!r.is_off_road(&yawed(700.0)) && r.is_off_road(&yawed(803.0)));
         // A zone longer than a stretch is judged at the boundaries inside it too.
         let long = Road { spans: vec![LaneSpan { from_x: 0.0, to_x: 10.0, lowest: 0, highest: 1 }], ..Road::uniform(3, 3.5) };
         assert!(long.is_off_road(&Obb::new(Vec2::new(5.0, 8.75), 0.0, 20.0, 1.0)));
