@@ -18,7 +18,7 @@ cd "$root"
 scripts/setup.sh
 [ -n "${LANEGAME:-}" ] || cargo build --release --quiet
 L="${LANEGAME:-target/release/lanegame}"
-all=(paper-figures paper-mc mismatch-kinematic flow-density motorway-ablation motorway-nets motorway-ramp onramp-braking onramp-guard flow-braking foreign-net classifier flow-belief flow-defaults onramp-gap-seeking onramp-horizon merge-steering-dev merge-steering merge-added-lanes-dev merge-turn-back-dev merge-defaults hard-traffic payoff-boxes merge-classifier merge-follower-guard-dev merge-follower-guard)
+all=(paper-figures paper-mc mismatch-kinematic flow-density motorway-ablation motorway-nets motorway-ramp onramp-braking onramp-guard flow-braking foreign-net classifier flow-belief flow-defaults onramp-gap-seeking onramp-horizon merge-steering-dev merge-steering merge-added-lanes-dev merge-turn-back-dev merge-defaults hard-traffic payoff-boxes merge-classifier merge-follower-guard-dev merge-follower-guard merge-lane-end-dev merge-lane-end)
 studies=("$@")
 [ ${#studies[@]} -gt 0 ] || studies=("${all[@]}")
 jobs=()
